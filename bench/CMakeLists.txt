@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+
+add_executable(mesh_bench mesh_bench.cc)
+target_link_libraries(mesh_bench PRIVATE fdm_mesh fdm_meshgen fdm_warnings benchmark::benchmark)

@@ -1,0 +1,6 @@
+# FDM_SANITIZE=ON instruments everything with ASan and UBSan; any report aborts the test.
+if(FDM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

@@ -1,0 +1,55 @@
+// Lengths with explicit units. Everything inside fdmd is in millimetres; inches appear only at the
+// edges (the thesis' parameters, SSL files, flags such as --units in). A length typed by a user
+// always carries its unit ("0.030in", "0.76mm"); a bare number is refused.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "fdm/common/result.h"
+
+namespace fdm {
+
+// A unit of length that a file or a flag may be expressed in.
+enum class LengthUnit { kMillimetre, kInch };
+
+inline constexpr double kMillimetresPerInch = 25.4;
+
+// Millimetres in one `unit`.
+constexpr double MillimetresPer(LengthUnit unit) {
+  return unit == LengthUnit::kInch ? kMillimetresPerInch : 1.0;
+}
+
+// "mm" or "in".
+std::string_view LengthUnitSymbol(LengthUnit unit);
+
+// Parses "mm" or "in" (also "millimetre(s)", "inch(es)"); anything else is an invalid argument.
+Result<LengthUnit> ParseLengthUnit(std::string_view text);
+
+// A length, stored in millimetres. Construct with Mm() or In() so the unit is always visible.
+class Length {
+ public:
+  constexpr Length() = default;
+  static constexpr Length Mm(double mm) { return Length(mm); }
+  static constexpr Length In(double inches) { return Length(inches * kMillimetresPerInch); }
+
+  constexpr double mm() const { return mm_; }
+  constexpr double in() const { return mm_ / kMillimetresPerInch; }
+  constexpr double In(LengthUnit unit) const { return mm_ / MillimetresPer(unit); }
+
+  friend constexpr bool operator==(Length, Length) = default;
+  friend constexpr auto operator<=>(Length, Length) = default;
+
+ private:
+  explicit constexpr Length(double mm) : mm_(mm) {}
+  double mm_ = 0.0;
+};
+
+// Parses a number followed by its unit, "0.030in", "0.76 mm", "1e-3in". A number without a unit,
+// an unknown unit, or a non-finite number is an invalid argument whose message quotes the text.
+Result<Length> ParseLength(std::string_view text);
+
+// Formats a length in `unit` with the unit symbol, e.g. "0.0300in".
+std::string FormatLength(Length length, LengthUnit unit, int decimals = 4);
+
+}  // namespace fdm

@@ -1,0 +1,8 @@
+# fdmctl: the command-line client (offline part tools now; the daemon's client later).
+add_executable(fdmctl
+  fdmctl/main.cc
+  fdmctl/args.cc
+  fdmctl/info_command.cc
+  fdmctl/generate_command.cc)
+target_compile_definitions(fdmctl PRIVATE FDM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(fdmctl PRIVATE fdm_mesh fdm_meshgen fdm_warnings)

@@ -1,0 +1,13 @@
+// fdmctl's subcommands. Each takes its arguments after the subcommand name and returns the
+// process exit code (args.h); output goes to stdout, errors to stderr.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace fdm::cli {
+
+int RunInfo(const std::vector<std::string>& argv);
+int RunGenerate(const std::vector<std::string>& argv);
+
+}  // namespace fdm::cli

@@ -1,0 +1,46 @@
+// fdmctl: the command-line client of fdmd. Offline subcommands (info, generate) need no daemon.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "commands.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "Usage: fdmctl COMMAND [OPTIONS] [ARGS]\n"
+    "\n"
+    "Drives fdmd, the FDM machine-control daemon, and works on parts offline.\n"
+    "\n"
+    "Commands:\n"
+    "  info PART.stl...     read STL parts and report their topology (shells, holes, volume)\n"
+    "  generate SHAPE       write a generated test part as STL (sphere, block, torus, ...)\n"
+    "\n"
+    "Run 'fdmctl COMMAND --help' for a command's options.\n"
+    "Exit codes: 0 success, 1 failure, 64 wrong usage, 65 malformed input, 66 missing input,\n"
+    "74 output could not be written.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    std::fputs(kUsage, stderr);
+    return fdm::cli::kExitUsage;
+  }
+  const std::string command = args.front();
+  args.erase(args.begin());
+  if (command == "-h" || command == "--help" || command == "help") {
+    std::fputs(kUsage, stdout);
+    return fdm::cli::kExitOk;
+  }
+  if (command == "--version") {
+    std::puts("fdmctl " FDM_VERSION);
+    return fdm::cli::kExitOk;
+  }
+  if (command == "info") return fdm::cli::RunInfo(args);
+  if (command == "generate") return fdm::cli::RunGenerate(args);
+  std::fprintf(stderr, "fdmctl: unknown command '%s'\n\n%s", command.c_str(), kUsage);
+  return fdm::cli::kExitUsage;
+}

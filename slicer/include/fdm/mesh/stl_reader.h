@@ -1,0 +1,59 @@
+// Reading STL files, ASCII and binary, into a TriangleSoup in millimetres.
+//
+// The format is decided by the content, never by the word "solid" alone: a file is binary when
+// its 32-bit facet count matches its size (or when it holds control bytes), ASCII when it starts
+// with "solid" and is text. ASCII files may hold several solids, CRLF line ends, upper-case
+// keywords and numbers in scientific notation. Stated facet normals are only checked against the
+// winding (and counted when they disagree); the winding is what counts.
+//
+// Errors are Status::DataError (or IoError / NotFound for the file itself) with a message that
+// names the file and the line (ASCII) or facet and byte offset (binary) and what is wrong.
+// Regular files are memory-mapped, not copied, so a large file is in memory once.
+//
+// Thread-safety: the functions are reentrant.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fdm/common/result.h"
+#include "fdm/common/units.h"
+#include "fdm/mesh/triangle_soup.h"
+
+namespace fdm::mesh {
+
+enum class StlFormat { kAscii, kBinary };
+
+std::string_view StlFormatName(StlFormat format);  // "ascii" or "binary"
+
+struct StlReadOptions {
+  LengthUnit units = LengthUnit::kMillimetre;  // the unit the file's numbers are in
+};
+
+// What the reader saw besides the facets.
+struct StlReadInfo {
+  StlFormat format = StlFormat::kBinary;
+  LengthUnit units = LengthUnit::kMillimetre;  // as read; the soup is always in millimetres
+  std::vector<std::string> solid_names;  // ASCII: one per solid; binary: the header's text
+  uint64_t file_bytes = 0;
+  uint64_t normals_disagreeing = 0;  // stated normal points against the winding's normal
+  uint64_t normals_zero = 0;         // stated normal is (0, 0, 0): "compute it yourself"
+  uint64_t normals_invalid = 0;      // stated normal is NaN or infinite (ignored)
+  std::vector<std::string> warnings;  // tolerated oddities, each naming where it was found
+};
+
+struct StlFile {
+  TriangleSoup soup;
+  StlReadInfo info;
+};
+
+// Reads the STL file at `path`.
+Result<StlFile> ReadStlFile(const std::string& path, const StlReadOptions& options = {});
+
+// Reads STL bytes held in memory; `name` stands for the file in messages.
+Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
+                             const StlReadOptions& options = {});
+
+}  // namespace fdm::mesh

@@ -1,0 +1,339 @@
+#include "fdm/mesh/stl_reader.h"
+
+#include <bit>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include "fdm/common/mapped_file.h"
+
+namespace fdm::mesh {
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "the binary STL reader assumes a little-endian host");
+
+constexpr size_t kBinaryHeaderBytes = 80;
+constexpr size_t kBinaryPreambleBytes = 84;  // header + uint32 facet count
+constexpr size_t kBinaryFacetBytes = 50;     // 12 float32 + uint16 attribute
+constexpr size_t kMaxWarningsPerKind = 5;
+
+// Appends a warning, but keeps at most kMaxWarningsPerKind per counter so a file with a million
+// bad normals does not produce a million lines; the counters keep the totals.
+void Warn(StlReadInfo& info, uint64_t count_so_far, std::string message) {
+  if (count_so_far <= kMaxWarningsPerKind) info.warnings.push_back(std::move(message));
+}
+
+// Checks a stated normal against the winding of the facet's corners and counts what it finds.
+void CheckStatedNormal(Vec3 stated, Vec3 a, Vec3 b, Vec3 c, StlReadInfo& info,
+                       const std::string& where) {
+  if (!IsFinite(stated)) {
+    ++info.normals_invalid;
+    Warn(info, info.normals_invalid,
+         where + ": stated normal is not a number; it is ignored and the winding is used");
+    return;
+  }
+  if (stated == Vec3{}) {
+    ++info.normals_zero;
+    return;
+  }
+  Vec3 winding = Cross(b - a, c - a);
+  if (Dot(winding, stated) < 0.0) {
+    ++info.normals_disagreeing;
+    Warn(info, info.normals_disagreeing,
+         where + ": stated normal points against the winding; the winding is used");
+  }
+}
+
+bool HasControlBytes(std::string_view bytes) {
+  size_t n = std::min<size_t>(bytes.size(), 4096);
+  for (size_t i = 0; i < n; ++i) {
+    auto c = static_cast<unsigned char>(bytes[i]);
+    if (c < 0x09 || (c > 0x0d && c < 0x20) || c == 0x7f) return true;
+  }
+  return false;
+}
+
+bool StartsWithSolid(std::string_view bytes) {
+  size_t i = 0;
+  while (i < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[i]))) ++i;
+  if (bytes.size() - i < 5) return false;
+  for (size_t k = 0; k < 5; ++k) {
+    if (std::tolower(static_cast<unsigned char>(bytes[i + k])) != "solid"[k]) return false;
+  }
+  return i + 5 == bytes.size() || std::isspace(static_cast<unsigned char>(bytes[i + 5]));
+}
+
+std::string HeaderText(std::string_view header) {
+  std::string text;
+  for (char c : header) {
+    if (c == '\0') break;
+    text += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  }
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+float LoadFloat(const char* p) {
+  float f;
+  std::memcpy(&f, p, sizeof f);
+  return f;
+}
+
+Vec3 LoadVec3(const char* p, double scale) {
+  return Vec3{LoadFloat(p) * scale, LoadFloat(p + 4) * scale, LoadFloat(p + 8) * scale};
+}
+
+Result<StlFile> ReadBinary(std::string_view bytes, std::string_view name, double scale,
+                           StlFile file) {
+  uint32_t count = 0;
+  std::memcpy(&count, bytes.data() + kBinaryHeaderBytes, sizeof count);
+  uint64_t expected = kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes;
+  if (expected != bytes.size()) {
+    uint64_t room = (bytes.size() - kBinaryPreambleBytes) / kBinaryFacetBytes;
+    return Status::DataError(
+        std::string(name) + ": binary STL header declares " + std::to_string(count) +
+        " facets, which need " + std::to_string(expected) + " bytes, but the file has " +
+        std::to_string(bytes.size()) + " bytes (room for " + std::to_string(room) +
+        " whole facets): the file is truncated or its facet count is wrong");
+  }
+  StlReadInfo& info = file.info;
+  info.format = StlFormat::kBinary;
+  std::string header = HeaderText(bytes.substr(0, kBinaryHeaderBytes));
+  if (!header.empty()) info.solid_names.push_back(header);
+  file.soup.corners.reserve(size_t{count} * 3);
+  const char* p = bytes.data() + kBinaryPreambleBytes;
+  for (uint32_t i = 0; i < count; ++i, p += kBinaryFacetBytes) {
+    Vec3 normal = LoadVec3(p, 1.0);
+    Vec3 a = LoadVec3(p + 12, scale);
+    Vec3 b = LoadVec3(p + 24, scale);
+    Vec3 c = LoadVec3(p + 36, scale);
+    if (!IsFinite(a) || !IsFinite(b) || !IsFinite(c)) {
+      return Status::DataError(std::string(name) + ": facet " + std::to_string(i + 1) +
+                               " (byte " + std::to_string(p - bytes.data()) +
+                               ") has a vertex coordinate that is not a finite number");
+    }
+    CheckStatedNormal(normal, a, b, c, info, std::string(name) + ": facet " + std::to_string(i + 1));
+    file.soup.AddFacet(a, b, c);
+  }
+  return file;
+}
+
+// A hand-written tokenizer for ASCII STL: whitespace-separated words, with line numbers.
+class AsciiParser {
+ public:
+  AsciiParser(std::string_view bytes, std::string_view name, double scale, StlFile& file)
+      : s_(bytes), name_(name), scale_(scale), file_(file) {}
+
+  Status Parse() {
+    SkipSpace();
+    if (AtEnd()) return Error("file holds only white space");
+    while (!AtEnd()) {
+      FDM_RETURN_IF_ERROR(ParseSolid());
+      SkipSpace();
+    }
+    return Status::Ok();
+  }
+
+ private:
+  bool AtEnd() const { return pos_ >= s_.size(); }
+
+  void SkipSpace() {
+    while (pos_ < s_.size()) {
+      char c = s_[pos_];
+      if (c == '\n') {
+        ++line_;
+      } else if (!std::isspace(static_cast<unsigned char>(c))) {
+        return;
+      }
+      ++pos_;
+    }
+  }
+
+  std::string_view NextWord() {
+    SkipSpace();
+    size_t start = pos_;
+    while (pos_ < s_.size() && !std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
+    return s_.substr(start, pos_ - start);
+  }
+
+  // The rest of the current line, trimmed (solid names may have several words).
+  std::string RestOfLine() {
+    size_t start = pos_;
+    while (pos_ < s_.size() && s_[pos_] != '\n') ++pos_;
+    std::string_view rest = s_.substr(start, pos_ - start);
+    while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.front())))
+      rest.remove_prefix(1);
+    while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.back())))
+      rest.remove_suffix(1);
+    return std::string(rest);
+  }
+
+  static bool Is(std::string_view word, std::string_view keyword) {
+    if (word.size() != keyword.size()) return false;
+    for (size_t i = 0; i < word.size(); ++i) {
+      if (std::tolower(static_cast<unsigned char>(word[i])) != keyword[i]) return false;
+    }
+    return true;
+  }
+
+  static std::string Quote(std::string_view word) {
+    if (word.empty()) return "end of file";
+    std::string q = "'";
+    for (char c : word.substr(0, 40)) {
+      q += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+    }
+    if (word.size() > 40) q += "...";
+    return q + "'";
+  }
+
+  Status Error(const std::string& what) const {
+    return Status::DataError(std::string(name_) + ":" + std::to_string(line_) + ": " + what);
+  }
+
+  Status Expect(std::string_view keyword, std::string_view context) {
+    std::string_view w = NextWord();
+    if (Is(w, keyword)) return Status::Ok();
+    return Error("expected '" + std::string(keyword) + "' " + std::string(context) + ", found " +
+                 Quote(w));
+  }
+
+  Status ParseNumber(double& out, std::string_view what) {
+    std::string_view w = NextWord();
+    std::string_view digits = w;
+    if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+    auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), out);
+    if (w.empty() || ec != std::errc() || end != digits.data() + digits.size()) {
+      return Error("expected a number for " + std::string(what) + ", found " + Quote(w));
+    }
+    return Status::Ok();
+  }
+
+  Status ParseVec3(Vec3& out, std::string_view what) {
+    FDM_RETURN_IF_ERROR(ParseNumber(out.x, what));
+    FDM_RETURN_IF_ERROR(ParseNumber(out.y, what));
+    return ParseNumber(out.z, what);
+  }
+
+  Status ParseSolid() {
+    std::string_view w = NextWord();
+    if (!Is(w, "solid")) return Error("expected 'solid', found " + Quote(w));
+    std::string solid_name = RestOfLine();
+    file_.info.solid_names.push_back(solid_name);
+    for (;;) {
+      std::string_view word = NextWord();
+      if (word.empty()) {
+        file_.info.warnings.push_back(std::string(name_) + ":" + std::to_string(line_) +
+                                      ": file ends without 'endsolid'; the facets read are kept");
+        return Status::Ok();
+      }
+      if (Is(word, "endsolid")) {
+        std::string end_name = RestOfLine();
+        if (!end_name.empty() && end_name != solid_name) {
+          file_.info.warnings.push_back(std::string(name_) + ":" + std::to_string(line_) +
+                                        ": 'endsolid " + end_name + "' closes solid '" +
+                                        solid_name + "'");
+        }
+        return Status::Ok();
+      }
+      if (!Is(word, "facet")) {
+        return Error("expected 'facet' or 'endsolid', found " + Quote(word));
+      }
+      FDM_RETURN_IF_ERROR(ParseFacet());
+    }
+  }
+
+  Status ParseFacet() {
+    int facet_line = line_;
+    uint64_t index = file_.soup.facet_count() + 1;
+    std::string where = std::string(name_) + ":" + std::to_string(facet_line) + ": facet " +
+                        std::to_string(index);
+    FDM_RETURN_IF_ERROR(Expect("normal", "after 'facet'"));
+    Vec3 normal;
+    FDM_RETURN_IF_ERROR(ParseVec3(normal, "the facet normal"));
+    FDM_RETURN_IF_ERROR(Expect("outer", "after the facet normal"));
+    FDM_RETURN_IF_ERROR(Expect("loop", "after 'outer'"));
+    Vec3 v[3];
+    int n = 0;
+    for (;;) {
+      std::string_view word = NextWord();
+      if (Is(word, "endloop")) break;
+      if (!Is(word, "vertex")) {
+        if (n == 3) return Error("expected 'endloop' after the third vertex, found " + Quote(word));
+        return Error("expected 'vertex' or 'endloop', found " + Quote(word));
+      }
+      Vec3 p;
+      FDM_RETURN_IF_ERROR(ParseVec3(p, "a vertex coordinate"));
+      if (!IsFinite(p)) return Error("vertex coordinate is not a finite number");
+      if (n < 3) v[n] = p * scale_;
+      ++n;
+    }
+    if (n != 3) {
+      return Status::DataError(where + " has " + std::to_string(n) +
+                               " vertices; STL facets have exactly 3");
+    }
+    FDM_RETURN_IF_ERROR(Expect("endfacet", "after 'endloop'"));
+    CheckStatedNormal(normal, v[0], v[1], v[2], file_.info, where);
+    file_.soup.AddFacet(v[0], v[1], v[2]);
+    return Status::Ok();
+  }
+
+  std::string_view s_;
+  std::string_view name_;
+  double scale_;
+  StlFile& file_;
+  size_t pos_ = 0;
+  int line_ = 1;
+};
+
+}  // namespace
+
+std::string_view StlFormatName(StlFormat format) {
+  return format == StlFormat::kAscii ? "ascii" : "binary";
+}
+
+Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
+                             const StlReadOptions& options) {
+  StlFile file;
+  file.info.units = options.units;
+  file.info.file_bytes = bytes.size();
+  const double scale = MillimetresPer(options.units);
+  if (bytes.empty()) return Status::DataError(std::string(name) + ": file is empty (0 bytes)");
+
+  bool count_matches = false;
+  if (bytes.size() >= kBinaryPreambleBytes) {
+    uint32_t count = 0;
+    std::memcpy(&count, bytes.data() + kBinaryHeaderBytes, sizeof count);
+    count_matches = kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes == bytes.size();
+  }
+  const bool text_solid = StartsWithSolid(bytes) && !HasControlBytes(bytes);
+  if (text_solid && !count_matches) {
+    file.info.format = StlFormat::kAscii;
+    AsciiParser parser(bytes, name, scale, file);
+    FDM_RETURN_IF_ERROR(parser.Parse());
+    return file;
+  }
+  if (bytes.size() < kBinaryPreambleBytes) {
+    return Status::DataError(std::string(name) + ": not an STL file: " +
+                             std::to_string(bytes.size()) +
+                             " bytes is too short for a binary STL (84-byte header) and the "
+                             "file does not start with 'solid'");
+  }
+  if (text_solid && count_matches) {
+    // Text that happens to have a matching count: try ASCII first, fall back to binary.
+    StlFile ascii = file;
+    ascii.info.format = StlFormat::kAscii;
+    AsciiParser parser(bytes, name, scale, ascii);
+    if (parser.Parse().ok()) return ascii;
+  }
+  return ReadBinary(bytes, name, scale, std::move(file));
+}
+
+Result<StlFile> ReadStlFile(const std::string& path, const StlReadOptions& options) {
+  Result<MappedFile> mapped = MappedFile::Open(path);
+  if (!mapped) return mapped.error();
+  return ReadStlBytes(mapped->bytes(), path, options);
+}
+
+}  // namespace fdm::mesh

@@ -1,0 +1,29 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+# The shared test models (real STL files) live beside the project; tests that use them skip
+# when the folder is absent.
+get_filename_component(FDM_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models/stl-models"
+                       ABSOLUTE)
+
+add_executable(common_test
+  common/units_test.cc
+  common/json_writer_test.cc)
+target_link_libraries(common_test PRIVATE fdm_common fdm_warnings GTest::gtest_main)
+gtest_discover_tests(common_test)
+
+add_executable(mesh_test
+  mesh/stl_reader_test.cc
+  mesh/stl_writer_test.cc
+  mesh/weld_test.cc
+  mesh/topology_test.cc
+  mesh/shells_test.cc
+  mesh/hole_filling_test.cc
+  mesh/shared_models_test.cc
+  mesh/mesh_generators_test.cc)
+target_link_libraries(mesh_test PRIVATE fdm_mesh fdm_meshgen fdm_warnings GTest::gtest_main)
+target_compile_definitions(mesh_test PRIVATE FDM_SHARED_MODELS="${FDM_SHARED_MODELS}")
+gtest_discover_tests(mesh_test)
+
+add_subdirectory(fuzz)
+add_subdirectory(cli)

@@ -1,0 +1,4 @@
+# End-to-end checks of fdmctl as a user runs it: exit codes, messages, and output files.
+add_test(NAME fdmctl_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_cli_test.sh $<TARGET_FILE:fdmctl>
+                 ${FDM_SHARED_MODELS})

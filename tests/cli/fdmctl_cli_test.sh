@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# fdmctl as a user runs it: exit codes, messages and output. Usage: fdmctl_cli_test.sh FDMCTL [MODELS]
+set -u
+fdmctl=$1
+models=${2:-}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+passes=0
+
+# expect CODE DESCRIPTION -- COMMAND...: runs COMMAND, checks its exit code; output in $out.
+expect() {
+  local want=$1 what=$2
+  shift 3
+  out=$("$@" 2>&1)
+  local got=$?
+  if [[ $got -ne $want ]]; then
+    echo "FAIL: $what: exit $got, wanted $want"; echo "$out" | head -20; failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+contains() {
+  if [[ "$out" != *"$1"* ]]; then
+    echo "FAIL: output lacks '$1':"; echo "$out" | head -30; failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+
+expect 0 "top-level help" -- "$fdmctl" --help
+contains "info PART.stl"
+expect 64 "no command" -- "$fdmctl"
+expect 64 "unknown command" -- "$fdmctl" frobnicate
+contains "unknown command 'frobnicate'"
+expect 0 "info help" -- "$fdmctl" info --help
+contains "--repair"
+expect 64 "info without files" -- "$fdmctl" info
+expect 64 "unknown option" -- "$fdmctl" info --bogus x.stl
+contains "unknown option '--bogus'"
+expect 66 "missing file" -- "$fdmctl" info "$tmp/none.stl"
+contains "$tmp/none.stl"
+contains "No such file"
+
+expect 0 "generate sphere" -- "$fdmctl" generate sphere --facets 2000 --size 1in --out "$tmp/s.stl"
+expect 0 "info sphere" -- "$fdmctl" info "$tmp/s.stl"
+contains "watertight yes"
+contains "binary STL"
+expect 0 "info sphere in inches" -- "$fdmctl" info --units in "$tmp/s.stl"
+contains " in3"
+expect 64 "bad unit" -- "$fdmctl" info --units furlong "$tmp/s.stl"
+contains "unknown length unit 'furlong'"
+expect 64 "tolerance without unit" -- "$fdmctl" info --weld-tolerance 0.01 "$tmp/s.stl"
+contains "has no unit"
+
+expect 0 "generate holes" -- "$fdmctl" generate sphere-with-holes --out "$tmp/h.stl" --ascii
+expect 0 "info holes" -- "$fdmctl" info "$tmp/h.stl"
+contains "9 open"
+contains "watertight no"
+expect 0 "repair holes" -- "$fdmctl" info --repair "$tmp/h.stl"
+contains "3 holes closed"
+contains "watertight yes"
+
+expect 0 "json" -- "$fdmctl" info --json --repair "$tmp/h.stl" "$tmp/s.stl"
+if echo "$out" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert len(d["parts"])==2; assert d["parts"][0]["watertight"]; assert d["parts"][1]["shells"][0]["volume_mm3"] > 0' ; then
+  passes=$((passes + 1))
+else
+  echo "FAIL: --json output is not the expected JSON"; failures=$((failures + 1))
+fi
+
+expect 0 "generate hollow box" -- "$fdmctl" generate hollow-box --out "$tmp/hb.stl"
+expect 0 "info hollow box" -- "$fdmctl" info "$tmp/hb.stl"
+contains "void"
+contains "inside #0"
+
+head -c 500 "$tmp/s.stl" > "$tmp/truncated.stl"
+expect 65 "truncated binary" -- "$fdmctl" info "$tmp/truncated.stl"
+contains "truncated"
+expect 64 "unknown shape" -- "$fdmctl" generate banana --out "$tmp/b.stl"
+contains "unknown shape 'banana'"
+expect 74 "unwritable output" -- "$fdmctl" generate block --out /nonexistent/dir/b.stl
+
+if [[ -n "$models" && -d "$models" ]]; then
+  expect 65 "shared empty file" -- "$fdmctl" info "$models/broken/empty.stl"
+  contains "file is empty"
+  expect 0 "shared gearwheel" -- "$fdmctl" info "$models/objects/gearwheel.bin.stl"
+  contains "watertight yes"
+else
+  echo "shared models absent: skipping their checks"
+fi
+
+echo "fdmctl cli: $passes passed, $failures failed"
+[[ $failures -eq 0 ]]

@@ -1,0 +1,17 @@
+# Fuzz targets. With FDM_FUZZ=ON (clang) each is a libFuzzer binary; otherwise each is built with
+# a small driver that replays its seed corpus, so the targets always compile and their corpus runs
+# as an ordinary test.
+function(fdm_fuzz_target name source)
+  if(FDM_FUZZ)
+    add_executable(${name} ${source})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  else()
+    add_executable(${name} ${source} replay_main.cc)
+    add_test(NAME ${name}_corpus
+             COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  endif()
+  target_link_libraries(${name} PRIVATE ${ARGN} fdm_warnings)
+endfunction()
+
+fdm_fuzz_target(stl_reader_fuzz stl_reader_fuzz.cc fdm_mesh)
