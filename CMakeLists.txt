@@ -24,6 +24,14 @@ endif()
 
 include(cmake/FdmWarnings.cmake)
 include(cmake/FdmSanitizers.cmake)
+if(FDM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FDM_FUZZ needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Instrument everything for coverage; the fuzz targets add the libFuzzer driver.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
@@ -32,6 +40,10 @@ enable_testing()
 
 add_subdirectory(common)
 add_subdirectory(slicer)
+if(FDM_FUZZ)
+  add_subdirectory(tests/fuzz)  # only the fuzz targets
+  return()
+endif()
 add_subdirectory(daemon)
 add_subdirectory(tests)
 if(FDM_BENCH)

@@ -37,12 +37,14 @@ void BM_LoadMesh(benchmark::State& state) {
     benchmark::DoNotOptimize(part->topology.edge_count());
   }
   state.counters["facets"] = static_cast<double>(facets);
-  state.counters["ns_per_facet"] = benchmark::Counter(
-      static_cast<double>(facets), benchmark::Counter::kIsIterationInvariantRate |
-                                       benchmark::Counter::kInvert);
-  state.counters["ns_per_facet"] = state.counters["ns_per_facet"] * 1e9;
+  state.counters["facets_per_s"] = benchmark::Counter(
+      static_cast<double>(facets), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_LoadMesh)->Arg(250'000)->Arg(500'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_LoadMesh)
+    ->Arg(250'000)
+    ->Arg(500'000)
+    ->Arg(1'000'000)
+    ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
 // The stages alone on the 1,000,000-facet sphere.

@@ -17,8 +17,7 @@ Result<LengthUnit> ParseLengthUnit(std::string_view text) {
     return LengthUnit::kMillimetre;
   }
   if (text == "in" || text == "inch" || text == "inches") return LengthUnit::kInch;
-  return Status::InvalidArgument("unknown length unit '" + std::string(text) +
-                                 "' (use mm or in)");
+  return Status::InvalidArgument("unknown length unit '" + std::string(text) + "' (use mm or in)");
 }
 
 Result<Length> ParseLength(std::string_view text) {
@@ -29,14 +28,14 @@ Result<Length> ParseLength(std::string_view text) {
   double value = 0.0;
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
   if (ec != std::errc() || !std::isfinite(value)) {
-    return Status::InvalidArgument("'" + std::string(text) + "' is not a length (e.g. 0.030in or 0.76mm)");
+    return Status::InvalidArgument("'" + std::string(text) +
+                                   "' is not a length (e.g. 0.030in or 0.76mm)");
   }
   std::string_view unit_text(end, static_cast<size_t>(s.data() + s.size() - end));
   while (!unit_text.empty() && unit_text.front() == ' ') unit_text.remove_prefix(1);
   if (unit_text.empty()) {
-    return Status::InvalidArgument("length '" + std::string(text) +
-                                   "' has no unit: write it as " + std::string(s) + "mm or " +
-                                   std::string(s) + "in");
+    return Status::InvalidArgument("length '" + std::string(text) + "' has no unit: write it as " +
+                                   std::string(s) + "mm or " + std::string(s) + "in");
   }
   Result<LengthUnit> unit = ParseLengthUnit(unit_text);
   if (!unit) return unit.error().WithContext("length '" + std::string(text) + "'");

@@ -2,8 +2,7 @@
 
 namespace fdm::cli {
 
-Result<Args> Args::Parse(const std::vector<std::string>& argv,
-                         const std::vector<FlagSpec>& flags) {
+Result<Args> Args::Parse(const std::vector<std::string>& argv, const std::vector<FlagSpec>& flags) {
   Args args;
   bool only_positional = false;
   for (size_t i = 0; i < argv.size(); ++i) {
@@ -42,8 +41,8 @@ Result<Args> Args::Parse(const std::vector<std::string>& argv,
     } else if (i + 1 < argv.size()) {
       args.values_[name] = argv[++i];
     } else {
-      return Status::InvalidArgument("option '--" + name + "' needs a value (" +
-                                     spec->value_name + ")");
+      return Status::InvalidArgument("option '--" + name + "' needs a value (" + spec->value_name +
+                                     ")");
     }
   }
   return args;
@@ -59,8 +58,10 @@ std::string FormatFlags(const std::vector<FlagSpec>& flags) {
   std::string out = "Options:\n";
   for (const FlagSpec& f : flags) {
     std::string left = "  --" + f.name + (f.takes_value ? " " + f.value_name : "");
-    if (left.size() < 24) left.resize(24, ' ');
-    else left += "  ";
+    if (left.size() < 24)
+      left.resize(24, ' ');
+    else
+      left += "  ";
     out += left + f.help + "\n";
   }
   out += "  -h, --help              show this help\n";
@@ -69,12 +70,18 @@ std::string FormatFlags(const std::vector<FlagSpec>& flags) {
 
 int ExitCodeFor(const Status& status) {
   switch (status.code()) {
-    case StatusCode::kOk: return kExitOk;
-    case StatusCode::kInvalidArgument: return kExitUsage;
-    case StatusCode::kDataError: return kExitDataErr;
-    case StatusCode::kNotFound: return kExitNoInput;
-    case StatusCode::kIoError: return kExitIoErr;
-    default: return kExitFailure;
+    case StatusCode::kOk:
+      return kExitOk;
+    case StatusCode::kInvalidArgument:
+      return kExitUsage;
+    case StatusCode::kDataError:
+      return kExitDataErr;
+    case StatusCode::kNotFound:
+      return kExitNoInput;
+    case StatusCode::kIoError:
+      return kExitIoErr;
+    default:
+      return kExitFailure;
   }
 }
 

@@ -12,10 +12,10 @@
 namespace fdm::cli {
 
 struct FlagSpec {
-  std::string name;       // without the leading "--"
+  std::string name;  // without the leading "--"
   bool takes_value;
-  std::string help;       // one line for --help
-  std::string value_name; // e.g. "UNIT"
+  std::string help;        // one line for --help
+  std::string value_name;  // e.g. "UNIT"
 };
 
 class Args {

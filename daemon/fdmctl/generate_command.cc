@@ -52,17 +52,47 @@ Result<uint32_t> ParseCount(const Args& args, const std::string& flag, uint32_t 
 Result<Mesh> MakeShape(const std::string& shape, double size, uint32_t facets, uint32_t segs) {
   const double r = size / 2;
   const std::map<std::string, std::function<Mesh()>> shapes = {
-      {"sphere", [&] { return mesh::MakeSphere({0, 0, r}, r, facets); }},
-      {"block", [&] { return mesh::MakeBlock({-r, -r, 0}, {r, r, size}); }},
-      {"cylinder", [&] { return mesh::MakeCylinder({0, 0, 0}, r, size, segs); }},
-      {"cone", [&] { return mesh::MakeCone({0, 0, 0}, r, r, segs); }},
-      {"torus", [&] { return mesh::MakeTorus({0, 0, size / 8}, size * 3 / 8, size / 8, segs,
-                                             std::max<uint32_t>(8, segs / 2)); }},
-      {"hollow-box", [&] { return mesh::MakeHollowBox({-r, -r, 0}, {r, r, size}, size / 5); }},
-      {"touching-blocks", [&] { return mesh::MakeTouchingBlocks({-r, -r / 2, 0}, r); }},
-      {"y-branch", [&] { return mesh::MakeYBranch({0, 0, 0}, size / 5); }},
-      {"bow-tie", [&] { return mesh::MakeBowTie({-r, -r, 0}, r); }},
-      {"sphere-with-holes", [&] { return mesh::MakeSphereWithHoles({0, 0, r}, r, facets, 3); }},
+      {"sphere",
+       [&] {
+         return mesh::MakeSphere({0, 0, r}, r, facets);
+       }},
+      {"block",
+       [&] {
+         return mesh::MakeBlock({-r, -r, 0}, {r, r, size});
+       }},
+      {"cylinder",
+       [&] {
+         return mesh::MakeCylinder({0, 0, 0}, r, size, segs);
+       }},
+      {"cone",
+       [&] {
+         return mesh::MakeCone({0, 0, 0}, r, r, segs);
+       }},
+      {"torus",
+       [&] {
+         return mesh::MakeTorus({0, 0, size / 8}, size * 3 / 8, size / 8, segs,
+                                std::max<uint32_t>(8, segs / 2));
+       }},
+      {"hollow-box",
+       [&] {
+         return mesh::MakeHollowBox({-r, -r, 0}, {r, r, size}, size / 5);
+       }},
+      {"touching-blocks",
+       [&] {
+         return mesh::MakeTouchingBlocks({-r, -r / 2, 0}, r);
+       }},
+      {"y-branch",
+       [&] {
+         return mesh::MakeYBranch({0, 0, 0}, size / 5);
+       }},
+      {"bow-tie",
+       [&] {
+         return mesh::MakeBowTie({-r, -r, 0}, r);
+       }},
+      {"sphere-with-holes",
+       [&] {
+         return mesh::MakeSphereWithHoles({0, 0, r}, r, facets, 3);
+       }},
   };
   auto it = shapes.find(shape);
   if (it == shapes.end()) {

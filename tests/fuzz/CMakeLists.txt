@@ -4,8 +4,7 @@
 function(fdm_fuzz_target name source)
   if(FDM_FUZZ)
     add_executable(${name} ${source})
-    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   else()
     add_executable(${name} ${source} replay_main.cc)
     add_test(NAME ${name}_corpus

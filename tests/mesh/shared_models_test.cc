@@ -15,8 +15,8 @@ std::string Model(const std::string& relative) {
   return std::string(FDM_SHARED_MODELS) + "/" + relative;
 }
 
-#define SKIP_WITHOUT_MODELS()                                          \
-  if (!std::filesystem::is_directory(FDM_SHARED_MODELS))               \
+#define SKIP_WITHOUT_MODELS()                            \
+  if (!std::filesystem::is_directory(FDM_SHARED_MODELS)) \
   GTEST_SKIP() << "shared models not found at " << FDM_SHARED_MODELS
 
 bool Contains(const std::string& haystack, const std::string& needle) {
@@ -51,11 +51,11 @@ TEST(SharedModels, AsciiAndBinaryGearwheelsHaveTheSameTopology) {
 
 TEST(SharedModels, GoodPolytopesAreWatertight) {
   SKIP_WITHOUT_MODELS();
-  for (const char* name : {"cube.ascii.stl", "cube.bin.stl", "cubeLarge.ascii.stl",
-                           "tetrahedron.ascii.stl", "tetrahedron.bin.stl",
-                           "tetrahedron.min.ascii.stl", "tetrahedronIrregular.ascii.stl",
-                           "tetrahedronIrregular.bin.stl", "tetrahedronMinusZero.bin.stl",
-                           "unitCube.ascii.stl", "unitCube.binary.stl"}) {
+  for (const char* name :
+       {"cube.ascii.stl", "cube.bin.stl", "cubeLarge.ascii.stl", "tetrahedron.ascii.stl",
+        "tetrahedron.bin.stl", "tetrahedron.min.ascii.stl", "tetrahedronIrregular.ascii.stl",
+        "tetrahedronIrregular.bin.stl", "tetrahedronMinusZero.bin.stl", "unitCube.ascii.stl",
+        "unitCube.binary.stl"}) {
     Result<PreparedMesh> p = LoadMesh(Model(std::string("polytopes/") + name));
     ASSERT_TRUE(p) << name << ": " << p.error().message();
     EXPECT_TRUE(p->watertight()) << name;

@@ -163,8 +163,8 @@ TEST(StlReader, MissingEndloop) {
 }
 
 TEST(StlReader, MissingEndfacet) {
-  std::string m = ErrorOf(Replace(kTetra, "endloop\nendfacet\nfacet normal 0 -1 0",
-                                  "endloop\nfacet normal 0 -1 0"));
+  std::string m = ErrorOf(
+      Replace(kTetra, "endloop\nendfacet\nfacet normal 0 -1 0", "endloop\nfacet normal 0 -1 0"));
   EXPECT_CONTAINS(m, "expected 'endfacet' after 'endloop', found 'facet'");
 }
 
@@ -201,24 +201,24 @@ TEST(StlReader, WarnsWhenEndsolidNamesAnotherSolid) {
 }
 
 TEST(StlReader, CountsNormalsThatDisagreeWithTheWinding) {
-  Result<StlFile> r = ReadStlBytes(Replace(kTetra, "facet normal 0 0 -1", "facet normal 0 0 1"),
-                                   "t.stl");
+  Result<StlFile> r =
+      ReadStlBytes(Replace(kTetra, "facet normal 0 0 -1", "facet normal 0 0 1"), "t.stl");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.normals_disagreeing, 1u);
   EXPECT_CONTAINS(r->info.warnings.at(0), "t.stl:2: facet 1: stated normal points against");
 }
 
 TEST(StlReader, IgnoresNotANumberNormalsWithAWarning) {
-  Result<StlFile> r = ReadStlBytes(Replace(kTetra, "facet normal 0 -1 0", "facet normal NaN nan NAN"),
-                                   "t.stl");
+  Result<StlFile> r =
+      ReadStlBytes(Replace(kTetra, "facet normal 0 -1 0", "facet normal NaN nan NAN"), "t.stl");
   ASSERT_TRUE(r) << r.error().message();
   EXPECT_EQ(r->info.normals_invalid, 1u);
   EXPECT_EQ(r->soup.facet_count(), 4u);
 }
 
 TEST(StlReader, ZeroNormalsAreCountedNotWarned) {
-  Result<StlFile> r = ReadStlBytes(Replace(kTetra, "facet normal 0 0 -1", "facet normal 0 0 0"),
-                                   "t.stl");
+  Result<StlFile> r =
+      ReadStlBytes(Replace(kTetra, "facet normal 0 0 -1", "facet normal 0 0 0"), "t.stl");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.normals_zero, 1u);
   EXPECT_TRUE(r->info.warnings.empty());

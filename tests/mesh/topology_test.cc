@@ -121,6 +121,26 @@ TEST(Topology, FlippingKeepsTopologyInStepWithARebuild) {
   }
 }
 
+TEST(Topology, FindsDuplicateFacetsButNotOppositeTwins) {
+  Mesh m = MakeBlock({0, 0, 0}, {1, 1, 1});
+  const Facet f0 = m.facets[0], f1 = m.facets[1];
+  m.facets.push_back({f0[1], f0[2], f0[0]});  // facet 0 again, rotated: a duplicate
+  m.facets.push_back({f1[0], f1[2], f1[1]});  // facet 1 reversed: a twin, as where parts touch
+  MeshTopology t = MeshTopology::Build(m);
+  EXPECT_EQ(FindDuplicateFacets(m, t), std::vector<uint32_t>{12});
+  PreparedMesh p = Prepare(m);
+  EXPECT_EQ(p.report.duplicate_facets_removed, 1u);
+  EXPECT_EQ(p.mesh.facets.size(), 13u);
+}
+
+TEST(Topology, InconsistentWindingShowsAsSameDirectionEdges) {
+  Mesh m = MakeBlock({0, 0, 0}, {1, 1, 1});
+  FlipFacet(m, 3);
+  MeshTopology t = MeshTopology::Build(m);
+  EXPECT_EQ(t.same_direction_edges().size(), 3u);
+  EXPECT_TRUE(FindDuplicateFacets(m, t).empty());
+}
+
 TEST(Topology, EmptyMesh) {
   MeshTopology t = MeshTopology::Build(Mesh{});
   EXPECT_EQ(t.edge_count(), 0u);

@@ -23,7 +23,7 @@ TEST(Weld, MergesIdenticalCorners) {
   EXPECT_EQ(r.vertices_out, 8u);
   EXPECT_EQ(m.vertices.size(), 8u);
   EXPECT_EQ(m.facets.size(), 12u);
-  EXPECT_EQ(r.degenerate_facets_removed + r.duplicate_facets_removed, 0u);
+  EXPECT_EQ(r.degenerate_facets_removed, 0u);
 }
 
 TEST(Weld, NegativeZeroIsZero) {
@@ -54,19 +54,6 @@ TEST(Weld, DropsDegenerateFacets) {
   EXPECT_EQ(r.degenerate_facets_removed, 2u);
   EXPECT_EQ(m.facets.size(), 12u);
   EXPECT_EQ(m.vertices.size(), 8u);  // the vertices only the dropped facets used are gone
-}
-
-TEST(Weld, DropsExactDuplicatesButKeepsOppositeTwins) {
-  TriangleSoup soup = SoupOf(MakeBlock({0, 0, 0}, {1, 1, 1}));
-  TriangleSoup copy = soup;
-  // Facet 0 again, rotated (same cyclic order): a duplicate.
-  soup.AddFacet(copy.corners[1], copy.corners[2], copy.corners[0]);
-  // Facet 1 reversed: a twin facing the other way (as where two parts share a face); kept.
-  soup.AddFacet(copy.corners[3], copy.corners[5], copy.corners[4]);
-  WeldReport r;
-  Mesh m = WeldOk(soup, &r);
-  EXPECT_EQ(r.duplicate_facets_removed, 1u);
-  EXPECT_EQ(m.facets.size(), 13u);
 }
 
 TEST(Weld, CountsZeroAreaFacetsButKeepsThem) {

@@ -36,7 +36,7 @@ Vec3 NewellNormal(const Mesh& mesh, const std::vector<uint32_t>& loop) {
 // Ear clipping of the loop projected on the plane normal to `normal`. Appends triangles in the
 // loop's order; returns false (appending nothing) when no ear can be found.
 bool EarClip(const Mesh& mesh, const std::vector<uint32_t>& loop, Vec3 normal,
-             std::vector<Facet>& out) {
+             LargeVector<Facet>& out) {
   const Vec3 n = Normalized(normal);
   Vec3 helper = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
   const Vec3 u = Normalized(Cross(helper, n));

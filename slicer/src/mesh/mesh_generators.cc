@@ -64,7 +64,7 @@ std::vector<Facet> Triangulate(const std::vector<Point2>& polygon) {
 // Merges vertices with identical coordinates and drops the unused ones; keeps first-seen order.
 void MergeEqualVertices(Mesh& mesh) {
   std::map<std::tuple<double, double, double>, uint32_t> index;
-  std::vector<Vec3> merged;
+  LargeVector<Vec3> merged;
   std::vector<uint32_t> remap(mesh.vertices.size());
   for (uint32_t i = 0; i < mesh.vertices.size(); ++i) {
     Vec3 p = mesh.vertices[i];
@@ -292,19 +292,6 @@ Mesh MakeBowTie(Vec3 min, double size) {
   AppendMesh(mesh, MakeBlock(min + shift, max + shift));
   MergeEqualVertices(mesh);
   return mesh;
-}
-
-void RemoveFacets(Mesh& mesh, std::vector<uint32_t> facet_indices) {
-  std::vector<bool> remove(mesh.facets.size(), false);
-  for (uint32_t f : facet_indices) {
-    assert(f < mesh.facets.size());
-    if (f < remove.size()) remove[f] = true;
-  }
-  size_t out = 0;
-  for (size_t f = 0; f < mesh.facets.size(); ++f) {
-    if (!remove[f]) mesh.facets[out++] = mesh.facets[f];
-  }
-  mesh.facets.resize(out);
 }
 
 Mesh MakeSphereWithHoles(Vec3 center, double radius, uint32_t approx_facets, uint32_t holes) {

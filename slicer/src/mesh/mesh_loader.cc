@@ -22,8 +22,7 @@ void Summarise(PreparedMesh& part) {
   }
   if (part.mesh.facets.empty()) r.warnings.push_back("the mesh has no facets");
   if (r.open_edges > 0) {
-    r.warnings.push_back(std::to_string(r.open_edges) +
-                         " open edges: the surface has holes" +
+    r.warnings.push_back(std::to_string(r.open_edges) + " open edges: the surface has holes" +
                          (r.repair_requested ? "" : " (--repair closes simple ones)"));
   }
   if (r.nonmanifold_edges > 0) {
@@ -43,7 +42,13 @@ Result<PreparedMesh> Prepare(Mesh mesh, MeshReport report, const MeshLoadOptions
   part.mesh = std::move(mesh);
   part.report = std::move(report);
   part.report.repair_requested = options.repair;
-  BuildTopologyAndShells(part);
+  part.topology = MeshTopology::Build(part.mesh);
+  if (std::vector<uint32_t> dups = FindDuplicateFacets(part.mesh, part.topology); !dups.empty()) {
+    RemoveFacets(part.mesh, dups);
+    part.report.duplicate_facets_removed = dups.size();
+    part.topology = MeshTopology::Build(part.mesh);
+  }
+  part.shells = OrientShells(part.mesh, part.topology);
   if (options.repair && !part.topology.open_edges().empty()) {
     part.report.holes = FillHoles(part.mesh, part.topology, part.shells, options.holes);
     if (part.report.holes.facets_added > 0) BuildTopologyAndShells(part);
@@ -87,18 +92,15 @@ Result<PreparedMesh> PrepareMesh(const Mesh& mesh, std::string source,
 Result<PreparedMesh> LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   MeshReport report;
   report.source = path;
-  Mesh mesh;
-  {
-    Result<StlFile> file = ReadStlFile(path, options.stl);
-    if (!file) return file.error();
-    report.stl = std::move(file->info);
-    report.warnings = report.stl.warnings;
-    // The soup is freed when `file` goes out of scope, before the topology is built.
-    Result<Mesh> welded = WeldSoup(file->soup, options.weld, &report.weld);
-    if (!welded) return welded.error().WithContext(path);
-    mesh = std::move(*welded);
-  }
-  return Prepare(std::move(mesh), std::move(report), options);
+  // Facets go straight from the mapped file into the welder: no soup is built.
+  Welder welder;
+  Result<StlReadInfo> info = ReadStlFile(path, options.stl, welder);
+  if (!info) return info.error();
+  report.stl = std::move(*info);
+  report.warnings = report.stl.warnings;
+  Result<Mesh> mesh = welder.Finish(options.weld, &report.weld);
+  if (!mesh) return mesh.error().WithContext(path);
+  return Prepare(std::move(*mesh), std::move(report), options);
 }
 
 }  // namespace fdm::mesh

@@ -47,7 +47,7 @@ std::string FormatMeshReport(const PreparedMesh& part, LengthUnit units) {
   Appendf(out, "  facets     %llu read, %llu degenerate and %llu duplicate removed, %llu kept\n",
           static_cast<unsigned long long>(r.weld.facets_in),
           static_cast<unsigned long long>(r.weld.degenerate_facets_removed),
-          static_cast<unsigned long long>(r.weld.duplicate_facets_removed),
+          static_cast<unsigned long long>(r.duplicate_facets_removed),
           static_cast<unsigned long long>(part.mesh.facets.size()));
   Appendf(out, "  vertices   %llu (welded from %llu corners; %llu merged within tolerance)\n",
           static_cast<unsigned long long>(part.mesh.vertices.size()),
@@ -60,7 +60,8 @@ std::string FormatMeshReport(const PreparedMesh& part, LengthUnit units) {
           static_cast<unsigned long long>(r.stl.normals_disagreeing),
           static_cast<unsigned long long>(r.stl.normals_zero),
           static_cast<unsigned long long>(r.stl.normals_invalid));
-  Appendf(out, "  winding    %llu facets flipped to agree with their neighbours, %u shells turned "
+  Appendf(out,
+          "  winding    %llu facets flipped to agree with their neighbours, %u shells turned "
           "to face outward\n",
           static_cast<unsigned long long>(r.facets_flipped), r.shells_reversed);
   if (r.repair_requested) {
@@ -111,7 +112,7 @@ void WriteMeshReportJson(const PreparedMesh& part, JsonWriter& json) {
   json.Key("facets").BeginObject();
   json.Member("read", r.weld.facets_in);
   json.Member("degenerate_removed", r.weld.degenerate_facets_removed);
-  json.Member("duplicate_removed", r.weld.duplicate_facets_removed);
+  json.Member("duplicate_removed", r.duplicate_facets_removed);
   json.Member("zero_area", r.weld.zero_area_facets);
   json.Member("kept", static_cast<uint64_t>(part.mesh.facets.size()));
   json.EndObject();

@@ -1,4 +1,5 @@
 #include "fdm/mesh/shells.h"
+#include "fdm/common/large_vector.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,11 +11,11 @@ namespace {
 // Breadth-first search over neighbour links. Records each facet's shell and whether it must be
 // flipped to agree with the shell's first facet; marks shells that cannot agree.
 void FindComponents(const Mesh& mesh, const MeshTopology& topo, ShellSet& set,
-                    std::vector<uint8_t>& flip) {
+                    LargeVector<uint8_t>& flip) {
   const uint32_t nf = static_cast<uint32_t>(mesh.facets.size());
   set.facet_shell.assign(nf, kNoShell);
   flip.assign(nf, 0);
-  std::vector<uint32_t> queue;
+  LargeVector<uint32_t> queue;
   for (uint32_t seed = 0; seed < nf; ++seed) {
     if (set.facet_shell[seed] != kNoShell) continue;
     const uint32_t id = static_cast<uint32_t>(set.shells.size());
@@ -53,7 +54,7 @@ void GroupFacetsByShell(ShellSet& set) {
   for (uint32_t s : set.facet_shell) ++set.shell_offsets[s + 1];
   for (size_t s = 0; s < ns; ++s) set.shell_offsets[s + 1] += set.shell_offsets[s];
   set.facets_by_shell.resize(set.facet_shell.size());
-  std::vector<uint32_t> fill(set.shell_offsets.begin(), set.shell_offsets.end() - 1);
+  LargeVector<uint32_t> fill(set.shell_offsets.begin(), set.shell_offsets.end() - 1);
   for (uint32_t f = 0; f < set.facet_shell.size(); ++f) {
     set.facets_by_shell[fill[set.facet_shell[f]]++] = f;
   }
@@ -135,7 +136,7 @@ double WindingNumber(const Mesh& mesh, const ShellSet& shells, uint32_t shell, V
 
 ShellSet OrientShells(Mesh& mesh, MeshTopology& topology) {
   ShellSet set;
-  std::vector<uint8_t> flip;
+  LargeVector<uint8_t> flip;
   FindComponents(mesh, topology, set, flip);
   GroupFacetsByShell(set);
 

@@ -26,12 +26,15 @@ void Warn(StlReadInfo& info, uint64_t count_so_far, std::string message) {
 }
 
 // Checks a stated normal against the winding of the facet's corners and counts what it finds.
-void CheckStatedNormal(Vec3 stated, Vec3 a, Vec3 b, Vec3 c, StlReadInfo& info,
-                       const std::string& where) {
+// `where` names the facet; it is called only when a warning is written.
+template <typename Where>
+void CheckStatedNormal(Vec3 stated, Vec3 a, Vec3 b, Vec3 c, StlReadInfo& info, Where where) {
   if (!IsFinite(stated)) {
     ++info.normals_invalid;
-    Warn(info, info.normals_invalid,
-         where + ": stated normal is not a number; it is ignored and the winding is used");
+    if (info.normals_invalid <= kMaxWarningsPerKind) {
+      Warn(info, info.normals_invalid,
+           where() + ": stated normal is not a number; it is ignored and the winding is used");
+    }
     return;
   }
   if (stated == Vec3{}) {
@@ -41,8 +44,10 @@ void CheckStatedNormal(Vec3 stated, Vec3 a, Vec3 b, Vec3 c, StlReadInfo& info,
   Vec3 winding = Cross(b - a, c - a);
   if (Dot(winding, stated) < 0.0) {
     ++info.normals_disagreeing;
-    Warn(info, info.normals_disagreeing,
-         where + ": stated normal points against the winding; the winding is used");
+    if (info.normals_disagreeing <= kMaxWarningsPerKind) {
+      Warn(info, info.normals_disagreeing,
+           where() + ": stated normal points against the winding; the winding is used");
+    }
   }
 }
 
@@ -85,8 +90,8 @@ Vec3 LoadVec3(const char* p, double scale) {
   return Vec3{LoadFloat(p) * scale, LoadFloat(p + 4) * scale, LoadFloat(p + 8) * scale};
 }
 
-Result<StlFile> ReadBinary(std::string_view bytes, std::string_view name, double scale,
-                           StlFile file) {
+Status ReadBinary(std::string_view bytes, std::string_view name, double scale, StlReadInfo& info,
+                  FacetSink& sink) {
   uint32_t count = 0;
   std::memcpy(&count, bytes.data() + kBinaryHeaderBytes, sizeof count);
   uint64_t expected = kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes;
@@ -98,11 +103,10 @@ Result<StlFile> ReadBinary(std::string_view bytes, std::string_view name, double
         std::to_string(bytes.size()) + " bytes (room for " + std::to_string(room) +
         " whole facets): the file is truncated or its facet count is wrong");
   }
-  StlReadInfo& info = file.info;
   info.format = StlFormat::kBinary;
   std::string header = HeaderText(bytes.substr(0, kBinaryHeaderBytes));
   if (!header.empty()) info.solid_names.push_back(header);
-  file.soup.corners.reserve(size_t{count} * 3);
+  sink.Reserve(count);
   const char* p = bytes.data() + kBinaryPreambleBytes;
   for (uint32_t i = 0; i < count; ++i, p += kBinaryFacetBytes) {
     Vec3 normal = LoadVec3(p, 1.0);
@@ -110,21 +114,23 @@ Result<StlFile> ReadBinary(std::string_view bytes, std::string_view name, double
     Vec3 b = LoadVec3(p + 24, scale);
     Vec3 c = LoadVec3(p + 36, scale);
     if (!IsFinite(a) || !IsFinite(b) || !IsFinite(c)) {
-      return Status::DataError(std::string(name) + ": facet " + std::to_string(i + 1) +
-                               " (byte " + std::to_string(p - bytes.data()) +
+      return Status::DataError(std::string(name) + ": facet " + std::to_string(i + 1) + " (byte " +
+                               std::to_string(p - bytes.data()) +
                                ") has a vertex coordinate that is not a finite number");
     }
-    CheckStatedNormal(normal, a, b, c, info, std::string(name) + ": facet " + std::to_string(i + 1));
-    file.soup.AddFacet(a, b, c);
+    CheckStatedNormal(normal, a, b, c, info,
+                      [&] { return std::string(name) + ": facet " + std::to_string(i + 1); });
+    sink.AddFacet(a, b, c);
   }
-  return file;
+  return Status::Ok();
 }
 
 // A hand-written tokenizer for ASCII STL: whitespace-separated words, with line numbers.
 class AsciiParser {
  public:
-  AsciiParser(std::string_view bytes, std::string_view name, double scale, StlFile& file)
-      : s_(bytes), name_(name), scale_(scale), file_(file) {}
+  AsciiParser(std::string_view bytes, std::string_view name, double scale, StlReadInfo& info,
+              FacetSink& sink)
+      : s_(bytes), name_(name), scale_(scale), info_(info), sink_(sink) {}
 
   Status Parse() {
     SkipSpace();
@@ -220,20 +226,20 @@ class AsciiParser {
     std::string_view w = NextWord();
     if (!Is(w, "solid")) return Error("expected 'solid', found " + Quote(w));
     std::string solid_name = RestOfLine();
-    file_.info.solid_names.push_back(solid_name);
+    info_.solid_names.push_back(solid_name);
     for (;;) {
       std::string_view word = NextWord();
       if (word.empty()) {
-        file_.info.warnings.push_back(std::string(name_) + ":" + std::to_string(line_) +
-                                      ": file ends without 'endsolid'; the facets read are kept");
+        info_.warnings.push_back(std::string(name_) + ":" + std::to_string(line_) +
+                                 ": file ends without 'endsolid'; the facets read are kept");
         return Status::Ok();
       }
       if (Is(word, "endsolid")) {
         std::string end_name = RestOfLine();
         if (!end_name.empty() && end_name != solid_name) {
-          file_.info.warnings.push_back(std::string(name_) + ":" + std::to_string(line_) +
-                                        ": 'endsolid " + end_name + "' closes solid '" +
-                                        solid_name + "'");
+          info_.warnings.push_back(std::string(name_) + ":" + std::to_string(line_) +
+                                   ": 'endsolid " + end_name + "' closes solid '" + solid_name +
+                                   "'");
         }
         return Status::Ok();
       }
@@ -245,10 +251,12 @@ class AsciiParser {
   }
 
   Status ParseFacet() {
-    int facet_line = line_;
-    uint64_t index = file_.soup.facet_count() + 1;
-    std::string where = std::string(name_) + ":" + std::to_string(facet_line) + ": facet " +
-                        std::to_string(index);
+    const int facet_line = line_;
+    const uint64_t index = ++facets_;
+    auto where = [&] {
+      return std::string(name_) + ":" + std::to_string(facet_line) + ": facet " +
+             std::to_string(index);
+    };
     FDM_RETURN_IF_ERROR(Expect("normal", "after 'facet'"));
     Vec3 normal;
     FDM_RETURN_IF_ERROR(ParseVec3(normal, "the facet normal"));
@@ -270,21 +278,34 @@ class AsciiParser {
       ++n;
     }
     if (n != 3) {
-      return Status::DataError(where + " has " + std::to_string(n) +
+      return Status::DataError(where() + " has " + std::to_string(n) +
                                " vertices; STL facets have exactly 3");
     }
     FDM_RETURN_IF_ERROR(Expect("endfacet", "after 'endloop'"));
-    CheckStatedNormal(normal, v[0], v[1], v[2], file_.info, where);
-    file_.soup.AddFacet(v[0], v[1], v[2]);
+    CheckStatedNormal(normal, v[0], v[1], v[2], info_, where);
+    sink_.AddFacet(v[0], v[1], v[2]);
     return Status::Ok();
   }
 
   std::string_view s_;
   std::string_view name_;
   double scale_;
-  StlFile& file_;
+  StlReadInfo& info_;
+  FacetSink& sink_;
+  uint64_t facets_ = 0;
   size_t pos_ = 0;
   int line_ = 1;
+};
+
+// Collects facets into a soup.
+class SoupSink : public FacetSink {
+ public:
+  explicit SoupSink(TriangleSoup& soup) : soup_(soup) {}
+  void Reserve(uint64_t facets) override { soup_.corners.reserve(facets * 3); }
+  void AddFacet(const Vec3& a, const Vec3& b, const Vec3& c) override { soup_.AddFacet(a, b, c); }
+
+ private:
+  TriangleSoup& soup_;
 };
 
 }  // namespace
@@ -293,11 +314,11 @@ std::string_view StlFormatName(StlFormat format) {
   return format == StlFormat::kAscii ? "ascii" : "binary";
 }
 
-Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
-                             const StlReadOptions& options) {
-  StlFile file;
-  file.info.units = options.units;
-  file.info.file_bytes = bytes.size();
+Result<StlReadInfo> ReadStlBytes(std::string_view bytes, std::string_view name,
+                                 const StlReadOptions& options, FacetSink& sink) {
+  StlReadInfo info;
+  info.units = options.units;
+  info.file_bytes = bytes.size();
   const double scale = MillimetresPer(options.units);
   if (bytes.empty()) return Status::DataError(std::string(name) + ": file is empty (0 bytes)");
 
@@ -309,25 +330,50 @@ Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
   }
   const bool text_solid = StartsWithSolid(bytes) && !HasControlBytes(bytes);
   if (text_solid && !count_matches) {
-    file.info.format = StlFormat::kAscii;
-    AsciiParser parser(bytes, name, scale, file);
-    FDM_RETURN_IF_ERROR(parser.Parse());
-    return file;
+    info.format = StlFormat::kAscii;
+    FDM_RETURN_IF_ERROR(AsciiParser(bytes, name, scale, info, sink).Parse());
+    return info;
   }
   if (bytes.size() < kBinaryPreambleBytes) {
-    return Status::DataError(std::string(name) + ": not an STL file: " +
-                             std::to_string(bytes.size()) +
+    return Status::DataError(std::string(name) +
+                             ": not an STL file: " + std::to_string(bytes.size()) +
                              " bytes is too short for a binary STL (84-byte header) and the "
                              "file does not start with 'solid'");
   }
   if (text_solid && count_matches) {
-    // Text that happens to have a matching count: try ASCII first, fall back to binary.
-    StlFile ascii = file;
-    ascii.info.format = StlFormat::kAscii;
-    AsciiParser parser(bytes, name, scale, ascii);
-    if (parser.Parse().ok()) return ascii;
+    // Text whose bytes 80..83 happen to match its size: parse it as ASCII into a scratch soup
+    // first, so a failure can still fall back to binary without feeding the sink twice.
+    StlFile ascii;
+    StlReadInfo ascii_info = info;
+    ascii_info.format = StlFormat::kAscii;
+    SoupSink scratch(ascii.soup);
+    if (AsciiParser(bytes, name, scale, ascii_info, scratch).Parse().ok()) {
+      sink.Reserve(ascii.soup.facet_count());
+      for (size_t i = 0; i < ascii.soup.corners.size(); i += 3) {
+        sink.AddFacet(ascii.soup.corners[i], ascii.soup.corners[i + 1], ascii.soup.corners[i + 2]);
+      }
+      return ascii_info;
+    }
   }
-  return ReadBinary(bytes, name, scale, std::move(file));
+  FDM_RETURN_IF_ERROR(ReadBinary(bytes, name, scale, info, sink));
+  return info;
+}
+
+Result<StlReadInfo> ReadStlFile(const std::string& path, const StlReadOptions& options,
+                                FacetSink& sink) {
+  Result<MappedFile> mapped = MappedFile::Open(path);
+  if (!mapped) return mapped.error();
+  return ReadStlBytes(mapped->bytes(), path, options, sink);
+}
+
+Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
+                             const StlReadOptions& options) {
+  StlFile file;
+  SoupSink sink(file.soup);
+  Result<StlReadInfo> info = ReadStlBytes(bytes, name, options, sink);
+  if (!info) return info.error();
+  file.info = std::move(*info);
+  return file;
 }
 
 Result<StlFile> ReadStlFile(const std::string& path, const StlReadOptions& options) {

@@ -1,4 +1,5 @@
 #include "fdm/mesh/topology.h"
+#include "fdm/common/large_vector.h"
 
 #include <algorithm>
 #include <cassert>
@@ -8,18 +9,34 @@
 namespace fdm::mesh {
 namespace {
 
+// The bucket entry of a facet side: its upper vertex, with the top bit set when the side runs
+// from the upper vertex down to the lower one.
+constexpr uint32_t kBackward = 1u << 31;
+constexpr uint32_t kVertexMask = kBackward - 1;
+
 // Sorts the short range [first, last) of (hi, side) pairs by hi; most ranges hold about six.
 void SortByHi(std::pair<uint32_t, SideRef>* first, std::pair<uint32_t, SideRef>* last) {
+  auto less = [](const auto& a, const auto& b) {
+    return (a.first & kVertexMask) < (b.first & kVertexMask);
+  };
   if (last - first > 16) {
-    std::sort(first, last, [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::sort(first, last, less);
     return;
   }
   for (auto* i = first + 1; i < last; ++i) {
     auto item = *i;
     auto* j = i;
-    for (; j > first && (j - 1)->first > item.first; --j) *j = *(j - 1);
+    for (; j > first && less(item, *(j - 1)); --j) *j = *(j - 1);
     *j = item;
   }
+}
+
+// True when two of the sides in [first, last) run the same way along the edge.
+bool HasSameDirectionPair(const std::pair<uint32_t, SideRef>* first,
+                          const std::pair<uint32_t, SideRef>* last) {
+  int forward = 0, backward = 0;
+  for (auto* s = first; s < last; ++s) ++((s->first & kBackward) ? backward : forward);
+  return forward > 1 || backward > 1;
 }
 
 }  // namespace
@@ -29,22 +46,23 @@ MeshTopology MeshTopology::Build(const Mesh& mesh) {
   const uint32_t nf = static_cast<uint32_t>(mesh.facets.size());
   const uint32_t nv = static_cast<uint32_t>(mesh.vertices.size());
   assert(nf < (1u << 30));
+  assert(nv < kBackward);
 
   // Bucket every facet side by its lower vertex (a counting sort), then sort each small bucket
   // by the upper vertex: equal neighbours in a bucket are the sides of one edge.
-  std::vector<uint32_t> start(size_t{nv} + 1, 0);
+  LargeVector<uint32_t> start(size_t{nv} + 1, 0);
   for (const Facet& f : mesh.facets) {
     for (int k = 0; k < 3; ++k) ++start[std::min(f[k], f[(k + 1) % 3]) + 1];
   }
   for (uint32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  std::vector<std::pair<uint32_t, SideRef>> sides(size_t{nf} * 3);
+  LargeVector<std::pair<uint32_t, SideRef>> sides(size_t{nf} * 3);
   {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    LargeVector<uint32_t> fill(start.begin(), start.end() - 1);
     for (uint32_t f = 0; f < nf; ++f) {
       const Facet& fc = mesh.facets[f];
       for (uint32_t k = 0; k < 3; ++k) {
         uint32_t a = fc[k], b = fc[(k + 1) % 3];
-        sides[fill[std::min(a, b)]++] = {std::max(a, b), SideRef(f, k)};
+        sides[fill[std::min(a, b)]++] = {a < b ? b : a | kBackward, SideRef(f, k)};
       }
     }
   }
@@ -60,16 +78,18 @@ MeshTopology MeshTopology::Build(const Mesh& mesh) {
     SortByHi(first, last);
     for (auto* run = first; run < last;) {
       auto* end = run;
-      while (end < last && end->first == run->first) ++end;
+      const uint32_t hi = run->first & kVertexMask;
+      while (end < last && (end->first & kVertexMask) == hi) ++end;
       const uint32_t e = static_cast<uint32_t>(t.edges_.size());
       const uint32_t offset = static_cast<uint32_t>(run - sides.data());
-      t.edges_.push_back({lo, run->first});
+      t.edges_.push_back({lo, hi});
       t.edge_offsets_.push_back(offset);
       for (auto* s = run; s < end; ++s) {
         t.edge_sides_[static_cast<size_t>(s - sides.data())] = s->second;
         t.facet_edges_[s->second.facet()][s->second.side()] = e;
       }
       const size_t count = static_cast<size_t>(end - run);
+      if (count > 1 && HasSameDirectionPair(run, end)) t.same_direction_edges_.push_back(e);
       if (count == 1) {
         t.open_edges_.push_back(e);
       } else if (count == 2) {
@@ -84,6 +104,34 @@ MeshTopology MeshTopology::Build(const Mesh& mesh) {
   sides = {};
   for (uint32_t e : t.nonmanifold_edges_) t.PairNonManifold(mesh, e);
   return t;
+}
+
+std::vector<uint32_t> FindDuplicateFacets(const Mesh& mesh, const MeshTopology& topology) {
+  // A duplicate shares all its edges with its original, running the same way along each, so
+  // only edges with a same-direction pair need looking at.
+  auto starts_at = [&](SideRef s) { return mesh.facets[s.facet()][s.side()]; };
+  auto same_cycle = [&](uint32_t f, uint32_t g) {
+    const Facet &a = mesh.facets[f], &b = mesh.facets[g];
+    for (int r = 0; r < 3; ++r) {
+      if (a[0] == b[r] && a[1] == b[(r + 1) % 3] && a[2] == b[(r + 2) % 3]) return true;
+    }
+    return false;
+  };
+  std::vector<uint32_t> duplicates;
+  for (uint32_t e : topology.same_direction_edges()) {
+    auto sides = topology.edge_sides(e);
+    for (size_t i = 0; i < sides.size(); ++i) {
+      for (size_t j = i + 1; j < sides.size(); ++j) {
+        if (starts_at(sides[i]) != starts_at(sides[j])) continue;
+        if (same_cycle(sides[i].facet(), sides[j].facet())) {
+          duplicates.push_back(std::max(sides[i].facet(), sides[j].facet()));
+        }
+      }
+    }
+  }
+  std::sort(duplicates.begin(), duplicates.end());
+  duplicates.erase(std::unique(duplicates.begin(), duplicates.end()), duplicates.end());
+  return duplicates;
 }
 
 void MeshTopology::Link(SideRef a, SideRef b) {

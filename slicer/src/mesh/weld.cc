@@ -1,4 +1,5 @@
 #include "fdm/mesh/weld.h"
+#include "fdm/common/large_vector.h"
 
 #include <algorithm>
 #include <bit>
@@ -12,6 +13,7 @@ namespace fdm::mesh {
 namespace {
 
 constexpr uint32_t kEmpty = UINT32_MAX;
+constexpr uint64_t kMaxFacets = (1u << 30) - 1;  // SideRef packs facet indices in 30 bits
 
 uint64_t Mix(uint64_t h) {  // the finaliser of MurmurHash3
   h ^= h >> 33;
@@ -34,46 +36,6 @@ uint64_t HashPoint(const Vec3& p) {
 
 bool SamePoint(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 
-// Exact welding with an open-addressing table of vertex indices; grows at half load.
-class PointIndex {
- public:
-  explicit PointIndex(size_t expected) {
-    size_t cap = 16;
-    while (cap < 2 * expected) cap <<= 1;
-    slots_.assign(cap, kEmpty);
-  }
-
-  // Returns the index of `p` in `vertices`, appending it when new.
-  uint32_t Insert(const Vec3& p, std::vector<Vec3>& vertices) {
-    if (2 * (vertices.size() + 1) > slots_.size()) Grow(vertices);
-    size_t mask = slots_.size() - 1;
-    for (size_t i = HashPoint(p) & mask;; i = (i + 1) & mask) {
-      uint32_t v = slots_[i];
-      if (v == kEmpty) {
-        slots_[i] = static_cast<uint32_t>(vertices.size());
-        vertices.push_back(p);
-        return slots_[i];
-      }
-      if (SamePoint(vertices[v], p)) return v;
-    }
-  }
-
- private:
-  void Grow(const std::vector<Vec3>& vertices) {
-    std::vector<uint32_t> old(slots_.size() * 2, kEmpty);
-    old.swap(slots_);
-    size_t mask = slots_.size() - 1;
-    for (uint32_t v : old) {
-      if (v == kEmpty) continue;
-      size_t i = HashPoint(vertices[v]) & mask;
-      while (slots_[i] != kEmpty) i = (i + 1) & mask;
-      slots_[i] = v;
-    }
-  }
-
-  std::vector<uint32_t> slots_;
-};
-
 uint32_t Find(std::vector<uint32_t>& parent, uint32_t v) {
   while (parent[v] != v) {
     parent[v] = parent[parent[v]];
@@ -84,7 +46,7 @@ uint32_t Find(std::vector<uint32_t>& parent, uint32_t v) {
 
 // Merges vertices within `tol` of each other (union-find over a grid of cells of size `tol`).
 // Returns, for every vertex, the vertex it merges into (the lowest index of its group).
-std::vector<uint32_t> MergeWithinTolerance(const std::vector<Vec3>& vertices, double tol) {
+std::vector<uint32_t> MergeWithinTolerance(const LargeVector<Vec3>& vertices, double tol) {
   const uint32_t n = static_cast<uint32_t>(vertices.size());
   std::vector<uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -121,45 +83,6 @@ std::vector<uint32_t> MergeWithinTolerance(const std::vector<Vec3>& vertices, do
   return parent;
 }
 
-// The facet rotated so that its smallest index comes first (cyclic order kept).
-Facet Canonical(const Facet& f) {
-  int k = 0;
-  if (f[1] < f[k]) k = 1;
-  if (f[2] < f[k]) k = 2;
-  return {f[k], f[(k + 1) % 3], f[(k + 2) % 3]};
-}
-
-uint64_t HashFacet(const Facet& f) {
-  return Mix((uint64_t{f[0]} << 32 | f[1]) ^ (uint64_t{f[2]} * 0x9e3779b97f4a7c15ULL));
-}
-
-// Removes facets equal to an earlier one (same vertices, same cyclic order). Returns the count.
-uint64_t RemoveDuplicateFacets(std::vector<Facet>& facets) {
-  size_t cap = 16;
-  while (cap < 2 * facets.size()) cap <<= 1;
-  std::vector<uint32_t> slots(cap, kEmpty);
-  const size_t mask = cap - 1;
-  size_t out = 0;
-  for (size_t f = 0; f < facets.size(); ++f) {
-    Facet key = Canonical(facets[f]);
-    bool duplicate = false;
-    size_t i = HashFacet(key) & mask;
-    for (; slots[i] != kEmpty; i = (i + 1) & mask) {
-      if (Canonical(facets[slots[i]]) == key) {
-        duplicate = true;
-        break;
-      }
-    }
-    if (duplicate) continue;
-    facets[out] = facets[f];
-    slots[i] = static_cast<uint32_t>(out);
-    ++out;
-  }
-  uint64_t removed = facets.size() - out;
-  facets.resize(out);
-  return removed;
-}
-
 bool ZeroArea(const Mesh& mesh, const Facet& f) {
   Vec3 a = mesh.vertices[f[0]];
   Vec3 e1 = mesh.vertices[f[1]] - a;
@@ -170,7 +93,7 @@ bool ZeroArea(const Mesh& mesh, const Facet& f) {
 
 // Drops vertices no facet uses and renumbers the rest, keeping their order.
 void CompactVertices(Mesh& mesh) {
-  std::vector<uint32_t> remap(mesh.vertices.size(), kEmpty);
+  LargeVector<uint32_t> remap(mesh.vertices.size(), kEmpty);
   for (const Facet& f : mesh.facets) {
     for (uint32_t v : f) remap[v] = 0;
   }
@@ -188,30 +111,102 @@ void CompactVertices(Mesh& mesh) {
 
 }  // namespace
 
-Result<Mesh> WeldSoup(const TriangleSoup& soup, const WeldOptions& options, WeldReport* report) {
+// Exact welding with an open-addressing table of vertex indices; grows at half load.
+class Welder::PointIndex {
+ public:
+  explicit PointIndex(size_t expected) {
+    size_t cap = 16;
+    while (cap < 2 * expected) cap <<= 1;
+    slots_.assign(cap, kEmpty);
+  }
+
+  // Returns the index of `p` in `vertices`, appending it when new.
+  uint32_t Insert(const Vec3& p, LargeVector<Vec3>& vertices) {
+    const uint64_t h = HashPoint(p);
+    // Files list neighbouring facets near each other, so a point seen recently is likely to
+    // come again soon: a small cache of recent points answers most lookups from L1/L2.
+    RecentEntry& recent = recent_[h >> (64 - kRecentBits)];
+    if (recent.tag == static_cast<uint32_t>(h) && recent.index < vertices.size() &&
+        SamePoint(vertices[recent.index], p)) {
+      return recent.index;
+    }
+    if (2 * (vertices.size() + 1) > slots_.size()) Grow(vertices);
+    const size_t mask = slots_.size() - 1;
+    for (size_t i = h & mask;; i = (i + 1) & mask) {
+      uint32_t v = slots_[i];
+      if (v == kEmpty) {
+        v = static_cast<uint32_t>(vertices.size());
+        slots_[i] = v;
+        vertices.push_back(p);
+      } else if (!SamePoint(vertices[v], p)) {
+        continue;
+      }
+      recent = {static_cast<uint32_t>(h), v};
+      return v;
+    }
+  }
+
+ private:
+  void Grow(const LargeVector<Vec3>& vertices) {
+    LargeVector<uint32_t> old(slots_.size() * 2, kEmpty);
+    old.swap(slots_);
+    size_t mask = slots_.size() - 1;
+    for (uint32_t v : old) {
+      if (v == kEmpty) continue;
+      size_t i = HashPoint(vertices[v]) & mask;
+      while (slots_[i] != kEmpty) i = (i + 1) & mask;
+      slots_[i] = v;
+    }
+  }
+
+  static constexpr int kRecentBits = 12;
+  struct RecentEntry {
+    uint32_t tag = 0;
+    uint32_t index = kEmpty;
+  };
+  LargeVector<uint32_t> slots_;
+  std::vector<RecentEntry> recent_ = std::vector<RecentEntry>(size_t{1} << kRecentBits);
+};
+
+Welder::Welder(uint64_t expected_facets) { Reserve(expected_facets); }
+
+Welder::~Welder() = default;
+
+void Welder::Reserve(uint64_t facets) {
+  if (facets >= kEmpty / 3) return;  // Finish reports the overflow
+  mesh_.facets.reserve(facets);
+  mesh_.vertices.reserve(facets / 2 + 8);
+  if (!index_ || mesh_.vertices.empty()) index_ = std::make_unique<PointIndex>(facets / 2 + 8);
+}
+
+uint32_t Welder::Insert(const Vec3& p) {
+  if (!index_) index_ = std::make_unique<PointIndex>(1024);
+  return index_->Insert(p, mesh_.vertices);
+}
+
+void Welder::AddFacet(const Vec3& a, const Vec3& b, const Vec3& c) {
+  ++facets_in_;
+  if (mesh_.facets.size() >= kMaxFacets) return;  // Finish reports the overflow
+  mesh_.facets.push_back({Insert(a), Insert(b), Insert(c)});
+}
+
+Result<Mesh> Welder::Finish(const WeldOptions& options, WeldReport* report) {
+  index_.reset();
+  Mesh mesh = std::move(mesh_);
+  mesh_ = Mesh{};
+  const uint64_t facets_in = facets_in_;
+  facets_in_ = 0;
   if (!std::isfinite(options.tolerance_mm) || options.tolerance_mm < 0.0) {
     return Status::InvalidArgument("weld tolerance must be a finite length >= 0 mm, not " +
                                    std::to_string(options.tolerance_mm));
   }
-  if (soup.corners.size() >= kEmpty) {
-    return Status::OutOfRange("mesh has " + std::to_string(soup.facet_count()) +
-                              " facets; at most " + std::to_string(kEmpty / 3) + " are supported");
+  if (facets_in > kMaxFacets) {
+    return Status::OutOfRange("mesh has " + std::to_string(facets_in) + " facets; at most " +
+                              std::to_string(kMaxFacets) + " are supported");
   }
   WeldReport r;
-  r.facets_in = soup.facet_count();
-  r.corners_in = soup.corners.size();
-
-  Mesh mesh;
-  mesh.vertices.reserve(soup.facet_count() / 2 + 8);
-  mesh.facets.resize(soup.facet_count());
-  {
-    PointIndex index(soup.facet_count() / 2 + 8);
-    for (size_t f = 0; f < mesh.facets.size(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        mesh.facets[f][k] = index.Insert(soup.corners[3 * f + k], mesh.vertices);
-      }
-    }
-  }
+  r.facets_in = facets_in;
+  r.corners_in = facets_in * 3;
   r.vertices_exact = mesh.vertices.size();
 
   if (options.tolerance_mm > 0.0) {
@@ -231,15 +226,24 @@ Result<Mesh> WeldSoup(const TriangleSoup& soup, const WeldOptions& options, Weld
     mesh.facets[out++] = f;
   }
   mesh.facets.resize(out);
-  r.duplicate_facets_removed = RemoveDuplicateFacets(mesh.facets);
   for (const Facet& f : mesh.facets) r.zero_area_facets += ZeroArea(mesh, f);
-  CompactVertices(mesh);
+  if (r.degenerate_facets_removed + r.vertices_merged_by_tolerance > 0) {
+    CompactVertices(mesh);
+  }
   mesh.vertices.shrink_to_fit();
 
   r.vertices_out = mesh.vertices.size();
   r.facets_out = mesh.facets.size();
   if (report) *report = r;
   return mesh;
+}
+
+Result<Mesh> WeldSoup(const TriangleSoup& soup, const WeldOptions& options, WeldReport* report) {
+  Welder welder(soup.facet_count());
+  for (size_t i = 0; i + 2 < soup.corners.size(); i += 3) {
+    welder.AddFacet(soup.corners[i], soup.corners[i + 1], soup.corners[i + 2]);
+  }
+  return welder.Finish(options, report);
 }
 
 }  // namespace fdm::mesh

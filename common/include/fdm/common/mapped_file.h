@@ -28,7 +28,7 @@ class MappedFile {
 
   void* map_ = nullptr;  // mmap'ed region, or nullptr
   size_t map_size_ = 0;
-  std::string copy_;     // contents of a file that could not be mapped
+  std::string copy_;  // contents of a file that could not be mapped
   std::string_view bytes_;
 };
 

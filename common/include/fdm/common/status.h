@@ -14,14 +14,14 @@ namespace fdm {
 // What kind of failure a Status reports. Callers branch on the code, humans read the message.
 enum class StatusCode {
   kOk = 0,
-  kInvalidArgument,  // a parameter or option is impossible (negative thickness, unknown unit)
-  kNotFound,         // a file, profile or record does not exist
-  kDataError,        // input data is malformed (a broken STL, garbage on the wire)
-  kIoError,          // the operating system refused a read, write or open
+  kInvalidArgument,     // a parameter or option is impossible (negative thickness, unknown unit)
+  kNotFound,            // a file, profile or record does not exist
+  kDataError,           // input data is malformed (a broken STL, garbage on the wire)
+  kIoError,             // the operating system refused a read, write or open
   kFailedPrecondition,  // the operation does not apply in the current state
-  kOutOfRange,       // a value lies outside a valid range (the range is in the message)
-  kUnavailable,      // a resource is busy or gone for now; trying again may help
-  kInternal,         // a bug: an invariant did not hold
+  kOutOfRange,          // a value lies outside a valid range (the range is in the message)
+  kUnavailable,         // a resource is busy or gone for now; trying again may help
+  kInternal,            // a bug: an invariant did not hold
 };
 
 // Returns a short stable name of the code ("data error").
@@ -34,7 +34,9 @@ class [[nodiscard]] Status {
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
   static Status Ok() { return Status(); }
-  static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
+  static Status InvalidArgument(std::string m) {
+    return {StatusCode::kInvalidArgument, std::move(m)};
+  }
   static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
   static Status DataError(std::string m) { return {StatusCode::kDataError, std::move(m)}; }
   static Status IoError(std::string m) { return {StatusCode::kIoError, std::move(m)}; }

@@ -51,9 +51,6 @@ Mesh MakeYBranch(Vec3 origin, double scale);
 // has 4 facets: 14 vertices, 24 facets.
 Mesh MakeBowTie(Vec3 min, double size);
 
-// Removes the listed facets (duplicates allowed, each must be valid); keeps all vertices.
-void RemoveFacets(Mesh& mesh, std::vector<uint32_t> facet_indices);
-
 // MakeSphere with `holes` vertex-disjoint single-facet holes away from the pole fans, so it has
 // 3 * holes open edges. Asserts when the sphere has too few facets for that many holes.
 Mesh MakeSphereWithHoles(Vec3 center, double radius, uint32_t approx_facets, uint32_t holes);

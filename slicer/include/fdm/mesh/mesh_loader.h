@@ -28,6 +28,7 @@ struct MeshReport {
   std::string source;  // file name, or what stood in for it
   StlReadInfo stl;
   WeldReport weld;
+  uint64_t duplicate_facets_removed = 0;  // same three vertices in the same cyclic order
   uint64_t edges = 0;
   uint64_t open_edges = 0;
   uint64_t nonmanifold_edges = 0;

@@ -15,6 +15,7 @@
 #include <span>
 #include <vector>
 
+#include "fdm/common/large_vector.h"
 #include "fdm/mesh/mesh.h"
 #include "fdm/mesh/topology.h"
 
@@ -24,11 +25,11 @@ inline constexpr uint32_t kNoShell = UINT32_MAX;
 
 struct Shell {
   uint32_t facet_count = 0;
-  uint32_t open_sides = 0;   // facet sides with no neighbour (open or unpaired edges)
-  bool orientable = true;    // false: no consistent winding exists (a Moebius-like shell)
-  bool closed = false;       // orientable and every facet side has a neighbour
+  uint32_t open_sides = 0;  // facet sides with no neighbour (open or unpaired edges)
+  bool orientable = true;   // false: no consistent winding exists (a Moebius-like shell)
+  bool closed = false;      // orientable and every facet side has a neighbour
   double area_mm2 = 0.0;
-  double volume_mm3 = 0.0;   // signed, after orienting: parts > 0, voids < 0; 0-ish when open
+  double volume_mm3 = 0.0;  // signed, after orienting: parts > 0, voids < 0; 0-ish when open
   Box3 bounds;
   uint32_t depth = 0;           // how many closed shells enclose this one
   uint32_t parent = kNoShell;   // the innermost closed shell enclosing this one
@@ -39,10 +40,10 @@ struct Shell {
 };
 
 struct ShellSet {
-  std::vector<uint32_t> facet_shell;  // the shell of every facet
-  std::vector<Shell> shells;          // ordered by their lowest facet index
+  LargeVector<uint32_t> facet_shell;      // the shell of every facet
+  std::vector<Shell> shells;              // ordered by their lowest facet index
   std::vector<uint32_t> shell_offsets;    // shell s's facets: facets_by_shell[offsets[s], [s+1])
-  std::vector<uint32_t> facets_by_shell;  // facet indices grouped by shell, increasing within
+  LargeVector<uint32_t> facets_by_shell;  // facet indices grouped by shell, increasing within
 
   std::span<const uint32_t> facets_of(uint32_t s) const {
     return {facets_by_shell.data() + shell_offsets[s], shell_offsets[s + 1] - shell_offsets[s]};

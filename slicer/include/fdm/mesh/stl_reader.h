@@ -36,11 +36,11 @@ struct StlReadOptions {
 struct StlReadInfo {
   StlFormat format = StlFormat::kBinary;
   LengthUnit units = LengthUnit::kMillimetre;  // as read; the soup is always in millimetres
-  std::vector<std::string> solid_names;  // ASCII: one per solid; binary: the header's text
+  std::vector<std::string> solid_names;        // ASCII: one per solid; binary: the header's text
   uint64_t file_bytes = 0;
-  uint64_t normals_disagreeing = 0;  // stated normal points against the winding's normal
-  uint64_t normals_zero = 0;         // stated normal is (0, 0, 0): "compute it yourself"
-  uint64_t normals_invalid = 0;      // stated normal is NaN or infinite (ignored)
+  uint64_t normals_disagreeing = 0;   // stated normal points against the winding's normal
+  uint64_t normals_zero = 0;          // stated normal is (0, 0, 0): "compute it yourself"
+  uint64_t normals_invalid = 0;       // stated normal is NaN or infinite (ignored)
   std::vector<std::string> warnings;  // tolerated oddities, each naming where it was found
 };
 
@@ -49,11 +49,26 @@ struct StlFile {
   StlReadInfo info;
 };
 
-// Reads the STL file at `path`.
+// Receives facets one by one as the reader decodes them, so a consumer (the welder) can index
+// them without a soup being built first. Corners are in millimetres, in the file's winding.
+class FacetSink {
+ public:
+  virtual ~FacetSink() = default;
+  virtual void Reserve(uint64_t facets) { (void)facets; }
+  virtual void AddFacet(const Vec3& a, const Vec3& b, const Vec3& c) = 0;
+};
+
+// Reads the STL file at `path` into a soup.
 Result<StlFile> ReadStlFile(const std::string& path, const StlReadOptions& options = {});
 
 // Reads STL bytes held in memory; `name` stands for the file in messages.
 Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
                              const StlReadOptions& options = {});
+
+// The same, handing each facet to `sink`. On error the sink may have received some facets.
+Result<StlReadInfo> ReadStlFile(const std::string& path, const StlReadOptions& options,
+                                FacetSink& sink);
+Result<StlReadInfo> ReadStlBytes(std::string_view bytes, std::string_view name,
+                                 const StlReadOptions& options, FacetSink& sink);
 
 }  // namespace fdm::mesh

@@ -2,6 +2,8 @@
 // every facet side, its edge and the facet across it. Built in O(facets) time by bucketing facet
 // sides by their lower vertex; no hashing, no global sort.
 //
+// Requires fewer than 2^30 facets and 2^31 vertices.
+//
 // Side k of facet f runs from corner k to corner (k + 1) % 3. An edge with one facet side is open
 // (a boundary); with more than two it is non-manifold. Across a non-manifold edge, facets are
 // paired by turning around the edge from each facet into the material behind it (using the
@@ -17,6 +19,7 @@
 #include <span>
 #include <vector>
 
+#include "fdm/common/large_vector.h"
 #include "fdm/mesh/mesh.h"
 
 namespace fdm::mesh {
@@ -76,6 +79,8 @@ class MeshTopology {
   const std::vector<uint32_t>& nonmanifold_edges() const { return nonmanifold_edges_; }
   // Facet sides left without a neighbour on a non-manifold edge.
   uint64_t unpaired_sides() const { return unpaired_sides_; }
+  // Edges where two facet sides run the same way (inconsistent winding, or duplicate facets).
+  const std::vector<uint32_t>& same_direction_edges() const { return same_direction_edges_; }
 
   // Updates the topology after FlipFacet(mesh, f): sides 0 and 2 of f swap places.
   void OnFacetFlipped(uint32_t f);
@@ -84,14 +89,20 @@ class MeshTopology {
   void PairNonManifold(const Mesh& mesh, uint32_t e);
   void Link(SideRef a, SideRef b);
 
-  std::vector<Edge> edges_;
-  std::vector<uint32_t> edge_offsets_;  // edge e's sides are edge_sides_[offsets[e], offsets[e+1])
-  std::vector<SideRef> edge_sides_;
-  std::vector<std::array<uint32_t, 3>> facet_edges_;
-  std::vector<std::array<SideRef, 3>> neighbors_;
+  LargeVector<Edge> edges_;
+  LargeVector<uint32_t> edge_offsets_;  // edge e's sides are edge_sides_[offsets[e], offsets[e+1])
+  LargeVector<SideRef> edge_sides_;
+  LargeVector<std::array<uint32_t, 3>> facet_edges_;
+  LargeVector<std::array<SideRef, 3>> neighbors_;
   std::vector<uint32_t> open_edges_;
   std::vector<uint32_t> nonmanifold_edges_;
+  std::vector<uint32_t> same_direction_edges_;
   uint64_t unpaired_sides_ = 0;
 };
+
+// Facets that repeat an earlier facet: the same three vertices in the same cyclic order. Returns
+// the later facet of each such pair, in increasing order. A twin wound the other way is not a
+// duplicate (two parts sharing a face have such twins).
+std::vector<uint32_t> FindDuplicateFacets(const Mesh& mesh, const MeshTopology& topology);
 
 }  // namespace fdm::mesh

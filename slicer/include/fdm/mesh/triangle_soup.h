@@ -6,12 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "fdm/common/large_vector.h"
 #include "fdm/mesh/vec3.h"
 
 namespace fdm::mesh {
 
 struct TriangleSoup {
-  std::vector<Vec3> corners;  // facet i is corners[3i], corners[3i+1], corners[3i+2]
+  LargeVector<Vec3> corners;  // facet i is corners[3i], corners[3i+1], corners[3i+2]
 
   size_t facet_count() const { return corners.size() / 3; }
   void AddFacet(Vec3 a, Vec3 b, Vec3 c) {
