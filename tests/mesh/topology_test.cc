@@ -102,6 +102,7 @@ TEST(Topology, TouchingBlocksStaySeparateShells) {
     EXPECT_NEAR(s.volume_mm3, 1000.0, 1e-9);
   }
   EXPECT_NE(p.shells.shells[0].bounds.min.x, p.shells.shells[1].bounds.min.x);
+  EXPECT_TRUE(p.watertight());  // touching is not a hole
 }
 
 TEST(Topology, FlippingKeepsTopologyInStepWithARebuild) {

@@ -26,8 +26,12 @@ void Summarise(PreparedMesh& part) {
                          (r.repair_requested ? "" : " (--repair closes simple ones)"));
   }
   if (r.nonmanifold_edges > 0) {
-    r.warnings.push_back(std::to_string(r.nonmanifold_edges) +
-                         " non-manifold edges (shared by more than two facets)");
+    r.warnings.push_back(
+        std::to_string(r.nonmanifold_edges) + " non-manifold edges (shared by more than two " +
+        "facets)" +
+        (r.unpaired_sides == 0
+             ? ": shells touch there, each facet still pairs with one of its own shell"
+             : ": " + std::to_string(r.unpaired_sides) + " facet sides there have no partner"));
   }
   for (uint32_t s = 0; s < part.shells.shells.size(); ++s) {
     if (!part.shells.shells[s].orientable) {
@@ -60,7 +64,7 @@ Result<PreparedMesh> Prepare(Mesh mesh, MeshReport report, const MeshLoadOptions
 }  // namespace
 
 bool PreparedMesh::watertight() const {
-  if (!topology.nonmanifold_edges().empty() || shells.shells.empty()) return false;
+  if (topology.unpaired_sides() > 0 || shells.shells.empty()) return false;
   for (const Shell& s : shells.shells) {
     if (!s.closed) return false;
   }

@@ -44,11 +44,14 @@ std::string FormatMeshReport(const PreparedMesh& part, LengthUnit units) {
   for (const std::string& name : r.stl.solid_names) {
     Appendf(out, "  solid      \"%s\"\n", name.c_str());
   }
-  Appendf(out, "  facets     %llu read, %llu degenerate and %llu duplicate removed, %llu kept\n",
+  Appendf(out, "  facets     %llu read, %llu degenerate and %llu duplicate removed",
           static_cast<unsigned long long>(r.weld.facets_in),
           static_cast<unsigned long long>(r.weld.degenerate_facets_removed),
-          static_cast<unsigned long long>(r.duplicate_facets_removed),
-          static_cast<unsigned long long>(part.mesh.facets.size()));
+          static_cast<unsigned long long>(r.duplicate_facets_removed));
+  if (r.repair_requested) {
+    Appendf(out, ", %llu added by repair", static_cast<unsigned long long>(r.holes.facets_added));
+  }
+  Appendf(out, ": %zu in the mesh\n", part.mesh.facets.size());
   Appendf(out, "  vertices   %llu (welded from %llu corners; %llu merged within tolerance)\n",
           static_cast<unsigned long long>(part.mesh.vertices.size()),
           static_cast<unsigned long long>(r.weld.corners_in),

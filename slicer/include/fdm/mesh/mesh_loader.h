@@ -48,7 +48,8 @@ struct PreparedMesh {
   ShellSet shells;
   MeshReport report;
 
-  // True when every shell is closed and orientable and no edge is non-manifold.
+  // True when every shell is closed and orientable: each facet side pairs with exactly one other
+  // (shells that merely touch along edges or faces are still watertight).
   bool watertight() const;
 };
 
