@@ -12,6 +12,7 @@ endif()
 option(FDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FDM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(FDM_BENCH "Build the benchmarks" ON)
+option(FDM_CALIBDB "Build the calibration database" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -40,6 +41,9 @@ enable_testing()
 
 add_subdirectory(common)
 add_subdirectory(slicer)
+if(FDM_CALIBDB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/calibdb/CMakeLists.txt)
+  add_subdirectory(calibdb)
+endif()
 if(FDM_FUZZ)
   add_subdirectory(tests/fuzz)  # only the fuzz targets
   return()

@@ -3,6 +3,7 @@ add_executable(fdmctl
   fdmctl/main.cc
   fdmctl/args.cc
   fdmctl/info_command.cc
-  fdmctl/generate_command.cc)
+  fdmctl/generate_command.cc
+  fdmctl/slice_command.cc)
 target_compile_definitions(fdmctl PRIVATE FDM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(fdmctl PRIVATE fdm_mesh fdm_meshgen fdm_warnings)
+target_link_libraries(fdmctl PRIVATE fdm_mesh fdm_meshgen fdm_slicer fdm_warnings)

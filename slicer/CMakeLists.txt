@@ -16,3 +16,16 @@ target_link_libraries(fdm_mesh PUBLIC fdm_common PRIVATE fdm_warnings)
 add_library(fdm_meshgen src/mesh/mesh_generators.cc)
 target_include_directories(fdm_meshgen PUBLIC include)
 target_link_libraries(fdm_meshgen PUBLIC fdm_mesh PRIVATE fdm_warnings)
+
+# fdm_slicer: plane slicing, thick slabs, contour matching, sub-slabs, layer plans, exporters.
+pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
+add_library(fdm_slicer
+  src/slicer/geometry2d.cc
+  src/slicer/slicing_parameters.cc
+  src/slicer/plane_slicer.cc
+  src/slicer/slab_decomposition.cc
+  src/slicer/build_plan.cc
+  src/slicer/build_layout.cc
+  src/slicer/plan_writers.cc)
+target_include_directories(fdm_slicer PUBLIC include)
+target_link_libraries(fdm_slicer PUBLIC fdm_mesh PRIVATE PkgConfig::POLYCLIPPING fdm_warnings)

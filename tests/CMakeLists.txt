@@ -27,3 +27,6 @@ gtest_discover_tests(mesh_test)
 
 add_subdirectory(fuzz)
 add_subdirectory(cli)
+if(FDM_CALIBDB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/calibdb/CMakeLists.txt)
+  add_subdirectory(calibdb)
+endif()

@@ -9,5 +9,6 @@ namespace fdm::cli {
 
 int RunInfo(const std::vector<std::string>& argv);
 int RunGenerate(const std::vector<std::string>& argv);
+int RunSlice(const std::vector<std::string>& argv);
 
 }  // namespace fdm::cli

@@ -39,6 +39,12 @@ class Length {
 
   friend constexpr bool operator==(Length, Length) = default;
   friend constexpr auto operator<=>(Length, Length) = default;
+  friend constexpr Length operator+(Length a, Length b) { return Length(a.mm_ + b.mm_); }
+  friend constexpr Length operator-(Length a, Length b) { return Length(a.mm_ - b.mm_); }
+  friend constexpr Length operator*(Length a, double s) { return Length(a.mm_ * s); }
+  friend constexpr Length operator*(double s, Length a) { return Length(a.mm_ * s); }
+  friend constexpr Length operator/(Length a, double s) { return Length(a.mm_ / s); }
+  friend constexpr double operator/(Length a, Length b) { return a.mm_ / b.mm_; }
 
  private:
   explicit constexpr Length(double mm) : mm_(mm) {}

@@ -1,0 +1,43 @@
+// The parameters of local adaptive slicing, with units, and their validation. The defaults are
+// the thesis' values: thick slabs L_max = 0.030 in, thinnest layer L_min = 0.005 in, cusp
+// tolerance C_max = 0.00354 in (the cusp of a 0.005 in layer on a 45 degree slope), calibrated thin
+// layers {0.005, 0.0075, 0.015} in, and a proximity tolerance of 1.0 in for contour matching.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fdm/common/result.h"
+#include "fdm/common/units.h"
+
+namespace fdm::slicer {
+
+// How layer thicknesses are chosen (domain.md, section 1).
+enum class SlicingMethod {
+  kUniform,       // one thickness for the whole build
+  kConventional,  // one thickness per slab for the whole build: the thinnest any sub-slab needs
+  kLocal,         // each sub-slab its own thickness
+};
+
+std::string_view SlicingMethodName(SlicingMethod method);  // "uniform", "conventional", "local"
+Result<SlicingMethod> ParseSlicingMethod(std::string_view text);
+
+struct SlicingParameters {
+  Length l_max = Length::In(0.030);    // thick slab height
+  Length l_min = Length::In(0.005);    // thinnest layer
+  Length c_max = Length::In(0.00354);  // the largest cusp height allowed
+  // Thin-layer thicknesses the machine is calibrated for; each must divide l_max.
+  std::vector<Length> thicknesses = {Length::In(0.005), Length::In(0.0075), Length::In(0.015)};
+  Length proximity = Length::In(1.0);            // contour matching: farther apart is not connected
+  Length virtual_tolerance = Length::In(0.0);    // xy projections this close count as overlapping
+  Length uniform_thickness = Length::In(0.005);  // the layer of the uniform method
+};
+
+// Checks that the parameters describe a possible slicing; InvalidArgument names the parameter,
+// its value and the rule (for example "thickness 0.0070in does not divide L_max 0.0300in").
+Status Validate(const SlicingParameters& params);
+
+// The number of thin layers a thickness cuts a slab into: round(l_max / thickness).
+int LayersPerSlab(const SlicingParameters& params, Length thickness);
+
+}  // namespace fdm::slicer

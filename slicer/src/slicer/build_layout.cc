@@ -1,0 +1,71 @@
+#include "fdm/slicer/build_layout.h"
+
+#include <cstdio>
+
+namespace fdm::slicer {
+namespace {
+
+std::string Mm(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3fmm", v);
+  return buf;
+}
+
+}  // namespace
+
+Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions& options) {
+  if (parts.empty()) return Status::InvalidArgument("a build needs at least one part");
+  Build build;
+  double cursor_x = 0.0;
+  mesh::Mesh& joined = build.mesh.mesh;
+  for (PartPlacement& p : parts) {
+    const mesh::Mesh& m = p.part.mesh;
+    if (m.facets.empty()) return Status::InvalidArgument(p.name + ": the part has no facets");
+    const mesh::Box3 box = mesh::Bounds(m);
+    mesh::Vec3 offset;
+    if (p.offset_mm) {
+      offset = *p.offset_mm;
+    } else {
+      offset = {cursor_x - box.min.x, -box.min.y, -box.min.z};
+      cursor_x += box.size().x + options.gap.mm();
+    }
+    PlacedPart placed;
+    placed.name = p.name;
+    placed.offset_mm = offset;
+    placed.bounds_mm = {box.min + offset, box.max + offset};
+    placed.first_facet = static_cast<uint32_t>(joined.facets.size());
+    placed.facet_count = static_cast<uint32_t>(m.facets.size());
+    placed.report = std::move(p.part.report);
+    const char* axis_names[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+      const double lo = placed.bounds_mm.min[a], hi = placed.bounds_mm.max[a];
+      const double limit = a == 0   ? options.envelope_mm.x
+                           : a == 1 ? options.envelope_mm.y
+                                    : options.envelope_mm.z;
+      if (lo < -1e-9 || hi > limit + 1e-9) {
+        return Status::InvalidArgument(p.name + ": placed part spans " + axis_names[a] + " " +
+                                       Mm(lo) + " .. " + Mm(hi) + ", outside the envelope 0 .. " +
+                                       Mm(limit));
+      }
+    }
+    const uint32_t base = static_cast<uint32_t>(joined.vertices.size());
+    for (const mesh::Vec3& v : m.vertices) joined.vertices.push_back(v + offset);
+    for (const mesh::Facet& f : m.facets) {
+      joined.facets.push_back({f[0] + base, f[1] + base, f[2] + base});
+    }
+    build.parts.push_back(std::move(placed));
+  }
+  build.mesh.topology = mesh::MeshTopology::Build(joined);
+  build.mesh.shells = mesh::OrientShells(joined, build.mesh.topology);
+  build.mesh.report.source = "build";
+  build.shell_part.resize(build.mesh.shells.shells.size());
+  for (uint32_t s = 0; s < build.shell_part.size(); ++s) {
+    const uint32_t first = build.mesh.shells.facets_of(s)[0];
+    uint32_t part = 0;
+    while (part + 1 < build.parts.size() && build.parts[part + 1].first_facet <= first) ++part;
+    build.shell_part[s] = part;
+  }
+  return build;
+}
+
+}  // namespace fdm::slicer

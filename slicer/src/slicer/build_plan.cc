@@ -1,0 +1,157 @@
+#include "fdm/slicer/build_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+namespace fdm::slicer {
+namespace {
+
+constexpr float kHorizontal = 1.0f - 1e-6f;
+
+// The alpha each sub-slab gets under `method`, indexed [slab][sub_slab].
+std::vector<std::vector<int>> ChooseAlphas(const SlabDecomposition& d, SlicingMethod method) {
+  std::vector<std::vector<int>> alphas(d.slabs.size());
+  const int uniform = LayersPerSlab(d.params, d.params.uniform_thickness);
+  for (size_t s = 0; s < d.slabs.size(); ++s) {
+    const Slab& slab = d.slabs[s];
+    int slab_alpha = 1;
+    for (const SubSlab& sub : slab.sub_slabs) slab_alpha = std::max(slab_alpha, sub.alpha);
+    for (const SubSlab& sub : slab.sub_slabs) {
+      switch (method) {
+        case SlicingMethod::kUniform:
+          alphas[s].push_back(uniform);
+          break;
+        case SlicingMethod::kConventional:
+          alphas[s].push_back(slab_alpha);
+          break;
+        case SlicingMethod::kLocal:
+          alphas[s].push_back(sub.alpha);
+          break;
+      }
+    }
+  }
+  return alphas;
+}
+
+int64_t TicksPerSlab(const std::vector<std::vector<int>>& alphas) {
+  int64_t lcm = 1;
+  for (const auto& slab : alphas) {
+    for (int a : slab) lcm = std::lcm(lcm, int64_t{a});
+  }
+  return lcm;
+}
+
+// The distinct tests that joined contour pairs of this sub-slab.
+std::vector<MatchTest> FormingTests(const Slab& slab, const SubSlab& sub) {
+  std::vector<bool> in_lower(slab.lower.size(), false), in_upper(slab.upper.size(), false);
+  for (uint32_t i : sub.lower_contours) in_lower[i] = true;
+  for (uint32_t j : sub.upper_contours) in_upper[j] = true;
+  std::vector<MatchTest> tests;
+  for (const ContourPair& p : slab.pairs) {
+    if (p.outcome == MatchOutcome::kImpossible || !in_lower[p.lower] || !in_upper[p.upper]) {
+      continue;
+    }
+    if (std::find(tests.begin(), tests.end(), p.decided_by) == tests.end()) {
+      tests.push_back(p.decided_by);
+    }
+  }
+  std::sort(tests.begin(), tests.end());
+  return tests;
+}
+
+void MeasureLayer(Layer& layer) {
+  for (const Contour& c : layer.contours) {
+    layer.area_mm2 += c.area_mm2;
+    layer.perimeter_mm += Perimeter(c.points, c.closed);
+  }
+}
+
+}  // namespace
+
+Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposition& d,
+                             SlicingMethod method, const std::vector<uint32_t>& shell_part) {
+  FDM_RETURN_IF_ERROR(Validate(d.params));
+  BuildPlan plan;
+  plan.method = method;
+  plan.params = d.params;
+  plan.z0_mm = d.z0_mm;
+  const auto alphas = ChooseAlphas(d, method);
+  const int64_t ticks_per_slab = TicksPerSlab(alphas);
+  const double l_max = d.params.l_max.mm();
+  plan.tick_mm = l_max / static_cast<double>(ticks_per_slab);
+  const double reachable_nz = d.params.c_max / d.params.l_min;
+
+  PlaneSlicer slicer(part);
+  for (uint32_t s = 0; s < d.slabs.size(); ++s) {
+    const Slab& slab = d.slabs[s];
+    for (uint32_t k = 0; k < slab.sub_slabs.size(); ++k) {
+      const SubSlab& sub = slab.sub_slabs[k];
+      Region r;
+      r.id = static_cast<uint32_t>(plan.regions.size());
+      r.slab = s;
+      r.sub_slab = k;
+      r.part = (sub.shell < shell_part.size()) ? shell_part[sub.shell] : 0;
+      r.z_lo_mm = slab.z_lo_mm;
+      r.z_hi_mm = slab.z_hi_mm;
+      r.alpha = alphas[s][k];
+      r.thickness_mm = l_max / r.alpha;
+      r.max_abs_nz = sub.max_abs_nz;
+      r.kind = sub.kind;
+      r.direction = sub.direction;
+      r.probable = sub.probable;
+      r.formed_by = FormingTests(slab, sub);
+      for (uint32_t f : sub.facets) {
+        const double nz = slicer.abs_nz(f);
+        if (nz >= kHorizontal) continue;  // a horizontal face has no stair step
+        const double cusp = r.thickness_mm * nz;
+        r.worst_cusp_mm = std::max(r.worst_cusp_mm, cusp);
+        if (nz <= reachable_nz)
+          r.worst_cusp_reachable_mm = std::max(r.worst_cusp_reachable_mm, cusp);
+      }
+      const int64_t ticks_per_layer = ticks_per_slab / r.alpha;
+      for (int i = 1; i <= r.alpha; ++i) {
+        const double z_section = slab.z_lo_mm + (i - 0.5) * r.thickness_mm;
+        std::vector<Contour> contours =
+            slicer.Slice(z_section, SectionSide::kFromBelow, sub.facets);
+        if (contours.empty()) continue;
+        Layer layer;
+        layer.index = i;
+        layer.tick = int64_t{s} * ticks_per_slab + i * ticks_per_layer;
+        layer.z_top_mm = d.z0_mm + static_cast<double>(layer.tick) * plan.tick_mm;
+        layer.thickness_mm = r.thickness_mm;
+        layer.contours = std::move(contours);
+        MeasureLayer(layer);
+        r.layers.push_back(std::move(layer));
+      }
+      plan.regions.push_back(std::move(r));
+    }
+  }
+
+  std::map<int64_t, MachineStep> steps;
+  for (const Region& r : plan.regions) {
+    for (uint32_t i = 0; i < r.layers.size(); ++i) {
+      MachineStep& step = steps[r.layers[i].tick];
+      step.tick = r.layers[i].tick;
+      step.z_mm = r.layers[i].z_top_mm;
+      step.layers.push_back({r.id, i});
+    }
+  }
+  for (auto& [tick, step] : steps) plan.steps.push_back(std::move(step));
+
+  PlanSummary& sum = plan.summary;
+  sum.machine_steps = plan.steps.size();
+  for (const Region& r : plan.regions) {
+    sum.layers += r.layers.size();
+    for (const Layer& l : r.layers) {
+      sum.area_passes_mm2 += l.area_mm2;
+      sum.perimeter_mm += l.perimeter_mm;
+    }
+    sum.worst_cusp_mm = std::max(sum.worst_cusp_mm, r.worst_cusp_mm);
+    sum.worst_cusp_reachable_mm = std::max(sum.worst_cusp_reachable_mm, r.worst_cusp_reachable_mm);
+  }
+  return plan;
+}
+
+}  // namespace fdm::slicer

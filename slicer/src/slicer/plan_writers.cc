@@ -1,0 +1,277 @@
+#include "fdm/slicer/plan_writers.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <map>
+
+#include "fdm/common/atomic_file.h"
+
+namespace fdm::slicer {
+namespace {
+
+constexpr double kMmPerInch = 25.4;
+
+void Appendf(std::string& out, const char* format, ...) __attribute__((format(printf, 2, 3)));
+void Appendf(std::string& out, const char* format, ...) {
+  char buf[256];
+  va_list args;
+  va_start(args, format);
+  int n = std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  if (n >= static_cast<int>(sizeof buf)) n = sizeof buf - 1;
+  out.append(buf, static_cast<size_t>(n));
+}
+
+// A colour per thickness: the calibrated thicknesses, thinnest first, get blue, green, orange,
+// red, purple; any other thickness grey.
+std::string ThicknessColour(double thickness_mm, const SlicingParameters& p) {
+  static const char* kPalette[] = {"#2f6fd0", "#2ca25f", "#f08c20", "#d7301f", "#7b3294"};
+  std::vector<double> sorted;
+  for (Length t : p.thicknesses) sorted.push_back(t.mm());
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t i = 0; i < sorted.size() && i < 5; ++i) {
+    if (std::abs(sorted[i] - thickness_mm) < 1e-9) return kPalette[i];
+  }
+  return "#8c8c8c";
+}
+
+// Layers grouped by (tick, thickness), in order: the SSL records.
+std::map<std::pair<int64_t, int64_t>, std::vector<const Layer*>> ByZAndThickness(
+    const BuildPlan& plan) {
+  std::map<std::pair<int64_t, int64_t>, std::vector<const Layer*>> records;
+  for (const Region& r : plan.regions) {
+    const int64_t thickness_ticks = std::llround(r.thickness_mm / plan.tick_mm);
+    for (const Layer& l : r.layers) records[{l.tick, thickness_ticks}].push_back(&l);
+  }
+  return records;
+}
+
+void AppendLe(std::string& out, const void* p, size_t n) {
+  out.append(static_cast<const char*>(p), n);  // the host is little-endian (static_assert'ed)
+}
+
+static_assert(std::endian::native == std::endian::little, "CLI binary is little-endian");
+
+}  // namespace
+
+std::string SslText(const BuildPlan& plan, const std::string& name) {
+  std::string out = "Slice V0\nFILE(" + name + ")\nUNITS(INCH)\nSLICES()\n";
+  for (const auto& [key, layers] : ByZAndThickness(plan)) {
+    const double z = layers[0]->z_top_mm / kMmPerInch;
+    const double dz = layers[0]->thickness_mm / kMmPerInch;
+    Appendf(out, "Z %.5f %.5f\n", z, dz);
+    for (const Layer* l : layers) {
+      for (const Contour& c : l->contours) {
+        for (const Point2& p : c.points) {
+          Appendf(out, "%.5f %.5f\n", p.x / kMmPerInch, p.y / kMmPerInch);
+        }
+        out += c.closed ? "C\n" : "O\n";
+      }
+    }
+  }
+  out += "END\n";
+  return out;
+}
+
+std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
+  const bool binary = encoding == CliEncoding::kBinary;
+  mesh::Box3 box;
+  for (const Region& r : plan.regions) {
+    for (const Layer& l : r.layers) {
+      for (const Contour& c : l.contours) {
+        for (const Point2& p : c.points) box.Add(mesh::Vec3{p.x, p.y, l.z_top_mm});
+      }
+    }
+  }
+  std::string out = "$$HEADERSTART\n";
+  out += binary ? "$$BINARY\n" : "$$ASCII\n";
+  out += "$$UNITS/00000001.000000\n$$VERSION/200\n";
+  char date[16];
+  std::time_t now = std::time(nullptr);
+  std::strftime(date, sizeof date, "%d%m%y", std::gmtime(&now));
+  Appendf(out, "$$DATE/%s\n", date);
+  if (!box.empty()) {
+    Appendf(out, "$$DIMENSION/%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", box.min.x, box.min.y, plan.z0_mm,
+            box.max.x, box.max.y, box.max.z);
+  }
+  Appendf(out, "$$LAYERS/%zu\n", plan.steps.size());
+  for (const Region& r : plan.regions) {
+    Appendf(out, "$$LABEL/%u,part %u slab %u region %u %.4fmm\n", r.id + 1, r.part, r.slab,
+            r.sub_slab, r.thickness_mm);
+  }
+  out += "$$HEADEREND";
+  if (!binary) out += "\n$$GEOMETRYSTART\n";
+  for (const MachineStep& step : plan.steps) {
+    if (binary) {
+      const uint16_t cmd = 127;
+      const float z = static_cast<float>(step.z_mm);
+      AppendLe(out, &cmd, 2);
+      AppendLe(out, &z, 4);
+    } else {
+      Appendf(out, "$$LAYER/%.4f\n", step.z_mm);
+    }
+    for (const LayerRef& ref : step.layers) {
+      const Region& r = plan.regions[ref.region];
+      for (const Contour& c : r.layers[ref.layer].contours) {
+        const int32_t id = static_cast<int32_t>(r.id + 1);
+        const int32_t dir = !c.closed ? 2 : c.is_outer() ? 1 : 0;
+        // CLI closes a polyline by repeating its first point.
+        const int32_t n = static_cast<int32_t>(c.points.size() + (c.closed ? 1 : 0));
+        if (binary) {
+          const uint16_t cmd = 130;
+          AppendLe(out, &cmd, 2);
+          AppendLe(out, &id, 4);
+          AppendLe(out, &dir, 4);
+          AppendLe(out, &n, 4);
+          for (int32_t i = 0; i < n; ++i) {
+            const Point2& p = c.points[static_cast<size_t>(i) % c.points.size()];
+            const float xy[2] = {static_cast<float>(p.x), static_cast<float>(p.y)};
+            AppendLe(out, xy, 8);
+          }
+        } else {
+          Appendf(out, "$$POLYLINE/%d,%d,%d", id, dir, n);
+          for (int32_t i = 0; i < n; ++i) {
+            const Point2& p = c.points[static_cast<size_t>(i) % c.points.size()];
+            Appendf(out, ",%.4f,%.4f", p.x, p.y);
+          }
+          out += '\n';
+        }
+      }
+    }
+  }
+  if (!binary) out += "$$GEOMETRYEND\n";
+  return out;
+}
+
+std::string LayerSvg(const BuildPlan& plan, size_t step_index) {
+  const MachineStep& step = plan.steps.at(step_index);
+  Box2 box;
+  for (const Region& r : plan.regions) {
+    for (const Layer& l : r.layers) {
+      for (const Contour& c : l.contours) box.Add(c.bounds);
+    }
+  }
+  const double margin = 2.0, w = box.max.x - box.min.x + 2 * margin,
+               h = box.max.y - box.min.y + 2 * margin;
+  std::string out;
+  Appendf(out,
+          "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 %.3f %.3f\" "
+          "width=\"%.0fmm\" height=\"%.0fmm\">\n",
+          w, h, w, h);
+  Appendf(out, "<title>z %.4f mm (%.5f in), %zu layers</title>\n", step.z_mm,
+          step.z_mm / kMmPerInch, step.layers.size());
+  for (const LayerRef& ref : step.layers) {
+    const Region& r = plan.regions[ref.region];
+    const std::string colour = ThicknessColour(r.thickness_mm, plan.params);
+    out += "<path fill-rule=\"evenodd\" fill=\"" + colour + "\" fill-opacity=\"0.6\" stroke=\"" +
+           colour + "\" stroke-width=\"0.05\" d=\"";
+    for (const Contour& c : r.layers[ref.layer].contours) {
+      for (size_t i = 0; i < c.points.size(); ++i) {
+        Appendf(out, "%s%.3f %.3f ", i == 0 ? "M" : "L", c.points[i].x - box.min.x + margin,
+                box.max.y - c.points[i].y + margin);
+      }
+      if (c.closed) out += "Z ";
+    }
+    out += "\"/>\n";
+  }
+  out += "</svg>\n";
+  return out;
+}
+
+std::string SideViewSvg(const BuildPlan& plan, double y_mm) {
+  double x_lo = INFINITY, x_hi = -INFINITY, z_hi = plan.z0_mm;
+  struct Band {
+    double x0, x1, z0, z1;
+    double thickness;
+  };
+  std::vector<Band> bands;
+  std::vector<double> xs;
+  for (const Region& r : plan.regions) {
+    for (const Layer& l : r.layers) {
+      // Where the line y = y_mm enters and leaves the layer's material (even-odd over contours).
+      xs.clear();
+      for (const Contour& c : l.contours) {
+        if (!c.closed) continue;
+        for (size_t i = 0, j = c.points.size() - 1; i < c.points.size(); j = i++) {
+          const Point2 a = c.points[i], b = c.points[j];
+          if ((a.y > y_mm) != (b.y > y_mm))
+            xs.push_back(a.x + (y_mm - a.y) * (b.x - a.x) / (b.y - a.y));
+        }
+      }
+      std::sort(xs.begin(), xs.end());
+      for (size_t i = 0; i + 1 < xs.size(); i += 2) {
+        bands.push_back(
+            {xs[i], xs[i + 1], l.z_top_mm - l.thickness_mm, l.z_top_mm, l.thickness_mm});
+        x_lo = std::min(x_lo, xs[i]);
+        x_hi = std::max(x_hi, xs[i + 1]);
+        z_hi = std::max(z_hi, l.z_top_mm);
+      }
+    }
+  }
+  if (bands.empty()) {
+    x_lo = 0;
+    x_hi = 1;
+  }
+  const double margin = 2.0, legend = 10.0;
+  const double w = x_hi - x_lo + 2 * margin, h = z_hi - plan.z0_mm + 2 * margin + legend;
+  std::string out;
+  Appendf(out,
+          "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 %.3f %.3f\" "
+          "width=\"%.0fmm\" height=\"%.0fmm\">\n<rect width=\"100%%\" height=\"100%%\" "
+          "fill=\"white\"/>\n",
+          w, h, w * 4, h * 4);
+  Appendf(out, "<title>side view at y = %.3f mm, %s slicing</title>\n", y_mm,
+          std::string(SlicingMethodName(plan.method)).c_str());
+  for (const Band& b : bands) {
+    const double x = b.x0 - x_lo + margin, y = z_hi - b.z1 + margin;
+    Appendf(out,
+            "<rect x=\"%.4f\" y=\"%.4f\" width=\"%.4f\" height=\"%.4f\" fill=\"%s\"/>"
+            "<line x1=\"%.4f\" y1=\"%.4f\" x2=\"%.4f\" y2=\"%.4f\" stroke=\"black\" "
+            "stroke-width=\"0.02\"/>\n",
+            x, y, b.x1 - b.x0, b.z1 - b.z0, ThicknessColour(b.thickness, plan.params).c_str(), x, y,
+            x + b.x1 - b.x0, y);
+  }
+  // Legend: one swatch per calibrated thickness.
+  double lx = margin;
+  const double ly = z_hi - plan.z0_mm + 2 * margin + 2;
+  for (Length t : plan.params.thicknesses) {
+    Appendf(out,
+            "<rect x=\"%.3f\" y=\"%.3f\" width=\"2.5\" height=\"2.5\" fill=\"%s\"/>"
+            "<text x=\"%.3f\" y=\"%.3f\" font-size=\"2.2\" font-family=\"sans-serif\">"
+            "%.4f in</text>\n",
+            lx, ly, ThicknessColour(t.mm(), plan.params).c_str(), lx + 3.2, ly + 2.2, t.in());
+    lx += 15;
+  }
+  out += "</svg>\n";
+  return out;
+}
+
+Status WritePlanFiles(const BuildPlan& plan, const std::string& dir, const std::string& stem,
+                      double side_view_y_mm, bool layer_svgs) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Status::IoError(dir + ": cannot create the directory: " + ec.message());
+  const std::string base = dir + "/" + stem;
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(base + ".ssl", SslText(plan, stem)));
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(base + ".cli", CliBytes(plan, CliEncoding::kAscii)));
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(base + ".bin.cli", CliBytes(plan, CliEncoding::kBinary)));
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(base + ".side.svg", SideViewSvg(plan, side_view_y_mm)));
+  if (!layer_svgs) return Status::Ok();
+  const std::string layers_dir = base + ".layers";
+  std::filesystem::create_directories(layers_dir, ec);
+  if (ec) return Status::IoError(layers_dir + ": cannot create the directory: " + ec.message());
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/%05zu.svg", i + 1);
+    FDM_RETURN_IF_ERROR(WriteFileAtomically(layers_dir + name, LayerSvg(plan, i)));
+  }
+  return Status::Ok();
+}
+
+}  // namespace fdm::slicer
