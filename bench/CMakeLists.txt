@@ -2,3 +2,6 @@ find_package(benchmark REQUIRED)
 
 add_executable(mesh_bench mesh_bench.cc)
 target_link_libraries(mesh_bench PRIVATE fdm_mesh fdm_meshgen fdm_warnings benchmark::benchmark)
+
+add_executable(slicer_bench slicer_bench.cc)
+target_link_libraries(slicer_bench PRIVATE fdm_slicer fdm_meshgen fdm_warnings benchmark::benchmark)

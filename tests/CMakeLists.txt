@@ -25,6 +25,15 @@ target_link_libraries(mesh_test PRIVATE fdm_mesh fdm_meshgen fdm_warnings GTest:
 target_compile_definitions(mesh_test PRIVATE FDM_SHARED_MODELS="${FDM_SHARED_MODELS}")
 gtest_discover_tests(mesh_test)
 
+add_executable(slicer_test
+  slicer/plane_slicer_test.cc
+  slicer/slab_decomposition_test.cc
+  slicer/build_plan_test.cc
+  slicer/plan_writers_test.cc
+  slicer/build_layout_test.cc)
+target_link_libraries(slicer_test PRIVATE fdm_slicer fdm_meshgen fdm_warnings GTest::gtest_main)
+gtest_discover_tests(slicer_test)
+
 add_subdirectory(fuzz)
 add_subdirectory(cli)
 if(FDM_CALIBDB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/calibdb/CMakeLists.txt)

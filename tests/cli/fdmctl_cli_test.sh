@@ -80,6 +80,40 @@ expect 64 "unknown shape" -- "$fdmctl" generate banana --out "$tmp/b.stl"
 contains "unknown shape 'banana'"
 expect 74 "unwritable output" -- "$fdmctl" generate block --out /nonexistent/dir/b.stl
 
+# Slicing: the two-part build, all methods, files written.
+expect 0 "generate block" -- "$fdmctl" generate block --size 1in --out "$tmp/blk.stl"
+expect 0 "slice all" -- "$fdmctl" slice "$tmp/s.stl" "$tmp/blk.stl" --out "$tmp/out"
+contains "uniform"
+contains "conventional"
+contains "local adaptive deposits"
+for f in local.ssl local.cli local.bin.cli local.side.svg uniform.ssl conventional.ssl; do
+  if [[ -s "$tmp/out/$f" ]]; then passes=$((passes + 1)); else
+    echo "FAIL: slice did not write $f"; failures=$((failures + 1)); fi
+done
+if [[ $(head -1 "$tmp/out/local.ssl") == "Slice V0" ]]; then passes=$((passes + 1)); else
+  echo "FAIL: local.ssl does not start with 'Slice V0'"; failures=$((failures + 1)); fi
+expect 0 "slice json" -- "$fdmctl" slice "$tmp/blk.stl" --method local --json
+if echo "$out" | python3 -c 'import json,sys; d=json.load(sys.stdin); m=d["methods"][0]; assert m["method"]=="local"; assert all(r["alpha"]==2 for r in m["regions_detail"])'; then
+  passes=$((passes + 1))
+else
+  echo "FAIL: slice --json of a block is not all alpha 2"; failures=$((failures + 1))
+fi
+expect 0 "slice explain" -- "$fdmctl" slice "$tmp/blk.stl" --method local --explain
+contains "direct test, certain"
+contains "alpha 2"
+expect 64 "slice bad method" -- "$fdmctl" slice "$tmp/blk.stl" --method fast
+contains "unknown slicing method 'fast'"
+expect 64 "slice length without unit" -- "$fdmctl" slice "$tmp/blk.stl" --l-max 0.03
+contains "has no unit"
+expect 64 "slice impossible thickness" -- "$fdmctl" slice "$tmp/blk.stl" --thicknesses 0.007in
+contains "does not divide L_max"
+expect 64 "slice place count" -- "$fdmctl" slice "$tmp/blk.stl" "$tmp/s.stl" --place 0in,0in
+contains "once per part"
+expect 64 "slice outside envelope" -- "$fdmctl" slice "$tmp/blk.stl" --place 9.5in,0in
+contains "outside the envelope"
+expect 65 "slice malformed" -- "$fdmctl" slice "$tmp/truncated.stl"
+expect 66 "slice missing" -- "$fdmctl" slice "$tmp/none.stl"
+
 if [[ -n "$models" && -d "$models" ]]; then
   expect 65 "shared empty file" -- "$fdmctl" info "$models/broken/empty.stl"
   contains "file is empty"

@@ -14,3 +14,4 @@ function(fdm_fuzz_target name source)
 endfunction()
 
 fdm_fuzz_target(stl_reader_fuzz stl_reader_fuzz.cc fdm_mesh)
+fdm_fuzz_target(slicer_fuzz slicer_fuzz.cc fdm_slicer fdm_meshgen)

@@ -262,16 +262,17 @@ Mesh MakeTouchingBlocks(Vec3 min, double size) {
   return mesh;
 }
 
-Mesh MakeYBranch(Vec3 origin, double scale) {
-  assert(scale > 0.0);
-  // Counter-clockwise in (x, z); as a 3-D face its normal is x cross z = -y.
-  const std::vector<Point2> polygon = {{-1, 0}, {1, 0},  {1, 2},  {3, 5}, {1, 5},
-                                       {0, 3},  {-1, 5}, {-3, 5}, {-1, 2}};
+Mesh MakeExtrusionXZ(const std::vector<std::array<double, 2>>& polygon_xz, double y_min,
+                     double y_max) {
+  assert(polygon_xz.size() >= 3 && y_max > y_min);
+  std::vector<Point2> polygon;
+  for (const auto& p : polygon_xz) polygon.push_back({p[0], p[1]});
   const uint32_t n = static_cast<uint32_t>(polygon.size());
   Mesh mesh;
-  // Vertices 0 .. n - 1 are the front cap (y = origin.y - scale), n .. 2n - 1 the back cap.
-  for (double y : {-scale, scale}) {
-    for (Point2 p : polygon) mesh.vertices.push_back(origin + Vec3{p.u * scale, y, p.v * scale});
+  // Vertices 0 .. n - 1 are the front cap (y = y_min), n .. 2n - 1 the back cap. Counter-
+  // clockwise in (x, z) means the front cap's normal is x cross z = -y.
+  for (double y : {y_min, y_max}) {
+    for (Point2 p : polygon) mesh.vertices.push_back(Vec3{p.u, y, p.v});
   }
   for (const Facet& t : Triangulate(polygon)) {
     mesh.facets.push_back(t);                               // front, facing -y
@@ -282,6 +283,14 @@ Mesh MakeYBranch(Vec3 origin, double scale) {
     AddQuad(mesh, k, k + n, next + n, next);
   }
   return mesh;
+}
+
+Mesh MakeYBranch(Vec3 origin, double scale) {
+  assert(scale > 0.0);
+  std::vector<std::array<double, 2>> polygon = {{-1, 0}, {1, 0},  {1, 2},  {3, 5}, {1, 5},
+                                                {0, 3},  {-1, 5}, {-3, 5}, {-1, 2}};
+  for (auto& p : polygon) p = {origin.x + p[0] * scale, origin.z + p[1] * scale};
+  return MakeExtrusionXZ(polygon, origin.y - scale, origin.y + scale);
 }
 
 Mesh MakeBowTie(Vec3 min, double size) {

@@ -8,7 +8,7 @@
 namespace fdm::slicer {
 namespace {
 
-constexpr float kHorizontal = 1.0f - 1e-6f;
+constexpr double kHorizontal = 1.0 - 1e-6;
 
 // The alpha each sub-slab gets under `method`, indexed [slab][sub_slab].
 std::vector<std::vector<int>> ChooseAlphas(const SlabDecomposition& d, SlicingMethod method) {

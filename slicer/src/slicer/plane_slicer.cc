@@ -16,7 +16,7 @@ PlaneSlicer::PlaneSlicer(const mesh::PreparedMesh& part) : part_(part) {
   z_max_.resize(nf);
   visited_.assign(nf, 0);
   for (uint32_t f = 0; f < nf; ++f) {
-    abs_nz_[f] = static_cast<float>(std::abs(mesh::FacetNormal(m, f).z));
+    abs_nz_[f] = std::abs(mesh::FacetNormal(m, f).z);
     double a = m.corner(f, 0).z, b = m.corner(f, 1).z, c = m.corner(f, 2).z;
     z_min_[f] = std::min({a, b, c});
     z_max_[f] = std::max({a, b, c});
@@ -33,6 +33,10 @@ bool PlaneSlicer::Above(uint32_t vertex) const {
 Point2 PlaneSlicer::EdgePoint(uint32_t a, uint32_t b) const {
   if (b < a) std::swap(a, b);
   const mesh::Vec3 p = part_.mesh.vertices[a], q = part_.mesh.vertices[b];
+  // A vertex on the plane is the crossing itself, exactly (interpolating would be off by an ulp
+  // and break the contour's dedup of repeated points).
+  if (p.z == z_) return {p.x, p.y};
+  if (q.z == z_) return {q.x, q.y};
   const double t = (z_ - p.z) / (q.z - p.z);
   return {p.x + t * (q.x - p.x), p.y + t * (q.y - p.y)};
 }
@@ -120,7 +124,7 @@ void PlaneSlicer::Finish(Contour& c) const {
   }
   c.area_mm2 = c.closed ? SignedArea(c.points) : 0.0;
   c.bounds = BoundsOf(c.points);
-  for (uint32_t f : c.facets) c.max_abs_nz = std::max(c.max_abs_nz, double{abs_nz_[f]});
+  for (uint32_t f : c.facets) c.max_abs_nz = std::max(c.max_abs_nz, abs_nz_[f]);
 }
 
 std::vector<Contour> PlaneSlicer::Slice(double z, SectionSide side,

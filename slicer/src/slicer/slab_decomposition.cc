@@ -9,8 +9,8 @@
 namespace fdm::slicer {
 namespace {
 
-constexpr float kHorizontal = 1.0f - 1e-6f;  // |n_z| above this: a horizontal facet
-constexpr double kClipperScale = 1e6;        // Clipper works in integers: nanometres
+constexpr double kHorizontal = 1.0 - 1e-6;  // |n_z| above this: a horizontal facet
+constexpr double kClipperScale = 1e6;       // Clipper works in integers: nanometres
 
 class UnionFind {
  public:
@@ -268,8 +268,8 @@ class Decomposer {
     for (uint32_t f : facets) {
       SubSlab& s = sub_slab_of(local_[f]);
       s.facets.push_back(f);
-      float nz = slicer_.abs_nz(f);
-      if (nz < kHorizontal) s.max_abs_nz = std::max(s.max_abs_nz, double{nz});
+      const double nz = slicer_.abs_nz(f);
+      if (nz < kHorizontal) s.max_abs_nz = std::max(s.max_abs_nz, nz);
       if (s.shell == mesh::kNoShell) s.shell = part_.shells.facet_shell[f];
     }
     // Pieces made only of horizontal facets lying in the slab's interior are flat sheets of no

@@ -6,6 +6,7 @@
 // arguments (non-positive sizes, too few segments) are bugs and assert.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -42,6 +43,11 @@ Mesh MakeHollowBox(Vec3 min, Vec3 max, double wall);
 // Two cubes of edge `size` sharing the face x = min.x + size (same diagonal): 12 vertices, 24
 // facets.
 Mesh MakeTouchingBlocks(Vec3 min, double size);
+
+// A prism: the simple polygon given counter-clockwise in (x, z) extruded along y from y_min to
+// y_max. Caps are ear-clipped. Any profile (a C, an S, a comb) becomes a closed single shell.
+Mesh MakeExtrusionXZ(const std::vector<std::array<double, 2>>& polygon_xz, double y_min,
+                     double y_max);
 
 // A Y-shaped prism: the xz polygon (-1,0),(1,0),(1,2),(3,5),(1,5),(0,3),(-1,5),(-3,5),(-1,2) times
 // `scale` from `origin`, y from origin.y - scale to origin.y + scale: 18 vertices, 32 facets.

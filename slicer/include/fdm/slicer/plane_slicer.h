@@ -56,7 +56,7 @@ class PlaneSlicer {
   std::vector<Contour> SliceAll(double z, SectionSide side);
 
   // Per-facet data the slicer computed once: |n_z| and the facet's z range, in millimetres.
-  float abs_nz(uint32_t facet) const { return abs_nz_[facet]; }
+  double abs_nz(uint32_t facet) const { return abs_nz_[facet]; }
   double z_min(uint32_t facet) const { return z_min_[facet]; }
   double z_max(uint32_t facet) const { return z_max_[facet]; }
   const mesh::PreparedMesh& part() const { return part_; }
@@ -70,7 +70,7 @@ class PlaneSlicer {
   void Finish(Contour& c) const;
 
   const mesh::PreparedMesh& part_;
-  LargeVector<float> abs_nz_;
+  LargeVector<double> abs_nz_;
   LargeVector<double> z_min_;
   LargeVector<double> z_max_;
   LargeVector<uint32_t> visited_;  // == stamp_ when visited in the current slice

@@ -1,0 +1,286 @@
+#include "calib_output.h"
+
+#include <cstdio>
+
+namespace fdm::cli {
+namespace {
+
+using calibdb::FlowModelKind;
+
+constexpr double kMm3PerIn3 = kMillimetresPerInch * kMillimetresPerInch * kMillimetresPerInch;
+
+std::string Printf(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string Printf(const char* format, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  return buf;
+}
+
+std::string Pad(std::string s, size_t width) {
+  if (s.size() < width) s.resize(width, ' ');
+  return s;
+}
+
+std::string Temp(double c) { return Printf("%g C", c); }
+
+}  // namespace
+
+std::string Len(Length length, LengthUnit unit, int extra_decimals) {
+  return FormatLength(length, unit, 4 + extra_decimals);
+}
+
+std::string Flow(double flow_mm3_per_s, LengthUnit unit) {
+  if (unit == LengthUnit::kInch) return Printf("%.4gin3/s", flow_mm3_per_s / kMm3PerIn3);
+  return Printf("%.4gmm3/s", flow_mm3_per_s);
+}
+
+std::string FormatProfile(const calibdb::Profile& p, LengthUnit unit) {
+  std::string out = "profile " + p.name + "\n";
+  out += "  machine   " + p.machine.name + " (" + p.machine.model + ")\n";
+  out += "  material  " + p.material.name +
+         (p.material.description.empty() ? "" : " (" + p.material.description + ")") + "\n";
+  out += "  nozzle    " + p.nozzle.name + ", tip " + Len(p.nozzle.tip_diameter, unit) +
+         ", layers " + Len(p.nozzle.min_layer, unit) + " to " + Len(p.nozzle.max_layer, unit) +
+         ", roads " + Len(p.nozzle.min_road_width, unit) + " to " +
+         Len(p.nozzle.max_road_width, unit) + "\n";
+  out += "  liquefier " + Temp(p.liquefier_c) + ", chamber " + Temp(p.chamber_c) + ", head speed " +
+         Len(Length::Mm(p.head_speed_mm_per_s), unit) + "/s, " +
+         std::string(calibdb::BuildStyleName(p.style)) + "\n";
+  return out;
+}
+
+std::string FormatRun(const calibdb::CalibrationRun& r) {
+  std::string out = "run " + std::to_string(r.id) + " (uid " + r.uid + ")\n";
+  out += "  profile        " + r.profile + "\n";
+  out += "  parameter set  " + calibdb::FormatParameterSet(r.parameters) + "\n";
+  out += "  created        " + r.created_at + " by " + r.operator_name + "\n";
+  if (!r.notes.empty()) out += "  notes          " + r.notes + "\n";
+  out += "  measurements   " + std::to_string(r.measurements) + "\n";
+  return out;
+}
+
+std::string FormatPlan(const calibdb::CalibrationBlockPlan& plan, const slicer::FlowModel* model,
+                       LengthUnit unit) {
+  std::string out = "calibration block " + Len(plan.size_x, unit) + " x " +
+                    Len(plan.size_y, unit) + " x " + Len(plan.size_z, unit) + ", " +
+                    std::to_string(plan.layers.size()) + " layers, bottom to top:\n";
+  out += "  band  thickness  layers  z from     z to       road width  flow\n";
+  double base = 0.0;
+  for (size_t b = 0; b < plan.bands.size(); ++b) {
+    const calibdb::LayerBand& band = plan.bands[b];
+    const double top = base + band.layers * band.thickness.mm();
+    std::string flow = "-";
+    if (model) {
+      Result<double> q = model->FlowRate(band.thickness, band.road_width);
+      flow = q ? Flow(*q, unit) : "outside the active curve";
+    }
+    out += "  " + Pad(std::to_string(b + 1), 6) + Pad(Len(band.thickness, unit), 11) +
+           Pad(std::to_string(band.layers), 8) + Pad(Len(Length::Mm(base), unit), 11) +
+           Pad(Len(Length::Mm(top), unit), 11) + Pad(Len(band.road_width, unit), 12) + flow +
+           "\n";
+    base = top;
+  }
+  return out;
+}
+
+std::string FormatMeasurements(const std::vector<calibdb::Measurement>& ms, LengthUnit unit) {
+  if (ms.empty()) return "no measurements yet\n";
+  std::string out = "  id     thickness  flow           width      z          position / quality\n";
+  for (const calibdb::Measurement& m : ms) {
+    std::string note = m.position;
+    if (!m.quality.empty()) note += (note.empty() ? "" : "; ") + m.quality;
+    out += "  " + Pad(std::to_string(m.id), 7) + Pad(Len(m.thickness, unit), 11) +
+           Pad(Flow(m.flow_mm3_per_s, unit), 15) + Pad(Len(m.width, unit), 11) +
+           Pad(m.z ? Len(*m.z, unit) : "-", 11) + note + "\n";
+  }
+  return out;
+}
+
+std::string FormatFit(const calibdb::FitRecord& fit, LengthUnit unit) {
+  std::string out = "fit " + std::to_string(fit.id) + " of profile " + fit.profile + ": " +
+                    std::string(calibdb::FlowModelKindName(fit.model)) + ", " +
+                    std::string(calibdb::FitOriginName(fit.origin)) + ", " +
+                    (fit.active ? "ACTIVE" : "not active") + "\n";
+  out += "  stored " + fit.created_at + " by " + fit.operator_name + " (uid " + fit.uid + ")\n";
+  if (fit.origin == calibdb::FitOrigin::kDefault) {
+    out += "  DEFAULTS, not measurements: derived from volume conservation and vendor limits\n";
+  }
+  if (!fit.notes.empty()) out += "  notes: " + fit.notes + "\n";
+  if (fit.rms_mm) {
+    out += "  " + std::to_string(fit.points) + " points, rms residual " +
+           Len(Length::Mm(*fit.rms_mm), unit, 1) + "\n";
+  }
+  if (!fit.run_uids.empty()) {
+    out += "  from runs";
+    for (const std::string& u : fit.run_uids) out += " " + u;
+    out += "\n";
+  }
+  if (fit.model == FlowModelKind::kContinuous && !fit.curves.empty()) {
+    const calibdb::ContinuousCoefficients& k = fit.curves.front().curve.coefficients();
+    out += Printf("  w = (Q / (h v)) (k0 + k1 h) + c0 + c1 h with k0 = %.6g, k1 = %.6g/mm, "
+                  "c0 = %.6gmm, c1 = %.6g\n",
+                  k.k0, k.k1_per_mm, k.c0_mm, k.c1);
+  }
+  out += "  thickness  valid widths           flows                      points  rms resid.  "
+         "max resid.\n";
+  for (const calibdb::StoredCurve& sc : fit.curves) {
+    const calibdb::FlowCurve& c = sc.curve;
+    std::string row = "  " + Pad(Len(c.thickness(), unit), 11) +
+                      Pad(Len(c.min_width(), unit) + " to " + Len(c.max_width(), unit), 23) +
+                      Pad(Flow(c.min_flow_mm3_per_s(), unit) + " to " +
+                              Flow(c.max_flow_mm3_per_s(), unit),
+                          27);
+    if (sc.residual) {
+      row += Pad(std::to_string(sc.residual->points), 8) +
+             Pad(Len(Length::Mm(sc.residual->rms_mm), unit, 1), 12) +
+             Len(Length::Mm(sc.residual->max_abs_mm), unit, 1);
+    } else {
+      row += "-";
+    }
+    out += row + "\n";
+  }
+  return out;
+}
+
+std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, LengthUnit unit) {
+  if (steps.empty()) return "  (one thickness: no steps)\n";
+  std::string out =
+      "  width step between adjacent thicknesses at equal flow (at the boundary sqrt(h1 h2)):\n";
+  for (const calibdb::ThicknessStep& s : steps) {
+    out += "  " + Len(s.lower, unit) + " -> " + Len(s.upper, unit) + "  ";
+    if (!s.common_flow) {
+      out += "no flow rate common to both curves\n";
+      continue;
+    }
+    out += Printf("step %+.*f%s at %s, max |step| %s over %s to %s\n",
+                  unit == LengthUnit::kInch ? 5 : 4, s.step_at_mid.In(unit),
+                  std::string(LengthUnitSymbol(unit)).c_str(),
+                  Flow(s.mid_flow_mm3_per_s, unit).c_str(), Len(s.max_abs_step, unit, 1).c_str(),
+                  Flow(s.min_flow_mm3_per_s, unit).c_str(),
+                  Flow(s.max_flow_mm3_per_s, unit).c_str());
+  }
+  return out;
+}
+
+void WriteProfileJson(JsonWriter& w, const calibdb::Profile& p) {
+  w.BeginObject().Member("id", p.id).Member("name", p.name);
+  w.Member("machine", p.machine.name).Member("material", p.material.name);
+  w.Member("nozzle", p.nozzle.name).Member("nozzle_tip_mm", p.nozzle.tip_diameter.mm());
+  w.Member("min_layer_mm", p.nozzle.min_layer.mm()).Member("max_layer_mm", p.nozzle.max_layer.mm());
+  w.Member("min_road_width_mm", p.nozzle.min_road_width.mm());
+  w.Member("max_road_width_mm", p.nozzle.max_road_width.mm());
+  w.Member("liquefier_c", p.liquefier_c).Member("chamber_c", p.chamber_c);
+  w.Member("head_speed_mm_per_s", p.head_speed_mm_per_s);
+  w.Member("build_style", calibdb::BuildStyleName(p.style)).Member("created_at", p.created_at);
+  w.EndObject();
+}
+
+void WriteRunJson(JsonWriter& w, const calibdb::CalibrationRun& r) {
+  w.BeginObject().Member("id", r.id).Member("uid", r.uid).Member("profile", r.profile);
+  w.Member("parameter_set", calibdb::FormatParameterSet(r.parameters));
+  w.Member("liquefier_c", r.parameters.liquefier_c).Member("chamber_c", r.parameters.chamber_c);
+  w.Member("build_style", calibdb::BuildStyleName(r.parameters.style));
+  w.Member("flow_setting", calibdb::FlowSettingName(r.parameters.flow));
+  w.Member("created_at", r.created_at).Member("operator", r.operator_name);
+  w.Member("notes", r.notes).Member("measurements", r.measurements).EndObject();
+}
+
+void WritePlanJson(JsonWriter& w, const calibdb::CalibrationBlockPlan& plan,
+                   const slicer::FlowModel* model) {
+  w.BeginObject().Member("size_x_mm", plan.size_x.mm()).Member("size_y_mm", plan.size_y.mm());
+  w.Member("size_z_mm", plan.size_z.mm()).Key("bands").BeginArray();
+  for (const calibdb::LayerBand& b : plan.bands) {
+    w.BeginObject().Member("thickness_mm", b.thickness.mm()).Member("layers", b.layers);
+    w.Member("road_width_mm", b.road_width.mm()).Key("flow_mm3_per_s");
+    Result<double> q = model ? model->FlowRate(b.thickness, b.road_width)
+                             : Result<double>(Status::NotFound("no model"));
+    if (q) {
+      w.Number(*q);
+    } else {
+      w.Null();
+    }
+    w.EndObject();
+  }
+  w.EndArray().Key("layers").BeginArray();
+  for (const calibdb::PlannedLayer& l : plan.layers) {
+    w.BeginObject().Member("z_top_mm", l.z_top.mm()).Member("thickness_mm", l.thickness.mm());
+    w.Member("band", l.band).EndObject();
+  }
+  w.EndArray().EndObject();
+}
+
+void WriteMeasurementJson(JsonWriter& w, const calibdb::Measurement& m) {
+  w.BeginObject().Member("id", m.id).Member("run_id", m.run_id);
+  w.Member("layer_thickness_mm", m.thickness.mm()).Member("flow_mm3_per_s", m.flow_mm3_per_s);
+  w.Member("road_width_mm", m.width.mm()).Member("position", m.position).Key("z_mm");
+  if (m.z) {
+    w.Number(m.z->mm());
+  } else {
+    w.Null();
+  }
+  w.Member("quality", m.quality).Member("measured_at", m.measured_at);
+  w.Member("operator", m.operator_name).EndObject();
+}
+
+void WriteFitJson(JsonWriter& w, const calibdb::FitRecord& fit) {
+  w.BeginObject().Member("id", fit.id).Member("uid", fit.uid).Member("profile", fit.profile);
+  w.Member("model", calibdb::FlowModelKindName(fit.model));
+  w.Member("origin", calibdb::FitOriginName(fit.origin)).Member("active", fit.active);
+  w.Member("created_at", fit.created_at).Member("operator", fit.operator_name);
+  w.Member("notes", fit.notes).Member("points", fit.points).Key("rms_residual_mm");
+  if (fit.rms_mm) {
+    w.Number(*fit.rms_mm);
+  } else {
+    w.Null();
+  }
+  w.Key("run_uids").BeginArray();
+  for (const std::string& u : fit.run_uids) w.String(u);
+  w.EndArray().Key("curves").BeginArray();
+  for (const calibdb::StoredCurve& sc : fit.curves) {
+    const calibdb::FlowCurve& c = sc.curve;
+    w.BeginObject().Member("layer_thickness_mm", c.thickness().mm());
+    w.Member("min_width_mm", c.min_width().mm()).Member("max_width_mm", c.max_width().mm());
+    w.Member("min_flow_mm3_per_s", c.min_flow_mm3_per_s());
+    w.Member("max_flow_mm3_per_s", c.max_flow_mm3_per_s());
+    if (c.kind() == FlowModelKind::kContinuous) {
+      const calibdb::ContinuousCoefficients& k = c.coefficients();
+      w.Member("k0", k.k0).Member("k1_per_mm", k.k1_per_mm).Member("c0_mm", k.c0_mm);
+      w.Member("c1", k.c1);
+    } else {
+      w.Key("knots").BeginArray();
+      for (const calibdb::FlowKnot& kn : c.knots()) {
+        w.BeginObject().Member("flow_mm3_per_s", kn.flow_mm3_per_s);
+        w.Member("road_width_mm", kn.width_mm).EndObject();
+      }
+      w.EndArray();
+    }
+    if (sc.residual) {
+      w.Member("points", sc.residual->points).Member("rms_residual_mm", sc.residual->rms_mm);
+      w.Member("max_residual_mm", sc.residual->max_abs_mm);
+    }
+    w.EndObject();
+  }
+  w.EndArray().EndObject();
+}
+
+void WriteStepsJson(JsonWriter& w, const std::vector<calibdb::ThicknessStep>& steps) {
+  w.BeginArray();
+  for (const calibdb::ThicknessStep& s : steps) {
+    w.BeginObject().Member("lower_mm", s.lower.mm()).Member("upper_mm", s.upper.mm());
+    w.Member("boundary_mm", s.boundary.mm()).Member("common_flow", s.common_flow);
+    if (s.common_flow) {
+      w.Member("min_flow_mm3_per_s", s.min_flow_mm3_per_s);
+      w.Member("max_flow_mm3_per_s", s.max_flow_mm3_per_s);
+      w.Member("mid_flow_mm3_per_s", s.mid_flow_mm3_per_s);
+      w.Member("step_at_mid_mm", s.step_at_mid.mm());
+      w.Member("max_abs_step_mm", s.max_abs_step.mm());
+    }
+    w.EndObject();
+  }
+  w.EndArray();
+}
+
+}  // namespace fdm::cli

@@ -1,0 +1,40 @@
+// Printing for fdmctl calib: lengths and flows in the unit the user chose, and the JSON forms of
+// the calibration records (always millimetres, with the unit in every key).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fdm/calibdb/calibration_block.h"
+#include "fdm/calibdb/records.h"
+#include "fdm/calibdb/thickness_steps.h"
+#include "fdm/common/json_writer.h"
+#include "fdm/common/units.h"
+#include "fdm/slicer/flow_model.h"
+
+namespace fdm::cli {
+
+// "0.0050in" / "0.1270mm"; `decimals` past the unit's usual four when asked.
+std::string Len(Length length, LengthUnit unit, int extra_decimals = 0);
+// "1.234mm3/s" or "7.53e-05in3/s".
+std::string Flow(double flow_mm3_per_s, LengthUnit unit);
+
+// Text blocks.
+std::string FormatProfile(const calibdb::Profile& p, LengthUnit unit);
+std::string FormatRun(const calibdb::CalibrationRun& r);
+std::string FormatPlan(const calibdb::CalibrationBlockPlan& plan, const slicer::FlowModel* model,
+                       LengthUnit unit);
+std::string FormatMeasurements(const std::vector<calibdb::Measurement>& ms, LengthUnit unit);
+std::string FormatFit(const calibdb::FitRecord& fit, LengthUnit unit);
+std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, LengthUnit unit);
+
+// JSON members and values.
+void WriteProfileJson(JsonWriter& w, const calibdb::Profile& p);
+void WriteRunJson(JsonWriter& w, const calibdb::CalibrationRun& r);
+void WritePlanJson(JsonWriter& w, const calibdb::CalibrationBlockPlan& plan,
+                   const slicer::FlowModel* model);
+void WriteMeasurementJson(JsonWriter& w, const calibdb::Measurement& m);
+void WriteFitJson(JsonWriter& w, const calibdb::FitRecord& fit);
+void WriteStepsJson(JsonWriter& w, const std::vector<calibdb::ThicknessStep>& steps);
+
+}  // namespace fdm::cli

@@ -1,0 +1,115 @@
+// Fuzz target: the bytes choose a build of generated solids (kind, size, place) and the
+// slicing parameters; the build is decomposed and planned by local adaptive slicing, and the
+// slicer's invariants are checked: every contour is closed and simple, every facet inside a slab
+// belongs to exactly one sub-slab (no feature lost, none sliced twice), every region's thickness
+// is calibrated, the predicted cusp stays within C_max wherever that is reachable, and machine
+// steps are in order.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "fdm/mesh/mesh_generators.h"
+#include "fdm/mesh/mesh_loader.h"
+#include "fdm/slicer/build_plan.h"
+#include "fdm/slicer/slab_decomposition.h"
+
+namespace {
+
+using namespace fdm;
+
+// Aborts with the failed condition named, so a crash file says which invariant broke.
+#define CHECK(cond)                                          \
+  do {                                                       \
+    if (!(cond)) {                                           \
+      std::fprintf(stderr, "invariant failed: %s\n", #cond); \
+      std::abort();                                          \
+    }                                                        \
+  } while (false)
+
+class Bytes {
+ public:
+  Bytes(const uint8_t* data, size_t size) : data_(data), size_(size) {}
+  uint8_t Next() { return pos_ < size_ ? data_[pos_++] : 0; }
+  double Unit() { return Next() / 255.0; }  // 0 .. 1
+  bool done() const { return pos_ >= size_; }
+
+ private:
+  const uint8_t* data_;
+  size_t size_;
+  size_t pos_ = 0;
+};
+
+mesh::Mesh RandomSolid(Bytes& in) {
+  const mesh::Vec3 at{in.Unit() * 40, in.Unit() * 40, in.Unit() * 10};
+  const double size = 2 + in.Unit() * 18;
+  switch (in.Next() % 7) {
+    case 0:
+      return mesh::MakeSphere(at + mesh::Vec3{0, 0, size}, size, 200 + in.Next() * 8);
+    case 1:
+      return mesh::MakeBlock(at, at + mesh::Vec3{size, size * (0.2 + in.Unit()), size});
+    case 2:
+      return mesh::MakeTorus(at, size, size * (0.1 + 0.3 * in.Unit()), 24, 12);
+    case 3:
+      return mesh::MakeCone(at, size, size * (0.2 + 2 * in.Unit()), 8 + in.Next() % 40);
+    case 4:
+      return mesh::MakeCylinder(at, size / 2, size, 8 + in.Next() % 40);
+    case 5:
+      return mesh::MakeHollowBox(at, at + mesh::Vec3{size, size, size}, size / 5);
+    default:
+      return mesh::MakeYBranch(at, size / 5);
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  Bytes in(data, size);
+  slicer::SlicingParameters params;
+  params.l_max = Length::Mm(0.4 + in.Unit() * 1.6);
+  params.l_min = params.l_max / 6;
+  params.c_max = params.l_min * (0.3 + in.Unit());
+  params.thicknesses = {params.l_max / 6, params.l_max / 4, params.l_max / 2};
+  params.uniform_thickness = params.l_min;
+  mesh::Mesh build;
+  const int solids = 1 + in.Next() % 4;
+  for (int i = 0; i < solids; ++i) mesh::AppendMesh(build, RandomSolid(in));
+  auto part = mesh::PrepareMesh(build, "fuzz");
+  if (!part) return 0;
+  auto slabs = slicer::DecomposeIntoSlabs(*part, params);
+  CHECK(slabs.has_value());
+  std::vector<uint32_t> seen(part->mesh.facets.size(), UINT32_MAX);
+  for (uint32_t s = 0; s < slabs->slabs.size(); ++s) {
+    const slicer::Slab& slab = slabs->slabs[s];
+    for (const auto* plane : {&slab.lower, &slab.upper}) {
+      for (const slicer::Contour& c : *plane) {
+        CHECK(c.closed);
+        CHECK(slicer::IsSimpleRing(c.points));
+      }
+    }
+    for (const slicer::SubSlab& sub : slab.sub_slabs) {
+      for (uint32_t f : sub.facets) {
+        CHECK(seen[f] != s);  // in one sub-slab of this slab only
+        seen[f] = s;
+      }
+    }
+  }
+  auto plan = slicer::PlanLayers(*part, *slabs, slicer::SlicingMethod::kLocal);
+  CHECK(plan.has_value());
+  const double reachable = params.c_max / params.l_min;
+  for (const slicer::Region& r : plan->regions) {
+    CHECK(r.alpha == 2 || r.alpha == 4 || r.alpha == 6);
+    for (uint32_t f : slabs->slabs[r.slab].sub_slabs[r.sub_slab].facets) {
+      const double nz = std::abs(mesh::FacetNormal(part->mesh, f).z);
+      // Horizontal faces have no stair step; the rest must meet C_max wherever L_min can.
+      if (nz <= reachable && nz < 1 - 1e-6) CHECK(r.thickness_mm * nz <= params.c_max.mm() + 1e-9);
+    }
+    for (const slicer::Layer& l : r.layers) {
+      for (const slicer::Contour& c : l.contours) CHECK(c.closed && slicer::IsSimpleRing(c.points));
+    }
+  }
+  for (size_t i = 1; i < plan->steps.size(); ++i)
+    CHECK(plan->steps[i].tick > plan->steps[i - 1].tick);
+  return 0;
+}

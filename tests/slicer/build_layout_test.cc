@@ -1,0 +1,51 @@
+#include "fdm/slicer/build_layout.h"
+
+#include <gtest/gtest.h>
+
+#include "slicer_test_util.h"
+
+namespace fdm::slicer {
+namespace {
+
+using testing::kIn;
+using testing::Prepare;
+
+TEST(BuildLayout, PlacesPartsInARowOnThePlatform) {
+  std::vector<PartPlacement> parts;
+  parts.push_back({"a", Prepare(mesh::MakeSphere({5, 5, 5}, 10, 2000)), {}});
+  parts.push_back({"b", Prepare(mesh::MakeBlock({-3, -3, -3}, {7, 7, 7})), {}});
+  Result<Build> b = LayOutBuild(std::move(parts));
+  ASSERT_TRUE(b) << b.error().message();
+  ASSERT_EQ(b->parts.size(), 2u);
+  EXPECT_NEAR(b->parts[0].bounds_mm.min.x, 0.0, 1e-9);
+  EXPECT_NEAR(b->parts[0].bounds_mm.min.z, 0.0, 1e-9);
+  EXPECT_NEAR(b->parts[1].bounds_mm.min.x, b->parts[0].bounds_mm.max.x + 0.25 * kIn, 1e-9);
+  EXPECT_NEAR(b->parts[1].bounds_mm.min.z, 0.0, 1e-9);
+  ASSERT_EQ(b->shell_part.size(), 2u);
+  EXPECT_EQ(b->shell_part[0], 0u);
+  EXPECT_EQ(b->shell_part[1], 1u);
+  EXPECT_TRUE(b->mesh.watertight());
+}
+
+TEST(BuildLayout, ExplicitOffsetsAndTouchingParts) {
+  std::vector<PartPlacement> parts;
+  parts.push_back({"a", Prepare(mesh::MakeBlock({0, 0, 0}, {10, 10, 10})), mesh::Vec3{0, 0, 0}});
+  parts.push_back({"b", Prepare(mesh::MakeBlock({0, 0, 0}, {10, 10, 10})), mesh::Vec3{10, 0, 0}});
+  Result<Build> b = LayOutBuild(std::move(parts));
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->mesh.shells.shells.size(), 2u);  // touching, not merged
+  EXPECT_EQ(b->shell_part[1], 1u);
+}
+
+TEST(BuildLayout, RefusesPartsOutsideTheEnvelope) {
+  std::vector<PartPlacement> parts;
+  parts.push_back({"big.stl", Prepare(mesh::MakeBlock({0, 0, 0}, {300, 10, 10})), {}});
+  Result<Build> b = LayOutBuild(std::move(parts));
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.error().message().find("big.stl"), std::string::npos);
+  EXPECT_NE(b.error().message().find("outside the envelope"), std::string::npos);
+  EXPECT_FALSE(LayOutBuild({}));
+}
+
+}  // namespace
+}  // namespace fdm::slicer
