@@ -124,14 +124,29 @@ TEST(Topology, FlippingKeepsTopologyInStepWithARebuild) {
 
 TEST(Topology, FindsDuplicateFacetsButNotOppositeTwins) {
   Mesh m = MakeBlock({0, 0, 0}, {1, 1, 1});
-  const Facet f0 = m.facets[0], f1 = m.facets[1];
-  m.facets.push_back({f0[1], f0[2], f0[0]});  // facet 0 again, rotated: a duplicate
-  m.facets.push_back({f1[0], f1[2], f1[1]});  // facet 1 reversed: a twin, as where parts touch
+  const Facet f0 = m.facets[0];
+  // A facet of the opposite face: it shares no vertex with facet 0.
+  Facet far{};
+  for (const Facet& f : m.facets) {
+    bool shares = false;
+    for (uint32_t v : f) shares |= v == f0[0] || v == f0[1] || v == f0[2];
+    if (!shares) far = f;
+  }
+  m.facets.push_back({f0[1], f0[2], f0[0]});     // facet 0 again, rotated: a duplicate
+  m.facets.push_back({far[0], far[2], far[1]});  // reversed: a twin, as where parts touch
   MeshTopology t = MeshTopology::Build(m);
   EXPECT_EQ(FindDuplicateFacets(m, t), std::vector<uint32_t>{12});
   PreparedMesh p = Prepare(m);
   EXPECT_EQ(p.report.duplicate_facets_removed, 1u);
   EXPECT_EQ(p.mesh.facets.size(), 13u);
+}
+
+TEST(Topology, KeepsACopyThatASecondSolidNeeds) {
+  // Two blocks of different depth sharing their front face: both copies of it are needed.
+  Mesh m = MakeBlock({0, 0, 0}, {10, 10, 10});
+  AppendMesh(m, MakeBlock({0, 0, 0}, {10, 5, 10}));
+  PreparedMesh p = Prepare(m);
+  EXPECT_EQ(p.report.duplicate_facets_removed, 0u);
 }
 
 TEST(Topology, InconsistentWindingShowsAsSameDirectionEdges) {

@@ -123,9 +123,16 @@ std::vector<uint32_t> FindDuplicateFacets(const Mesh& mesh, const MeshTopology& 
     for (size_t i = 0; i < sides.size(); ++i) {
       for (size_t j = i + 1; j < sides.size(); ++j) {
         if (starts_at(sides[i]) != starts_at(sides[j])) continue;
-        if (same_cycle(sides[i].facet(), sides[j].facet())) {
-          duplicates.push_back(std::max(sides[i].facet(), sides[j].facet()));
+        if (!same_cycle(sides[i].facet(), sides[j].facet())) continue;
+        // Only a surplus copy is dropped: one whose every edge has an odd number of sides, so
+        // the edge is left paired. Two solids that each need the face (overlapping parts
+        // sharing it) keep both copies.
+        const uint32_t dup = std::max(sides[i].facet(), sides[j].facet());
+        bool surplus = true;
+        for (uint32_t k = 0; k < 3; ++k) {
+          surplus &= topology.edge_facet_count(topology.facet_edge(dup, k)) % 2 == 1;
         }
+        if (surplus) duplicates.push_back(dup);
       }
     }
   }

@@ -100,9 +100,11 @@ class MeshTopology {
   uint64_t unpaired_sides_ = 0;
 };
 
-// Facets that repeat an earlier facet: the same three vertices in the same cyclic order. Returns
-// the later facet of each such pair, in increasing order. A twin wound the other way is not a
-// duplicate (two parts sharing a face have such twins).
+// Facets that repeat an earlier facet: the same three vertices in the same cyclic order, and
+// surplus: each of its edges has an odd number of facet sides, so dropping it leaves the edge
+// paired. Returns the later facet of each such pair, in increasing order. A twin wound the other
+// way is not a duplicate (two parts sharing a face have such twins), and neither is a copy that
+// a second overlapping solid needs to stay closed.
 std::vector<uint32_t> FindDuplicateFacets(const Mesh& mesh, const MeshTopology& topology);
 
 }  // namespace fdm::mesh
