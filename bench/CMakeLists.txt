@@ -5,3 +5,6 @@ target_link_libraries(mesh_bench PRIVATE fdm_mesh fdm_meshgen fdm_warnings bench
 
 add_executable(slicer_bench slicer_bench.cc)
 target_link_libraries(slicer_bench PRIVATE fdm_slicer fdm_meshgen fdm_warnings benchmark::benchmark)
+
+# Benchmarks of the machine link live in their own file.
+include(${CMAKE_CURRENT_SOURCE_DIR}/hwlink.cmake OPTIONAL)
