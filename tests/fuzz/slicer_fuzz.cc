@@ -42,19 +42,24 @@ class Bytes {
 };
 
 mesh::Mesh RandomSolid(Bytes& in) {
+  // Every byte is read into a named value first: argument evaluation order is unspecified, and
+  // a crash file must mean the same build to every compiler.
   const mesh::Vec3 at{in.Unit() * 40, in.Unit() * 40, in.Unit() * 10};
   const double size = 2 + in.Unit() * 18;
-  switch (in.Next() % 7) {
+  const int kind = in.Next() % 7;
+  const double shape = in.Unit();
+  const uint32_t detail = in.Next();
+  switch (kind) {
     case 0:
-      return mesh::MakeSphere(at + mesh::Vec3{0, 0, size}, size, 200 + in.Next() * 8);
+      return mesh::MakeSphere(at + mesh::Vec3{0, 0, size}, size, 200 + detail * 8);
     case 1:
-      return mesh::MakeBlock(at, at + mesh::Vec3{size, size * (0.2 + in.Unit()), size});
+      return mesh::MakeBlock(at, at + mesh::Vec3{size, size * (0.2 + shape), size});
     case 2:
-      return mesh::MakeTorus(at, size, size * (0.1 + 0.3 * in.Unit()), 24, 12);
+      return mesh::MakeTorus(at, size, size * (0.1 + 0.3 * shape), 24, 12);
     case 3:
-      return mesh::MakeCone(at, size, size * (0.2 + 2 * in.Unit()), 8 + in.Next() % 40);
+      return mesh::MakeCone(at, size, size * (0.2 + 2 * shape), 8 + detail % 40);
     case 4:
-      return mesh::MakeCylinder(at, size / 2, size, 8 + in.Next() % 40);
+      return mesh::MakeCylinder(at, size / 2, size, 8 + detail % 40);
     case 5:
       return mesh::MakeHollowBox(at, at + mesh::Vec3{size, size, size}, size / 5);
     default:

@@ -102,12 +102,21 @@ Contour PlaneSlicer::March(uint32_t start) {
   return c;
 }
 
+// Points closer than this (millimetres) are one point: far below any machine's resolution, far
+// above the round-off of interpolating along two edges that meet at a vertex.
+constexpr double kSamePointMm = 1e-9;
+
+bool Near(Point2 a, Point2 b) {
+  return std::abs(a.x - b.x) <= kSamePointMm && std::abs(a.y - b.y) <= kSamePointMm;
+}
+
 // Drops repeated points (a contour through a vertex on the plane meets it once per facet
-// around it) and computes the contour's measures.
+// around it; a plane grazing an apex meets it once per facet there) and computes the contour's
+// measures.
 void PlaneSlicer::Finish(Contour& c) const {
   size_t out = 0;
   for (size_t i = 0; i < c.points.size(); ++i) {
-    if (out > 0 && c.points[i] == c.points[out - 1]) {
+    if (out > 0 && Near(c.points[i], c.points[out - 1])) {
       c.facets[out - 1] = c.facets[i];
       continue;
     }
@@ -117,7 +126,7 @@ void PlaneSlicer::Finish(Contour& c) const {
   }
   c.points.resize(out);
   c.facets.resize(out);
-  if (c.closed && c.points.size() > 1 && c.points.front() == c.points.back()) {
+  while (c.closed && c.points.size() > 1 && Near(c.points.front(), c.points.back())) {
     c.points.pop_back();
     c.facets.front() = c.facets.back();
     c.facets.pop_back();
