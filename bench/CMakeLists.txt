@@ -7,4 +7,11 @@ add_executable(slicer_bench slicer_bench.cc)
 target_link_libraries(slicer_bench PRIVATE fdm_slicer fdm_meshgen fdm_warnings benchmark::benchmark)
 
 # Benchmarks of the machine link live in their own file.
-include(${CMAKE_CURRENT_SOURCE_DIR}/hwlink.cmake OPTIONAL)
+if(FDM_HWLINK)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/hwlink.cmake OPTIONAL)
+endif()
+
+if(TARGET fdm_calibdb)
+  add_executable(calib_bench calib_bench.cc)
+  target_link_libraries(calib_bench PRIVATE fdm_calibdb fdm_warnings benchmark::benchmark)
+endif()

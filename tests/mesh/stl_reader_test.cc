@@ -9,6 +9,7 @@
 
 #include "fdm/mesh/mesh_generators.h"
 #include "fdm/mesh/stl_writer.h"
+#include "test_util.h"
 
 namespace fdm::mesh {
 namespace {
@@ -260,7 +261,7 @@ TEST(StlReader, DirectoryIsAnIoError) {
 }
 
 TEST(StlReader, ReadsFilesFromDisk) {
-  std::string path = ::testing::TempDir() + "reader_disk.stl";
+  std::string path = testing::UniqueTempPath("reader_disk.stl");
   { std::ofstream(path) << kTetra; }
   Result<StlFile> r = ReadStlFile(path);
   ASSERT_TRUE(r);

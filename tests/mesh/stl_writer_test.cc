@@ -15,7 +15,8 @@ using testing::Signature;
 
 // Round trip through a file: the same geometry, winding and topology come back.
 void ExpectRoundTrip(const Mesh& m, StlFormat format) {
-  std::string path = ::testing::TempDir() + "roundtrip.stl";
+  std::string path =
+      testing::UniqueTempPath(::testing::UnitTest::GetInstance()->current_test_info()->name());
   StlWriteOptions opts;
   opts.format = format;
   ASSERT_TRUE(WriteStlFile(path, m, opts).ok());
@@ -48,7 +49,7 @@ TEST(StlWriter, WritesInInches) {
 }
 
 TEST(StlWriter, LeavesNoTemporaryFileAndReportsUnwritablePaths) {
-  std::string dir = ::testing::TempDir() + "stl_writer_dir";
+  std::string dir = testing::UniqueTempPath("stl_writer_dir");
   std::filesystem::create_directories(dir);
   ASSERT_TRUE(WriteStlFile(dir + "/a.stl", MakeBlock({0, 0, 0}, {1, 1, 1})).ok());
   size_t files = 0;

@@ -1,6 +1,11 @@
 // Helpers shared by the mesh tests.
 #pragma once
 
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <string>
+
 #include <algorithm>
 #include <array>
 #include <string>
@@ -11,6 +16,11 @@
 #include "fdm/mesh/triangle_soup.h"
 
 namespace fdm::mesh::testing {
+
+// A path in the test temporary directory that no other test process uses at the same time.
+inline std::string UniqueTempPath(const std::string& name) {
+  return ::testing::TempDir() + name + "." + std::to_string(::getpid());
+}
 
 inline TriangleSoup SoupOf(const Mesh& m) {
   TriangleSoup soup;

@@ -127,7 +127,7 @@ TEST(PlanWriters, BinaryCliParsesBack) {
 
 TEST(PlanWriters, WritesAllFiles) {
   BuildPlan plan = TwoThicknessPlan();
-  std::string dir = ::testing::TempDir() + "plan_out";
+  std::string dir = testing::UniqueTempPath("plan_out");
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(WritePlanFiles(plan, dir, "local", 0.0, true).ok());
   for (const char* f : {"local.ssl", "local.cli", "local.bin.cli", "local.side.svg"}) {

@@ -1,6 +1,11 @@
 // Helpers shared by the slicer tests.
 #pragma once
 
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <string>
+
 #include <cstdlib>
 
 #include "fdm/mesh/mesh_generators.h"
@@ -10,6 +15,11 @@
 #include "fdm/slicer/slab_decomposition.h"
 
 namespace fdm::slicer::testing {
+
+// A path in the test temporary directory that no other test process uses at the same time.
+inline std::string UniqueTempPath(const std::string& name) {
+  return ::testing::TempDir() + name + "." + std::to_string(::getpid());
+}
 
 inline mesh::PreparedMesh Prepare(const mesh::Mesh& m) {
   Result<mesh::PreparedMesh> p = mesh::PrepareMesh(m, "generated");
