@@ -157,6 +157,20 @@ TEST(Topology, InconsistentWindingShowsAsSameDirectionEdges) {
   EXPECT_TRUE(FindDuplicateFacets(m, t).empty());
 }
 
+TEST(Topology, CoincidentCopiesOfASolidPairWithinEachCopy) {
+  Mesh m = MakeTorus({0, 0, 0}, 10, 3, 24, 12);
+  const Mesh one = m;
+  AppendMesh(m, one);
+  AppendMesh(m, one);
+  PreparedMesh p = Prepare(m);
+  EXPECT_EQ(p.topology.unpaired_sides(), 0u);
+  ASSERT_EQ(p.shells.shells.size(), 3u);
+  for (const Shell& s : p.shells.shells) {
+    EXPECT_TRUE(s.closed);
+    EXPECT_EQ(s.facet_count, one.facets.size());
+  }
+}
+
 TEST(Topology, EmptyMesh) {
   MeshTopology t = MeshTopology::Build(Mesh{});
   EXPECT_EQ(t.edge_count(), 0u);

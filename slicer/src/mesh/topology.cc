@@ -171,16 +171,24 @@ void MeshTopology::PairNonManifold(const Mesh& mesh, uint32_t e) {
   }
   std::sort(around.begin(), around.end(), [](const Around& x, const Around& y) {
     if (x.angle != y.angle) return x.angle < y.angle;
-    return x.forward && !y.forward;
+    if (x.forward != y.forward) return x.forward;
+    return x.side.facet() < y.side.facet();
   });
   const size_t n = around.size();
+  auto prev = [n](size_t i) { return (i + n - 1) % n; };
   std::vector<bool> paired(n, false);
   for (size_t i = 0; i < n; ++i) {
     if (!around[i].forward) continue;
-    size_t prev = (i + n - 1) % n;  // the next facet clockwise
-    if (around[prev].forward || paired[prev]) continue;
-    Link(around[i].side, around[prev].side);
-    paired[i] = paired[prev] = true;
+    // Skip copies of this facet lying at the same angle (coincident solids), then take the
+    // first unpaired facet of the run just clockwise, which must run the other way.
+    size_t j = prev(i);
+    while (j != i && around[j].forward && around[j].angle == around[i].angle) j = prev(j);
+    if (j == i || around[j].forward) continue;
+    const double run_angle = around[j].angle;
+    while (j != i && paired[j] && !around[j].forward && around[j].angle == run_angle) j = prev(j);
+    if (j == i || paired[j] || around[j].forward || around[j].angle != run_angle) continue;
+    Link(around[i].side, around[j].side);
+    paired[i] = paired[j] = true;
   }
   for (size_t i = 0; i < n; ++i) unpaired_sides_ += !paired[i];
 }

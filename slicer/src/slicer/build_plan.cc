@@ -43,21 +43,26 @@ int64_t TicksPerSlab(const std::vector<std::vector<int>>& alphas) {
   return lcm;
 }
 
-// The distinct tests that joined contour pairs of this sub-slab.
-std::vector<MatchTest> FormingTests(const Slab& slab, const SubSlab& sub) {
-  std::vector<bool> in_lower(slab.lower.size(), false), in_upper(slab.upper.size(), false);
-  for (uint32_t i : sub.lower_contours) in_lower[i] = true;
-  for (uint32_t j : sub.upper_contours) in_upper[j] = true;
-  std::vector<MatchTest> tests;
+// For every sub-slab of the slab, the distinct tests that joined its contour pairs, in one pass
+// over the pairs.
+std::vector<std::vector<MatchTest>> FormingTests(const Slab& slab) {
+  std::vector<uint32_t> lower_sub(slab.lower.size()), upper_sub(slab.upper.size());
+  for (uint32_t k = 0; k < slab.sub_slabs.size(); ++k) {
+    for (uint32_t i : slab.sub_slabs[k].lower_contours) lower_sub[i] = k;
+    for (uint32_t j : slab.sub_slabs[k].upper_contours) upper_sub[j] = k;
+  }
+  std::vector<uint32_t> masks(slab.sub_slabs.size(), 0);
   for (const ContourPair& p : slab.pairs) {
-    if (p.outcome == MatchOutcome::kImpossible || !in_lower[p.lower] || !in_upper[p.upper]) {
-      continue;
-    }
-    if (std::find(tests.begin(), tests.end(), p.decided_by) == tests.end()) {
-      tests.push_back(p.decided_by);
+    if (p.outcome == MatchOutcome::kImpossible) continue;
+    if (lower_sub[p.lower] != upper_sub[p.upper]) continue;
+    masks[lower_sub[p.lower]] |= 1u << static_cast<int>(p.decided_by);
+  }
+  std::vector<std::vector<MatchTest>> tests(slab.sub_slabs.size());
+  for (size_t k = 0; k < masks.size(); ++k) {
+    for (int t = 0; t <= static_cast<int>(MatchTest::kVirtual); ++t) {
+      if (masks[k] & (1u << t)) tests[k].push_back(static_cast<MatchTest>(t));
     }
   }
-  std::sort(tests.begin(), tests.end());
   return tests;
 }
 
@@ -86,6 +91,7 @@ Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposi
   PlaneSlicer slicer(part);
   for (uint32_t s = 0; s < d.slabs.size(); ++s) {
     const Slab& slab = d.slabs[s];
+    std::vector<std::vector<MatchTest>> forming = FormingTests(slab);
     for (uint32_t k = 0; k < slab.sub_slabs.size(); ++k) {
       const SubSlab& sub = slab.sub_slabs[k];
       Region r;
@@ -101,7 +107,7 @@ Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposi
       r.kind = sub.kind;
       r.direction = sub.direction;
       r.probable = sub.probable;
-      r.formed_by = FormingTests(slab, sub);
+      r.formed_by = std::move(forming[k]);
       for (uint32_t f : sub.facets) {
         const double nz = slicer.abs_nz(f);
         if (nz >= kHorizontal) continue;  // a horizontal face has no stair step
