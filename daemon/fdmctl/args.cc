@@ -33,13 +33,13 @@ Result<Args> Args::Parse(const std::vector<std::string>& argv, const std::vector
     if (!spec) return Status::InvalidArgument("unknown option '--" + name + "'");
     if (!spec->takes_value) {
       if (inline_value) return Status::InvalidArgument("option '--" + name + "' takes no value");
-      args.values_[name] = "";
+      args.values_[name].push_back("");
       continue;
     }
     if (inline_value) {
-      args.values_[name] = *inline_value;
+      args.values_[name].push_back(*inline_value);
     } else if (i + 1 < argv.size()) {
-      args.values_[name] = argv[++i];
+      args.values_[name].push_back(argv[++i]);
     } else {
       return Status::InvalidArgument("option '--" + name + "' needs a value (" + spec->value_name +
                                      ")");
@@ -51,7 +51,12 @@ Result<Args> Args::Parse(const std::vector<std::string>& argv, const std::vector
 std::optional<std::string> Args::Get(const std::string& flag) const {
   auto it = values_.find(flag);
   if (it == values_.end()) return std::nullopt;
-  return it->second;
+  return it->second.back();
+}
+
+std::vector<std::string> Args::GetAll(const std::string& flag) const {
+  auto it = values_.find(flag);
+  return it == values_.end() ? std::vector<std::string>{} : it->second;
 }
 
 std::string FormatFlags(const std::vector<FlagSpec>& flags) {

@@ -26,12 +26,15 @@ class Args {
 
   bool help() const { return help_; }
   bool Has(const std::string& flag) const { return values_.count(flag) > 0; }
+  // The flag's last value, if given.
   std::optional<std::string> Get(const std::string& flag) const;
+  // Every value given for a repeatable flag, in order.
+  std::vector<std::string> GetAll(const std::string& flag) const;
   const std::vector<std::string>& positional() const { return positional_; }
 
  private:
   bool help_ = false;
-  std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> values_;
   std::vector<std::string> positional_;
 };
 

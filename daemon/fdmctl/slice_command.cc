@@ -103,14 +103,12 @@ Result<SlicingParameters> ParametersFrom(const Args& args) {
   return p;
 }
 
-Result<std::vector<mesh::Vec3>> Placements(const Args& args, const std::vector<std::string>& all,
-                                           size_t parts) {
+Result<std::vector<mesh::Vec3>> Placements(const Args& args, size_t parts) {
   std::vector<mesh::Vec3> out;
-  for (size_t i = 0; i + 1 < all.size(); ++i) {
-    if (all[i] != "--place") continue;
-    std::vector<std::string> xyz = SplitCommas(all[i + 1]);
+  for (const std::string& place : args.GetAll("place")) {
+    std::vector<std::string> xyz = SplitCommas(place);
     if (xyz.size() < 2 || xyz.size() > 3) {
-      return Status::InvalidArgument("--place '" + all[i + 1] + "': give X,Y or X,Y,Z");
+      return Status::InvalidArgument("--place '" + place + "': give X,Y or X,Y,Z");
     }
     double v[3] = {0, 0, 0};
     for (size_t k = 0; k < xyz.size(); ++k) {
@@ -120,7 +118,6 @@ Result<std::vector<mesh::Vec3>> Placements(const Args& args, const std::vector<s
     }
     out.push_back({v[0], v[1], v[2]});
   }
-  (void)args;
   if (!out.empty() && out.size() != parts) {
     return Status::InvalidArgument("--place was given " + std::to_string(out.size()) +
                                    " times for " + std::to_string(parts) +
@@ -226,7 +223,7 @@ int RunSlice(const std::vector<std::string>& argv) {
   load.repair = args->Has("repair");
   slicer::LayoutOptions layout;
   if (Status st = LengthFlag(*args, "gap", layout.gap); !st.ok()) return Fail(st);
-  Result<std::vector<mesh::Vec3>> places = Placements(*args, argv, files.size());
+  Result<std::vector<mesh::Vec3>> places = Placements(*args, files.size());
   if (!places) return Fail(places.error());
   const bool json = args->Has("json");
 

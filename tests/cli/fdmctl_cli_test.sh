@@ -109,6 +109,12 @@ expect 64 "slice impossible thickness" -- "$fdmctl" slice "$tmp/blk.stl" --thick
 contains "does not divide L_max"
 expect 64 "slice place count" -- "$fdmctl" slice "$tmp/blk.stl" "$tmp/s.stl" --place 0in,0in
 contains "once per part"
+expect 0 "slice placed" -- "$fdmctl" slice "$tmp/blk.stl" "$tmp/s.stl" --place 0in,0in --place 2in,0.5in,0in --method local --json
+if echo "$out" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert abs(d["parts"][1]["offset_mm"][0] - 50.8) < 1e-9'; then
+  passes=$((passes + 1))
+else
+  echo "FAIL: --place offsets not applied"; failures=$((failures + 1))
+fi
 expect 64 "slice outside envelope" -- "$fdmctl" slice "$tmp/blk.stl" --place 9.5in,0in
 contains "outside the envelope"
 expect 65 "slice malformed" -- "$fdmctl" slice "$tmp/truncated.stl"
