@@ -25,7 +25,7 @@ const std::vector<FlagSpec> kFlags = {
     {"method", true, "local, conventional, uniform or all (default all)", "METHOD"},
     {"out", true, "directory for the SSL, CLI and SVG files (default: none written)", "DIR"},
     {"units", true, "unit of the numbers in the STL files: mm (default) or in", "UNIT"},
-    {"place", true, "where the next part goes: X,Y[,Z] with units (repeat once per part)", "XYZ"},
+    {"place", true, "where the next part's lowest corner goes: X,Y[,Z] (once per part)", "XYZ"},
     {"gap", true, "gap between automatically placed parts (default 0.25in)", "LENGTH"},
     {"l-max", true, "thick slab height L_max (default 0.030in)", "LENGTH"},
     {"l-min", true, "thinnest layer L_min (default 0.005in)", "LENGTH"},
@@ -240,7 +240,7 @@ int RunSlice(const std::vector<std::string>& argv) {
                    load.repair ? "" : "; --repair closes simple holes");
     }
     slicer::PartPlacement p{files[i], std::move(*part), std::nullopt};
-    if (!places->empty()) p.offset_mm = (*places)[i];
+    if (!places->empty()) p.corner_mm = (*places)[i];
     parts.push_back(std::move(p));
   }
   Result<slicer::Build> build = slicer::LayOutBuild(std::move(parts), layout);

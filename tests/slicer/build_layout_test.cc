@@ -27,7 +27,7 @@ TEST(BuildLayout, PlacesPartsInARowOnThePlatform) {
   EXPECT_TRUE(b->mesh.watertight());
 }
 
-TEST(BuildLayout, ExplicitOffsetsAndTouchingParts) {
+TEST(BuildLayout, ExplicitCornersAndTouchingParts) {
   std::vector<PartPlacement> parts;
   parts.push_back({"a", Prepare(mesh::MakeBlock({0, 0, 0}, {10, 10, 10})), mesh::Vec3{0, 0, 0}});
   parts.push_back({"b", Prepare(mesh::MakeBlock({0, 0, 0}, {10, 10, 10})), mesh::Vec3{10, 0, 0}});
@@ -35,6 +35,19 @@ TEST(BuildLayout, ExplicitOffsetsAndTouchingParts) {
   ASSERT_TRUE(b);
   EXPECT_EQ(b->mesh.shells.shells.size(), 2u);  // touching, not merged
   EXPECT_EQ(b->shell_part[1], 1u);
+}
+
+TEST(BuildLayout, ExplicitCornerMovesThePartsBoxCorner) {
+  mesh::PreparedMesh sphere = Prepare(mesh::MakeSphere({0, 0, 0}, 10, 2000));
+  const mesh::Box3 before = mesh::Bounds(sphere.mesh);
+  std::vector<PartPlacement> parts;
+  parts.push_back({"a", std::move(sphere), mesh::Vec3{30, 40, 0}});
+  Result<Build> b = LayOutBuild(std::move(parts));
+  ASSERT_TRUE(b);
+  EXPECT_NEAR(b->parts[0].bounds_mm.min.x, 30, 1e-9);
+  EXPECT_NEAR(b->parts[0].bounds_mm.min.y, 40, 1e-9);
+  EXPECT_NEAR(b->parts[0].bounds_mm.min.z, 0, 1e-9);
+  EXPECT_NEAR(b->parts[0].offset_mm.x, 30 - before.min.x, 1e-9);
 }
 
 TEST(BuildLayout, RefusesPartsOutsideTheEnvelope) {

@@ -23,8 +23,8 @@ Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions&
     if (m.facets.empty()) return Status::InvalidArgument(p.name + ": the part has no facets");
     const mesh::Box3 box = mesh::Bounds(m);
     mesh::Vec3 offset;
-    if (p.offset_mm) {
-      offset = *p.offset_mm;
+    if (p.corner_mm) {
+      offset = *p.corner_mm - box.min;
     } else {
       offset = {cursor_x - box.min.x, -box.min.y, -box.min.z};
       cursor_x += box.size().x + options.gap.mm();

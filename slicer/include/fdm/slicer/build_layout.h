@@ -3,8 +3,8 @@
 // re-welding: parts that touch stay separate shells. The shell of every facet maps back to its
 // part, which is what the multiple-part test and the per-part statistics use.
 //
-// Placement is explicit (an offset per part, added to the part's own coordinates) or automatic:
-// parts stand on z = 0 in a row along +x, `gap` apart, starting at x = y = 0. Either way the
+// Placement is explicit (where each part's bounding-box minimum corner goes) or automatic: parts
+// stand on z = 0 in a row along +x, `gap` apart, starting at x = y = 0. Either way the
 // build must fit the envelope (the FDM 1600's is 10 x 10 x 10 in); if it does not, the error
 // names the part and the axis.
 #pragma once
@@ -32,7 +32,7 @@ struct LayoutOptions {
 
 struct PlacedPart {
   std::string name;
-  mesh::Vec3 offset_mm;  // what was added to the part's coordinates
+  mesh::Vec3 offset_mm;  // what was added to the part's own coordinates
   mesh::Box3 bounds_mm;  // where it ended up
   uint32_t first_facet = 0;
   uint32_t facet_count = 0;
