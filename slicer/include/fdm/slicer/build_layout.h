@@ -22,7 +22,7 @@ namespace fdm::slicer {
 struct PartPlacement {
   std::string name;  // for messages and labels (the file name)
   mesh::PreparedMesh part;
-  std::optional<mesh::Vec3> offset_mm;  // explicit offset; none: placed automatically
+  std::optional<mesh::Vec3> corner_mm;  // where its box's min corner goes; none: automatic
 };
 
 struct LayoutOptions {
