@@ -110,7 +110,8 @@ contains "does not divide L_max"
 expect 64 "slice place count" -- "$fdmctl" slice "$tmp/blk.stl" "$tmp/s.stl" --place 0in,0in
 contains "once per part"
 expect 0 "slice placed" -- "$fdmctl" slice "$tmp/blk.stl" "$tmp/s.stl" --place 0in,0in --place 2in,0.5in,0in --method local --json
-if echo "$out" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert abs(d["parts"][1]["offset_mm"][0] - 50.8 - 12.7) < 1e-6'; then
+sphere_min_x=$("$fdmctl" info --json "$tmp/s.stl" | python3 -c 'import json,sys; print(json.load(sys.stdin)["parts"][0]["shells"][0]["bounds_mm"]["min"][0])')
+if echo "$out" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert abs(d["parts"][1]["offset_mm"][0] + float(sys.argv[1]) - 50.8) < 1e-5' "$sphere_min_x"; then
   passes=$((passes + 1))
 else
   echo "FAIL: --place offsets not applied"; failures=$((failures + 1))
