@@ -7,3 +7,11 @@ add_executable(fdmctl
   fdmctl/slice_command.cc)
 target_compile_definitions(fdmctl PRIVATE FDM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(fdmctl PRIVATE fdm_mesh fdm_meshgen fdm_slicer fdm_warnings)
+
+# fdmctl calib: the calibration database. Without it (FDM_CALIBDB=OFF) the command says so.
+if(TARGET fdm_calibdb)
+  target_sources(fdmctl PRIVATE fdmctl/calib_command.cc fdmctl/calib_output.cc)
+  target_link_libraries(fdmctl PRIVATE fdm_calibdb)
+else()
+  target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)
+endif()

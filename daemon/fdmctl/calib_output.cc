@@ -1,5 +1,6 @@
 #include "calib_output.h"
 
+#include <cstdarg>
 #include <cstdio>
 
 namespace fdm::cli {
@@ -33,7 +34,7 @@ std::string Len(Length length, LengthUnit unit, int extra_decimals) {
 }
 
 std::string Flow(double flow_mm3_per_s, LengthUnit unit) {
-  if (unit == LengthUnit::kInch) return Printf("%.4gin3/s", flow_mm3_per_s / kMm3PerIn3);
+  if (unit == LengthUnit::kInch) return Printf("%.3ein3/s", flow_mm3_per_s / kMm3PerIn3);
   return Printf("%.4gmm3/s", flow_mm3_per_s);
 }
 
@@ -64,9 +65,9 @@ std::string FormatRun(const calibdb::CalibrationRun& r) {
 
 std::string FormatPlan(const calibdb::CalibrationBlockPlan& plan, const slicer::FlowModel* model,
                        LengthUnit unit) {
-  std::string out = "calibration block " + Len(plan.size_x, unit) + " x " +
-                    Len(plan.size_y, unit) + " x " + Len(plan.size_z, unit) + ", " +
-                    std::to_string(plan.layers.size()) + " layers, bottom to top:\n";
+  std::string out = "calibration block " + Len(plan.size_x, unit) + " x " + Len(plan.size_y, unit) +
+                    " x " + Len(plan.size_z, unit) + ", " + std::to_string(plan.layers.size()) +
+                    " layers, bottom to top:\n";
   out += "  band  thickness  layers  z from     z to       road width  flow\n";
   double base = 0.0;
   for (size_t b = 0; b < plan.bands.size(); ++b) {
@@ -79,8 +80,7 @@ std::string FormatPlan(const calibdb::CalibrationBlockPlan& plan, const slicer::
     }
     out += "  " + Pad(std::to_string(b + 1), 6) + Pad(Len(band.thickness, unit), 11) +
            Pad(std::to_string(band.layers), 8) + Pad(Len(Length::Mm(base), unit), 11) +
-           Pad(Len(Length::Mm(top), unit), 11) + Pad(Len(band.road_width, unit), 12) + flow +
-           "\n";
+           Pad(Len(Length::Mm(top), unit), 11) + Pad(Len(band.road_width, unit), 12) + flow + "\n";
     base = top;
   }
   return out;
@@ -120,19 +120,20 @@ std::string FormatFit(const calibdb::FitRecord& fit, LengthUnit unit) {
   }
   if (fit.model == FlowModelKind::kContinuous && !fit.curves.empty()) {
     const calibdb::ContinuousCoefficients& k = fit.curves.front().curve.coefficients();
-    out += Printf("  w = (Q / (h v)) (k0 + k1 h) + c0 + c1 h with k0 = %.6g, k1 = %.6g/mm, "
-                  "c0 = %.6gmm, c1 = %.6g\n",
-                  k.k0, k.k1_per_mm, k.c0_mm, k.c1);
+    out += Printf(
+        "  w = (Q / (h v)) (k0 + k1 h) + c0 + c1 h with k0 = %.6g, k1 = %.6g/mm, "
+        "c0 = %.6gmm, c1 = %.6g\n",
+        k.k0, k.k1_per_mm, k.c0_mm, k.c1);
   }
-  out += "  thickness  valid widths           flows                      points  rms resid.  "
-         "max resid.\n";
+  out +=
+      "  thickness  valid widths           flows                            points  "
+      "rms resid.  max resid.\n";
   for (const calibdb::StoredCurve& sc : fit.curves) {
     const calibdb::FlowCurve& c = sc.curve;
-    std::string row = "  " + Pad(Len(c.thickness(), unit), 11) +
-                      Pad(Len(c.min_width(), unit) + " to " + Len(c.max_width(), unit), 23) +
-                      Pad(Flow(c.min_flow_mm3_per_s(), unit) + " to " +
-                              Flow(c.max_flow_mm3_per_s(), unit),
-                          27);
+    std::string row =
+        "  " + Pad(Len(c.thickness(), unit), 11) +
+        Pad(Len(c.min_width(), unit) + " to " + Len(c.max_width(), unit), 23) +
+        Pad(Flow(c.min_flow_mm3_per_s(), unit) + " to " + Flow(c.max_flow_mm3_per_s(), unit), 33);
     if (sc.residual) {
       row += Pad(std::to_string(sc.residual->points), 8) +
              Pad(Len(Length::Mm(sc.residual->rms_mm), unit, 1), 12) +
@@ -155,12 +156,11 @@ std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, Length
       out += "no flow rate common to both curves\n";
       continue;
     }
-    out += Printf("step %+.*f%s at %s, max |step| %s over %s to %s\n",
-                  unit == LengthUnit::kInch ? 5 : 4, s.step_at_mid.In(unit),
-                  std::string(LengthUnitSymbol(unit)).c_str(),
-                  Flow(s.mid_flow_mm3_per_s, unit).c_str(), Len(s.max_abs_step, unit, 1).c_str(),
-                  Flow(s.min_flow_mm3_per_s, unit).c_str(),
-                  Flow(s.max_flow_mm3_per_s, unit).c_str());
+    out += Printf(
+        "step %+.*f%s at %s, max |step| %s over %s to %s\n", unit == LengthUnit::kInch ? 5 : 4,
+        s.step_at_mid.In(unit), std::string(LengthUnitSymbol(unit)).c_str(),
+        Flow(s.mid_flow_mm3_per_s, unit).c_str(), Len(s.max_abs_step, unit, 1).c_str(),
+        Flow(s.min_flow_mm3_per_s, unit).c_str(), Flow(s.max_flow_mm3_per_s, unit).c_str());
   }
   return out;
 }

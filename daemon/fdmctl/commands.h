@@ -9,6 +9,7 @@ namespace fdm::cli {
 
 int RunInfo(const std::vector<std::string>& argv);
 int RunGenerate(const std::vector<std::string>& argv);
+int RunCalib(const std::vector<std::string>& argv);
 int RunSlice(const std::vector<std::string>& argv);
 
 }  // namespace fdm::cli

@@ -16,6 +16,7 @@ constexpr const char* kUsage =
     "Commands:\n"
     "  info PART.stl...     read STL parts and report their topology (shells, holes, volume)\n"
     "  generate SHAPE       write a generated test part as STL (sphere, block, torus, ...)\n"
+    "  calib COMMAND        the calibration database: runs, measurements, flow curves\n"
     "  slice PART.stl...    slice a build: local, conventional or uniform; SSL, CLI, SVG out\n"
     "\n"
     "Run 'fdmctl COMMAND --help' for a command's options.\n"
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   }
   if (command == "info") return fdm::cli::RunInfo(args);
   if (command == "generate") return fdm::cli::RunGenerate(args);
+  if (command == "calib") return fdm::cli::RunCalib(args);
   if (command == "slice") return fdm::cli::RunSlice(args);
   std::fprintf(stderr, "fdmctl: unknown command '%s'\n\n%s", command.c_str(), kUsage);
   return fdm::cli::kExitUsage;

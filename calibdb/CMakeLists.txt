@@ -1,0 +1,26 @@
+# fdm_calibdb: the calibration database (SQLite) and the flow models fitted from it. Implements
+# the slicer's FlowModel interface; SQLite and Eigen stay inside src/, so neither reaches the
+# slicer or any other user of the public headers.
+find_package(SQLite3 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_library(fdm_calibdb
+  src/sqlite.cc
+  src/schema.cc
+  src/validate.cc
+  src/parameter_set.cc
+  src/calibration_block.cc
+  src/flow_curve.cc
+  src/fitting.cc
+  src/thickness_steps.cc
+  src/defaults.cc
+  src/database.cc
+  src/stored_flow_model.cc
+  src/json_reader.cc
+  src/exchange.cc)
+# The FlowModel interface is header-only in the slicer's include tree; calibdb needs the header,
+# not the slicer library.
+target_include_directories(fdm_calibdb PUBLIC include ${PROJECT_SOURCE_DIR}/slicer/include
+                           PRIVATE src)
+target_link_libraries(fdm_calibdb PUBLIC fdm_common
+                      PRIVATE SQLite::SQLite3 Eigen3::Eigen fdm_warnings)

@@ -1,0 +1,181 @@
+#include "validate.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "fdm/calibdb/calibration_block.h"
+#include "fdm/calibdb/fitting.h"
+
+namespace fdm::calibdb {
+namespace {
+
+std::string Num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+// value in (lo, hi] when !lo_inclusive, [lo, hi] otherwise.
+Status CheckRange(std::string_view what, double value, double lo, double hi, bool lo_inclusive,
+                  std::string_view unit) {
+  const bool ok = std::isfinite(value) && (lo_inclusive ? value >= lo : value > lo) && value <= hi;
+  if (ok) return Status::Ok();
+  std::string range = lo_inclusive ? "from " + Num(lo) : "above " + Num(lo);
+  return Status::InvalidArgument(std::string(what) + " " + Num(value) + std::string(unit) +
+                                 " is out of range: it must be " + range + " to " + Num(hi) +
+                                 std::string(unit));
+}
+
+Status CheckLength(std::string_view what, Length value, double max_mm) {
+  if (std::isfinite(value.mm()) && value.mm() > 0 && value.mm() <= max_mm) return Status::Ok();
+  return Status::InvalidArgument(std::string(what) + " " + DescribeLength(value) +
+                                 " is out of range: it must be above 0 and at most " +
+                                 DescribeLength(Length::Mm(max_mm)));
+}
+
+bool ValidUtf8(std::string_view s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    size_t len = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+    if (len == 0 || i + len > s.size()) return false;
+    uint32_t cp = len == 1 ? c : c & (0x7f >> len);
+    for (size_t k = 1; k < len; ++k) {
+      const auto cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc >> 6) != 2) return false;
+      cp = (cp << 6) | (cc & 0x3f);
+    }
+    // Overlong forms, surrogates and values past U+10FFFF are not UTF-8.
+    static constexpr uint32_t kMin[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[len] || (cp >= 0xd800 && cp <= 0xdfff) || cp > 0x10ffff) return false;
+    i += len;
+  }
+  return true;
+}
+
+}  // namespace
+
+Status CheckName(std::string_view what, std::string_view name) {
+  bool ok = !name.empty() && name.size() <= 64;
+  for (char c : name) {
+    ok = ok && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                c == '.' || c == '_' || c == '-');
+  }
+  if (ok) return Status::Ok();
+  return Status::InvalidArgument(std::string(what) + " '" + std::string(name.substr(0, 80)) +
+                                 "' is not a valid name (1 to 64 letters, digits, '.', '_', '-')");
+}
+
+Status CheckText(std::string_view what, std::string_view text, size_t max_bytes) {
+  if (text.size() > max_bytes) {
+    return Status::InvalidArgument(std::string(what) + " is longer than " +
+                                   std::to_string(max_bytes) + " bytes");
+  }
+  if (!ValidUtf8(text)) return Status::InvalidArgument(std::string(what) + " is not UTF-8");
+  for (char c : text) {
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') {
+      return Status::InvalidArgument(std::string(what) + " contains a control character");
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckTimestamp(std::string_view what, std::string_view t) {
+  // YYYY-MM-DDTHH:MM:SSZ
+  static constexpr std::string_view kShape = "dddd-dd-ddTdd:dd:ddZ";
+  bool ok = t.size() == kShape.size();
+  for (size_t i = 0; ok && i < t.size(); ++i) {
+    ok = kShape[i] == 'd' ? (t[i] >= '0' && t[i] <= '9') : t[i] == kShape[i];
+  }
+  if (ok) return Status::Ok();
+  return Status::InvalidArgument(std::string(what) + " '" + std::string(t.substr(0, 40)) +
+                                 "' is not a UTC time written as YYYY-MM-DDTHH:MM:SSZ");
+}
+
+Status CheckUid(std::string_view what, std::string_view uid) {
+  bool ok = !uid.empty() && uid.size() <= 64;
+  for (char c : uid) {
+    ok = ok && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                c == '-' || c == '_');
+  }
+  if (ok) return Status::Ok();
+  return Status::InvalidArgument(std::string(what) + " '" + std::string(uid.substr(0, 80)) +
+                                 "' is not a valid uid (1 to 64 letters, digits, '-', '_')");
+}
+
+Status CheckMachine(const Machine& m) {
+  FDM_RETURN_IF_ERROR(CheckName("machine name", m.name));
+  FDM_RETURN_IF_ERROR(CheckText("machine model", m.model, 200));
+  FDM_RETURN_IF_ERROR(CheckLength("build envelope x", m.envelope_x, 5000));
+  FDM_RETURN_IF_ERROR(CheckLength("build envelope y", m.envelope_y, 5000));
+  FDM_RETURN_IF_ERROR(CheckLength("build envelope z", m.envelope_z, 5000));
+  FDM_RETURN_IF_ERROR(
+      CheckRange("maximum liquefier temperature", m.max_liquefier_c, 0, 500, false, " C"));
+  return CheckRange("maximum chamber temperature", m.max_chamber_c, 0, 200, true, " C");
+}
+
+Status CheckMaterial(const Material& m) {
+  FDM_RETURN_IF_ERROR(CheckName("material name", m.name));
+  return CheckText("material description", m.description, 200);
+}
+
+Status CheckNozzle(const Nozzle& n) {
+  FDM_RETURN_IF_ERROR(CheckName("nozzle name", n.name));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle tip diameter", n.tip_diameter, 5));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle minimum layer", n.min_layer, 5));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle maximum layer", n.max_layer, 5));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle minimum road width", n.min_road_width, 20));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle maximum road width", n.max_road_width, 20));
+  if (!(n.max_layer.mm() > n.min_layer.mm())) {
+    return Status::InvalidArgument("nozzle '" + n.name +
+                                   "': the maximum layer must be above the minimum");
+  }
+  if (!(n.max_road_width.mm() > n.min_road_width.mm())) {
+    return Status::InvalidArgument("nozzle '" + n.name +
+                                   "': the maximum road width must be above the minimum");
+  }
+  return Status::Ok();
+}
+
+Status CheckProfile(const ProfileSpec& p, const Machine& machine) {
+  FDM_RETURN_IF_ERROR(CheckName("profile name", p.name));
+  FDM_RETURN_IF_ERROR(
+      CheckRange("liquefier temperature", p.liquefier_c, 0, machine.max_liquefier_c, false, " C"));
+  FDM_RETURN_IF_ERROR(
+      CheckRange("chamber temperature", p.chamber_c, 0, machine.max_chamber_c, true, " C"));
+  return CheckRange("head speed", p.head_speed_mm_per_s, 0, 1000, false, " mm/s");
+}
+
+Status CheckMeasurement(const Measurement& m, const Nozzle& nozzle) {
+  const std::vector<Length> block = CalibrationBlockThicknesses();
+  bool in_block = false;
+  for (Length h : block)
+    in_block = in_block || std::fabs(h.mm() - m.thickness.mm()) <= kSameThicknessMm;
+  if (!std::isfinite(m.thickness.mm()) || !in_block) {
+    return Status::InvalidArgument(
+        "layer thickness " + DescribeLength(m.thickness) +
+        " is not a layer of the calibration block (0.0050, 0.0075, 0.0100 or 0.0150 in)");
+  }
+  if (m.thickness.mm() < nozzle.min_layer.mm() - kSameThicknessMm ||
+      m.thickness.mm() > nozzle.max_layer.mm() + kSameThicknessMm) {
+    return Status::InvalidArgument("layer thickness " + DescribeLength(m.thickness) +
+                                   " is outside nozzle '" + nozzle.name + "''s range " +
+                                   DescribeLength(nozzle.min_layer) + " to " +
+                                   DescribeLength(nozzle.max_layer));
+  }
+  FDM_RETURN_IF_ERROR(CheckRange("flow rate", m.flow_mm3_per_s, 0, 1000, false, " mm3/s"));
+  FDM_RETURN_IF_ERROR(CheckLength("road width", m.width, 20));
+  if (m.z && !(std::isfinite(m.z->mm()) && m.z->mm() >= 0 &&
+               m.z->mm() <= MakeCalibrationBlockPlan({}).size_z.mm() + kSameThicknessMm)) {
+    return Status::InvalidArgument("height " + DescribeLength(*m.z) +
+                                   " is not on the calibration block (0 to 0.72in)");
+  }
+  FDM_RETURN_IF_ERROR(CheckText("position", m.position, 200));
+  FDM_RETURN_IF_ERROR(CheckText("quality remark", m.quality, 1000));
+  if (!m.measured_at.empty()) FDM_RETURN_IF_ERROR(CheckTimestamp("measured at", m.measured_at));
+  if (!m.operator_name.empty()) FDM_RETURN_IF_ERROR(CheckText("operator", m.operator_name, 100));
+  return Status::Ok();
+}
+
+}  // namespace fdm::calibdb

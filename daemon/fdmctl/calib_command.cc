@@ -1,0 +1,778 @@
+// fdmctl calib: the calibration database from the command line. Records calibration runs and
+// their measurements, fits flow curves, activates them, and shows, exports and imports them.
+#include <pwd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <memory>
+
+#include "args.h"
+#include "calib_output.h"
+#include "commands.h"
+#include "fdm/calibdb/calibration_block.h"
+#include "fdm/calibdb/database.h"
+#include "fdm/calibdb/defaults.h"
+#include "fdm/calibdb/exchange.h"
+#include "fdm/calibdb/stored_flow_model.h"
+#include "fdm/calibdb/thickness_steps.h"
+#include "fdm/common/atomic_file.h"
+#include "fdm/common/json_writer.h"
+#include "fdm/common/mapped_file.h"
+
+namespace fdm::cli {
+namespace {
+
+using calibdb::CalibrationDb;
+
+constexpr const char* kDefaultDb = "fdm-calib.sqlite";
+
+const std::vector<FlagSpec> kCommonFlags = {
+    {"db", true, "the database (default $FDM_CALIB_DB, else ./fdm-calib.sqlite)", "FILE"},
+    {"units", true, "unit lengths and flows are printed in: in (default) or mm", "UNIT"},
+    {"json", false, "print one JSON document (lengths in mm, keys say so)", ""},
+    {"operator", true, "who is recorded for a change (default: the login name)", "NAME"},
+};
+
+constexpr const char* kUsage =
+    "Usage: fdmctl calib COMMAND [OPTIONS]\n"
+    "\n"
+    "The calibration database: flow tables per layer thickness, fitted from recorded runs.\n"
+    "\n"
+    "Commands:\n"
+    "  init                 create the database with the P400/T12 defaults (if it is missing)\n"
+    "  profiles             list profiles; --add NAME ... makes a new one\n"
+    "  new-run              record a calibration run and print its test block plan\n"
+    "  measure              add a measured road width to a run\n"
+    "  fit                  fit flow curves to a profile's measurements (stored, not active)\n"
+    "  activate             make a fit the one its profile uses\n"
+    "  show                 a profile, a run (--run) or a fit (--fit)\n"
+    "  history              the audit log, newest first\n"
+    "  export               write a profile's runs, measurements and fits as JSON or CSV\n"
+    "  import FILE          add what an exported (or hand-written) file holds\n"
+    "\n"
+    "Lengths given on the command line carry their unit (0.005in, 0.127mm); flows too\n"
+    "(2.3mm3/s, 0.00014in3/s). Run 'fdmctl calib COMMAND --help' for a command's options.\n";
+
+struct Context {
+  Args args;
+  LengthUnit unit = LengthUnit::kInch;
+  bool json = false;
+  std::string db_path;
+  std::string actor;
+  std::string name;  // "fdmctl calib measure"
+};
+
+int Fail(const Context& ctx, const Status& s) {
+  std::fprintf(stderr, "%s: %s\n", ctx.name.c_str(), s.message().c_str());
+  return ExitCodeFor(s);
+}
+
+int Usage(const Context& ctx, const std::string& message) {
+  std::fprintf(stderr, "%s: %s (see %s --help)\n", ctx.name.c_str(), message.c_str(),
+               ctx.name.c_str());
+  return kExitUsage;
+}
+
+std::string LoginName() {
+  if (const char* u = std::getenv("USER"); u && *u) return u;
+  if (const passwd* pw = ::getpwuid(::getuid()); pw && pw->pw_name) return pw->pw_name;
+  return "unknown";
+}
+
+Result<CalibrationDb> OpenDb(const Context& ctx, bool create) {
+  calibdb::OpenOptions options;
+  options.create = create;
+  options.actor = ctx.actor;
+  Result<CalibrationDb> db = CalibrationDb::Open(ctx.db_path, options);
+  if (!db && db.error().code() == StatusCode::kNotFound) {
+    return Status::NotFound(ctx.db_path +
+                            ": no calibration database here (create one with 'fdmctl calib "
+                            "init', or name it with --db FILE or FDM_CALIB_DB)");
+  }
+  return db;
+}
+
+// "2.3mm3/s", "0.00014in3/s".
+Result<double> ParseFlow(std::string_view text) {
+  std::string_view s = text;
+  double value = 0.0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  std::string_view unit(end, static_cast<size_t>(s.data() + s.size() - end));
+  if (ec != std::errc() || !std::isfinite(value)) {
+    return Status::InvalidArgument("'" + std::string(text) +
+                                   "' is not a flow rate (e.g. 2.3mm3/s or 0.00014in3/s)");
+  }
+  if (unit == "mm3/s" || unit == "mm^3/s") return value;
+  if (unit == "in3/s" || unit == "in^3/s") {
+    return value * kMillimetresPerInch * kMillimetresPerInch * kMillimetresPerInch;
+  }
+  if (unit.empty()) {
+    return Status::InvalidArgument("flow rate '" + std::string(text) +
+                                   "' has no unit: write it as " + std::string(text) + "mm3/s or " +
+                                   std::string(text) + "in3/s");
+  }
+  return Status::InvalidArgument("flow rate '" + std::string(text) + "': unknown unit '" +
+                                 std::string(unit) + "' (use mm3/s or in3/s)");
+}
+
+// "0.8in/s", "20.32mm/s".
+Result<double> ParseSpeed(std::string_view text) {
+  if (text.size() < 3 || text.substr(text.size() - 2) != "/s") {
+    return Status::InvalidArgument("speed '" + std::string(text) +
+                                   "' needs a unit per second, e.g. 0.8in/s or 20.32mm/s");
+  }
+  Result<Length> l = ParseLength(text.substr(0, text.size() - 2));
+  if (!l) return l.error().WithContext("speed");
+  return l->mm();
+}
+
+// A temperature in degrees Celsius, with or without a trailing 'C'.
+Result<double> ParseTemperature(std::string_view text) {
+  std::string_view s = text;
+  if (!s.empty() && (s.back() == 'C' || s.back() == 'c')) s.remove_suffix(1);
+  double value = 0.0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(value)) {
+    return Status::InvalidArgument("'" + std::string(text) +
+                                   "' is not a temperature in degrees Celsius (e.g. 290 or 290C)");
+  }
+  return value;
+}
+
+Result<int64_t> ParseId(const Args& args, const std::string& flag) {
+  std::optional<std::string> v = args.Get(flag);
+  if (!v) return Status::InvalidArgument("--" + flag + " is required");
+  int64_t id = 0;
+  auto [end, ec] = std::from_chars(v->data(), v->data() + v->size(), id);
+  if (v->empty() || ec != std::errc() || end != v->data() + v->size() || id <= 0) {
+    return Status::InvalidArgument("--" + flag + ": '" + *v + "' is not a positive whole number");
+  }
+  return id;
+}
+
+Result<std::string> Required(const Args& args, const std::string& flag) {
+  std::optional<std::string> v = args.Get(flag);
+  if (!v || v->empty()) return Status::InvalidArgument("--" + flag + " is required");
+  return *v;
+}
+
+void PrintJson(const JsonWriter& w) { std::printf("%s\n", w.str().c_str()); }
+
+// The active model of a profile, or null when it has none (plans then show no flow).
+std::unique_ptr<calibdb::StoredFlowModel> ActiveModel(CalibrationDb& db,
+                                                      const std::string& profile) {
+  Result<std::unique_ptr<calibdb::StoredFlowModel>> m = calibdb::LoadFlowModel(db, profile);
+  return m ? std::move(*m) : nullptr;
+}
+
+std::vector<calibdb::ThicknessStep> StepsOf(const calibdb::FitRecord& fit) {
+  std::vector<calibdb::FlowCurve> curves;
+  for (const calibdb::StoredCurve& c : fit.curves) curves.push_back(c.curve);
+  return calibdb::ThicknessSteps(curves);
+}
+
+// ---- the commands --------------------------------------------------------------------------
+
+int Init(Context& ctx) {
+  Result<CalibrationDb> db = OpenDb(ctx, true);
+  if (!db) return Fail(ctx, db.error());
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("db", ctx.db_path).Member("schema_version", db->schema_version());
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("calibration database %s, schema version %d\n", ctx.db_path.c_str(),
+                db->schema_version());
+  }
+  return kExitOk;
+}
+
+int AddProfile(Context& ctx, CalibrationDb& db) {
+  const Args& a = ctx.args;
+  calibdb::ProfileSpec spec = calibdb::DefaultProfileSpec();
+  spec.name = *a.Get("add");
+  if (auto v = a.Get("machine")) spec.machine = *v;
+  if (auto v = a.Get("material")) spec.material = *v;
+  if (auto v = a.Get("nozzle")) spec.nozzle = *v;
+  for (auto [flag, target] : {std::pair<const char*, double*>{"liquefier", &spec.liquefier_c},
+                              {"chamber", &spec.chamber_c}}) {
+    Result<std::string> text = Required(a, flag);
+    if (!text) return Usage(ctx, text.error().message());
+    Result<double> t = ParseTemperature(*text);
+    if (!t) return Usage(ctx, "--" + std::string(flag) + ": " + t.error().message());
+    *target = *t;
+  }
+  Result<std::string> style = Required(a, "style");
+  if (!style) return Usage(ctx, style.error().message());
+  Result<calibdb::BuildStyle> s = calibdb::ParseBuildStyle(*style);
+  if (!s) return Usage(ctx, "--style: " + s.error().message());
+  spec.style = *s;
+  if (auto v = a.Get("speed")) {
+    Result<double> speed = ParseSpeed(*v);
+    if (!speed) return Usage(ctx, "--speed: " + speed.error().message());
+    spec.head_speed_mm_per_s = *speed;
+  }
+  Result<calibdb::Profile> p = db.AddProfile(spec, ctx.actor);
+  if (!p) return Fail(ctx, p.error());
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("profile");
+    WriteProfileJson(w, *p);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("profile %s added (no curves yet: run a calibration, fit, activate)\n%s",
+                p->name.c_str(), FormatProfile(*p, ctx.unit).c_str());
+  }
+  return kExitOk;
+}
+
+int Profiles(Context& ctx) {
+  const bool adding = ctx.args.Has("add");
+  Result<CalibrationDb> db = OpenDb(ctx, adding);
+  if (!db) return Fail(ctx, db.error());
+  if (adding) return AddProfile(ctx, *db);
+  Result<std::vector<calibdb::Profile>> profiles = db->ListProfiles();
+  if (!profiles) return Fail(ctx, profiles.error());
+  JsonWriter w;
+  w.BeginObject().Key("profiles").BeginArray();
+  for (const calibdb::Profile& p : *profiles) {
+    Result<calibdb::FitRecord> active = db->ActiveFit(p.name);
+    if (ctx.json) {
+      WriteProfileJson(w, p);
+      continue;
+    }
+    std::printf("%s", FormatProfile(p, ctx.unit).c_str());
+    if (active) {
+      std::printf(
+          "  active fit %lld (%s, %s, %zu thicknesses)\n", static_cast<long long>(active->id),
+          std::string(calibdb::FlowModelKindName(active->model)).c_str(),
+          std::string(calibdb::FitOriginName(active->origin)).c_str(), active->curves.size());
+    } else {
+      std::printf("  no active fit\n");
+    }
+  }
+  if (ctx.json) PrintJson(w.EndArray().EndObject());
+  return kExitOk;
+}
+
+int NewRun(Context& ctx) {
+  Result<std::string> profile = Required(ctx.args, "profile");
+  if (!profile) return Usage(ctx, profile.error().message());
+  calibdb::FlowSetting flow = calibdb::FlowSetting::kDefault;
+  if (auto f = ctx.args.Get("flow")) {
+    Result<calibdb::FlowSetting> parsed = calibdb::ParseFlowSetting(*f);
+    if (!parsed) return Usage(ctx, "--flow: " + parsed.error().message());
+    flow = *parsed;
+  }
+  Result<CalibrationDb> db = OpenDb(ctx, true);
+  if (!db) return Fail(ctx, db.error());
+  Result<calibdb::CalibrationRun> run =
+      db->CreateRun(*profile, flow, ctx.actor, ctx.args.Get("notes").value_or(""));
+  if (!run) return Fail(ctx, run.error());
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run->parameters);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(*db, run->profile);
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("run");
+    WriteRunJson(w, *run);
+    w.Key("plan");
+    WritePlanJson(w, plan, model.get());
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("%s%s", FormatRun(*run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str());
+    std::printf(
+        "record widths with: fdmctl calib measure --run %lld --thickness T --flow Q "
+        "--width W\n",
+        static_cast<long long>(run->id));
+  }
+  return kExitOk;
+}
+
+int Measure(Context& ctx) {
+  const Args& a = ctx.args;
+  Result<int64_t> run = ParseId(a, "run");
+  if (!run) return Usage(ctx, run.error().message());
+  calibdb::Measurement m;
+  for (auto [flag, target] :
+       {std::pair<const char*, Length*>{"thickness", &m.thickness}, {"width", &m.width}}) {
+    Result<std::string> text = Required(a, flag);
+    if (!text) return Usage(ctx, text.error().message());
+    Result<Length> l = ParseLength(*text);
+    if (!l) return Usage(ctx, "--" + std::string(flag) + ": " + l.error().message());
+    *target = *l;
+  }
+  Result<std::string> flow_text = Required(a, "flow");
+  if (!flow_text) return Usage(ctx, flow_text.error().message());
+  Result<double> flow = ParseFlow(*flow_text);
+  if (!flow) return Usage(ctx, "--flow: " + flow.error().message());
+  m.flow_mm3_per_s = *flow;
+  if (auto z = a.Get("z")) {
+    Result<Length> l = ParseLength(*z);
+    if (!l) return Usage(ctx, "--z: " + l.error().message());
+    m.z = *l;
+  }
+  m.position = a.Get("position").value_or("");
+  m.quality = a.Get("quality").value_or("");
+  Result<CalibrationDb> db = OpenDb(ctx, false);
+  if (!db) return Fail(ctx, db.error());
+  Result<std::vector<int64_t>> ids = db->AddMeasurements(*run, {m}, ctx.actor);
+  if (!ids) return Fail(ctx, ids.error());
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("measurement_id", ids->front()).Member("run_id", *run);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("measurement %lld added to run %lld: %s layer, %s, width %s\n",
+                static_cast<long long>(ids->front()), static_cast<long long>(*run),
+                Len(m.thickness, ctx.unit).c_str(), Flow(m.flow_mm3_per_s, ctx.unit).c_str(),
+                Len(m.width, ctx.unit).c_str());
+  }
+  return kExitOk;
+}
+
+int FitCommand(Context& ctx) {
+  const Args& a = ctx.args;
+  Result<std::string> profile = Required(a, "profile");
+  if (!profile) return Usage(ctx, profile.error().message());
+  calibdb::FitRequest request;
+  if (auto m = a.Get("model")) {
+    Result<calibdb::FlowModelKind> kind = calibdb::ParseFlowModelKind(*m);
+    if (!kind) return Usage(ctx, "--model: " + kind.error().message());
+    request.model = *kind;
+  }
+  if (auto s = a.Get("segments")) {
+    int n = 0;
+    auto [end, ec] = std::from_chars(s->data(), s->data() + s->size(), n);
+    if (s->empty() || ec != std::errc() || end != s->data() + s->size() || n < 1 || n > 8) {
+      return Usage(ctx, "--segments: '" + *s + "' is not a whole number from 1 to 8");
+    }
+    request.segments = n;
+  }
+  if (auto runs = a.Get("runs")) {
+    for (size_t pos = 0; pos <= runs->size();) {
+      size_t comma = std::min(runs->find(',', pos), runs->size());
+      const std::string item = runs->substr(pos, comma - pos);
+      int64_t id = 0;
+      auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), id);
+      if (item.empty() || ec != std::errc() || end != item.data() + item.size() || id <= 0) {
+        return Usage(ctx, "--runs: '" + item + "' is not a run id (write e.g. --runs 1,3)");
+      }
+      request.run_ids.push_back(id);
+      pos = comma + 1;
+    }
+  }
+  request.notes = a.Get("notes").value_or("");
+  Result<CalibrationDb> db = OpenDb(ctx, false);
+  if (!db) return Fail(ctx, db.error());
+  Result<calibdb::FitRecord> fit = db->Fit(*profile, request, ctx.actor);
+  if (!fit) return Fail(ctx, fit.error());
+  const std::vector<calibdb::ThicknessStep> steps = StepsOf(*fit);
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("fit");
+    WriteFitJson(w, *fit);
+    w.Key("steps");
+    WriteStepsJson(w, steps);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("%s%s", FormatFit(*fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
+    std::printf(
+        "not active yet: the profile keeps its current curves until fdmctl calib activate "
+        "--fit %lld\n",
+        static_cast<long long>(fit->id));
+  }
+  return kExitOk;
+}
+
+int Activate(Context& ctx) {
+  Result<int64_t> fit_id = ParseId(ctx.args, "fit");
+  if (!fit_id) return Usage(ctx, fit_id.error().message());
+  Result<CalibrationDb> db = OpenDb(ctx, false);
+  if (!db) return Fail(ctx, db.error());
+  Result<bool> changed = db->Activate(*fit_id, ctx.actor);
+  if (!changed) return Fail(ctx, changed.error());
+  Result<calibdb::FitRecord> fit = db->GetFit(*fit_id);
+  if (!fit) return Fail(ctx, fit.error());
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("fit_id", *fit_id).Member("profile", fit->profile);
+    PrintJson(w.Member("changed", *changed).EndObject());
+  } else if (*changed) {
+    std::printf("fit %lld is now the active fit of profile %s\n", static_cast<long long>(*fit_id),
+                fit->profile.c_str());
+  } else {
+    std::printf("fit %lld already is the active fit of profile %s; nothing changed\n",
+                static_cast<long long>(*fit_id), fit->profile.c_str());
+  }
+  return kExitOk;
+}
+
+int ShowRun(Context& ctx, CalibrationDb& db, int64_t id) {
+  Result<calibdb::CalibrationRun> run = db.GetRun(id);
+  if (!run) return Fail(ctx, run.error());
+  Result<std::vector<calibdb::Measurement>> ms = db.ListMeasurements(id);
+  if (!ms) return Fail(ctx, ms.error());
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run->parameters);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run->profile);
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("run");
+    WriteRunJson(w, *run);
+    w.Key("plan");
+    WritePlanJson(w, plan, model.get());
+    w.Key("measurements").BeginArray();
+    for (const calibdb::Measurement& m : *ms) WriteMeasurementJson(w, m);
+    PrintJson(w.EndArray().EndObject());
+  } else {
+    std::printf("%s%s%s", FormatRun(*run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str(),
+                FormatMeasurements(*ms, ctx.unit).c_str());
+  }
+  return kExitOk;
+}
+
+int ShowFit(Context& ctx, CalibrationDb& db, int64_t id) {
+  Result<calibdb::FitRecord> fit = db.GetFit(id);
+  if (!fit) return Fail(ctx, fit.error());
+  const std::vector<calibdb::ThicknessStep> steps = StepsOf(*fit);
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("fit");
+    WriteFitJson(w, *fit);
+    w.Key("steps");
+    WriteStepsJson(w, steps);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("%s%s", FormatFit(*fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
+  }
+  return kExitOk;
+}
+
+int ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
+  Result<calibdb::Profile> p = db.GetProfile(name);
+  if (!p) return Fail(ctx, p.error());
+  Result<std::vector<calibdb::FitRecord>> fits = db.ListFits(name);
+  if (!fits) return Fail(ctx, fits.error());
+  Result<std::vector<calibdb::CalibrationRun>> runs = db.ListRuns(name);
+  if (!runs) return Fail(ctx, runs.error());
+  const calibdb::FitRecord* active = nullptr;
+  for (const calibdb::FitRecord& f : *fits) {
+    if (f.active) active = &f;
+  }
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("profile");
+    WriteProfileJson(w, *p);
+    w.Key("active_fit");
+    if (active) {
+      WriteFitJson(w, *active);
+    } else {
+      w.Null();
+    }
+    w.Key("fits").BeginArray();
+    for (const calibdb::FitRecord& f : *fits) {
+      w.BeginObject().Member("id", f.id).Member("model", calibdb::FlowModelKindName(f.model));
+      w.Member("origin", calibdb::FitOriginName(f.origin)).Member("active", f.active);
+      w.Member("created_at", f.created_at).EndObject();
+    }
+    w.EndArray().Key("runs").BeginArray();
+    for (const calibdb::CalibrationRun& r : *runs) WriteRunJson(w, r);
+    PrintJson(w.EndArray().EndObject());
+    return kExitOk;
+  }
+  std::printf("%s", FormatProfile(*p, ctx.unit).c_str());
+  if (active) {
+    std::printf("\nactive %s%s", FormatFit(*active, ctx.unit).c_str(),
+                FormatSteps(StepsOf(*active), ctx.unit).c_str());
+  } else {
+    std::printf("\nno active fit\n");
+  }
+  std::printf("\nfits:\n");
+  for (const calibdb::FitRecord& f : *fits) {
+    std::printf("  %-5lld %-14s %-8s %s%s\n", static_cast<long long>(f.id),
+                std::string(calibdb::FlowModelKindName(f.model)).c_str(),
+                std::string(calibdb::FitOriginName(f.origin)).c_str(), f.created_at.c_str(),
+                f.active ? "  ACTIVE" : "");
+  }
+  std::printf("runs:\n");
+  if (runs->empty()) std::printf("  none\n");
+  for (const calibdb::CalibrationRun& r : *runs) {
+    std::printf("  %-5lld %-28s %s by %s, %lld measurements\n", static_cast<long long>(r.id),
+                calibdb::FormatParameterSet(r.parameters).c_str(), r.created_at.c_str(),
+                r.operator_name.c_str(), static_cast<long long>(r.measurements));
+  }
+  return kExitOk;
+}
+
+int Show(Context& ctx) {
+  const Args& a = ctx.args;
+  const int chosen = a.Has("profile") + a.Has("run") + a.Has("fit");
+  if (chosen != 1) return Usage(ctx, "name exactly one of --profile, --run or --fit");
+  Result<CalibrationDb> db = OpenDb(ctx, false);
+  if (!db) return Fail(ctx, db.error());
+  if (a.Has("run")) {
+    Result<int64_t> id = ParseId(a, "run");
+    return id ? ShowRun(ctx, *db, *id) : Usage(ctx, id.error().message());
+  }
+  if (a.Has("fit")) {
+    Result<int64_t> id = ParseId(a, "fit");
+    return id ? ShowFit(ctx, *db, *id) : Usage(ctx, id.error().message());
+  }
+  return ShowProfile(ctx, *db, *a.Get("profile"));
+}
+
+int History(Context& ctx) {
+  calibdb::HistoryFilter filter;
+  filter.profile = ctx.args.Get("profile").value_or("");
+  if (auto l = ctx.args.Get("limit")) {
+    auto [end, ec] = std::from_chars(l->data(), l->data() + l->size(), filter.limit);
+    if (l->empty() || ec != std::errc() || end != l->data() + l->size() || filter.limit < 1) {
+      return Usage(ctx, "--limit: '" + *l + "' is not a positive whole number");
+    }
+  }
+  Result<CalibrationDb> db = OpenDb(ctx, false);
+  if (!db) return Fail(ctx, db.error());
+  Result<std::vector<calibdb::AuditEntry>> entries = db->History(filter);
+  if (!entries) return Fail(ctx, entries.error());
+  JsonWriter w;
+  w.BeginObject().Key("history").BeginArray();
+  for (const calibdb::AuditEntry& e : *entries) {
+    if (ctx.json) {
+      w.BeginObject().Member("id", e.id).Member("at", e.at).Member("operator", e.operator_name);
+      w.Member("action", e.action).Member("entity", e.entity).Key("entity_id");
+      if (e.entity_id) {
+        w.Int(*e.entity_id);
+      } else {
+        w.Null();
+      }
+      w.Member("details", e.details).EndObject();
+      continue;
+    }
+    std::printf("%-6lld %s  %-12s %-17s %s%s  %s\n", static_cast<long long>(e.id), e.at.c_str(),
+                e.operator_name.c_str(), e.action.c_str(), e.entity.c_str(),
+                e.entity_id ? (" " + std::to_string(*e.entity_id)).c_str() : "", e.details.c_str());
+  }
+  if (ctx.json) PrintJson(w.EndArray().EndObject());
+  return kExitOk;
+}
+
+Result<calibdb::ExchangeFormat> FormatFor(const Args& a, const std::string& file) {
+  if (auto f = a.Get("format")) return calibdb::ParseExchangeFormat(*f);
+  if (file.size() >= 4 && file.compare(file.size() - 4, 4, ".csv") == 0) {
+    return calibdb::ExchangeFormat::kCsv;
+  }
+  return calibdb::ExchangeFormat::kJson;
+}
+
+int Export(Context& ctx) {
+  Result<std::string> profile = Required(ctx.args, "profile");
+  if (!profile) return Usage(ctx, profile.error().message());
+  const std::string out = ctx.args.Get("out").value_or("");
+  Result<calibdb::ExchangeFormat> format = FormatFor(ctx.args, out);
+  if (!format) return Usage(ctx, "--format: " + format.error().message());
+  Result<CalibrationDb> db = OpenDb(ctx, false);
+  if (!db) return Fail(ctx, db.error());
+  Result<calibdb::ExchangeDocument> doc = db->Export(*profile);
+  if (!doc) return Fail(ctx, doc.error());
+  const std::string text = *format == calibdb::ExchangeFormat::kCsv
+                               ? calibdb::FormatExchangeCsv(*doc)
+                               : calibdb::FormatExchangeJson(*doc);
+  if (out.empty() || out == "-") {
+    std::fputs(text.c_str(), stdout);
+    return kExitOk;
+  }
+  Status s = WriteFileAtomically(out, text);
+  if (!s.ok()) return Fail(ctx, s);
+  std::fprintf(stderr, "exported profile %s (%zu runs, %zu fits) to %s\n", profile->c_str(),
+               doc->runs.size(), doc->fits.size(), out.c_str());
+  return kExitOk;
+}
+
+int Import(Context& ctx) {
+  if (ctx.args.positional().size() != 1) return Usage(ctx, "name one file to import");
+  const std::string file = ctx.args.positional().front();
+  Result<MappedFile> bytes = MappedFile::Open(file);
+  if (!bytes) return Fail(ctx, bytes.error());
+  Result<calibdb::ExchangeDocument> doc = Status::Internal("unset");
+  if (auto f = ctx.args.Get("format")) {
+    Result<calibdb::ExchangeFormat> format = calibdb::ParseExchangeFormat(*f);
+    if (!format) return Usage(ctx, "--format: " + format.error().message());
+    doc = *format == calibdb::ExchangeFormat::kCsv
+              ? calibdb::ParseExchangeCsv(bytes->bytes(), file)
+              : calibdb::ParseExchangeJson(bytes->bytes(), file);
+  } else {
+    doc = calibdb::ParseExchange(bytes->bytes(), file);
+  }
+  if (!doc) return Fail(ctx, doc.error());
+  Result<CalibrationDb> db = OpenDb(ctx, true);
+  if (!db) return Fail(ctx, db.error());
+  Result<calibdb::ImportSummary> sum = db->Import(*doc, ctx.actor);
+  if (!sum) {
+    // A file that contradicts the database is bad input, not bad usage.
+    Status s = sum.error();
+    if (s.code() == StatusCode::kInvalidArgument) s = Status::DataError(s.message());
+    return Fail(ctx, s.WithContext(file));
+  }
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject()
+        .Member("profile", doc->profile.name)
+        .Member("profile_added", sum->profile_added);
+    w.Member("runs_added", sum->runs_added).Member("runs_skipped", sum->runs_skipped);
+    w.Member("measurements_added", sum->measurements_added);
+    w.Member("fits_added", sum->fits_added).Member("fits_skipped", sum->fits_skipped);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf(
+        "imported %s into %s: profile %s%s, %d runs added (%d already present), %d "
+        "measurements, %d fits added (%d already present); imported fits are not active\n",
+        file.c_str(), ctx.db_path.c_str(), doc->profile.name.c_str(),
+        sum->profile_added ? " (new)" : "", sum->runs_added, sum->runs_skipped,
+        sum->measurements_added, sum->fits_added, sum->fits_skipped);
+  }
+  return kExitOk;
+}
+
+struct Subcommand {
+  std::function<int(Context&)> run;
+  std::vector<FlagSpec> flags;
+  const char* help;
+};
+
+const std::map<std::string, Subcommand>& Subcommands() {
+  static const std::map<std::string, Subcommand> kCommands = {
+      {"init",
+       {Init,
+        {},
+        "Usage: fdmctl calib init [--db FILE]\n\nCreates the database with "
+        "the FDM 1600 / P400 ABS / T12 defaults, if it does not exist.\n"}},
+      {"profiles",
+       {Profiles,
+        {{"add", true, "add a profile with this name (needs --liquefier, --chamber, --style)",
+          "NAME"},
+         {"liquefier", true, "liquefier temperature T_L in C", "TEMP"},
+         {"chamber", true, "chamber temperature T_C in C", "TEMP"},
+         {"style", true, "build style: contour or raster", "STYLE"},
+         {"speed", true, "head speed (default 0.8in/s)", "SPEED"},
+         {"machine", true, "machine name (default fdm1600)", "NAME"},
+         {"material", true, "material name (default p400-abs)", "NAME"},
+         {"nozzle", true, "nozzle name (default t12)", "NAME"}},
+        "Usage: fdmctl calib profiles [--add NAME --liquefier T --chamber T --style S]\n\n"
+        "Lists the profiles and the fit each uses, or adds one.\n"}},
+      {"new-run",
+       {NewRun,
+        {{"profile", true, "the profile calibrated (required)", "NAME"},
+         {"flow", true, "default or adjusted road widths (default: default)", "SETTING"},
+         {"notes", true, "free text kept with the run", "TEXT"}},
+        "Usage: fdmctl calib new-run --profile NAME [--flow default|adjusted]\n\n"
+        "Records a calibration run now and prints the test block to build: 1.0 x 1.0 x 0.72 in,\n"
+        "36 x 0.0050, 24 x 0.0075, 18 x 0.0100, 12 x 0.0150 in layers, bottom to top.\n"}},
+      {"measure",
+       {Measure,
+        {{"run", true, "the run measured (required)", "ID"},
+         {"thickness", true, "layer thickness, e.g. 0.005in (required)", "LENGTH"},
+         {"flow", true, "commanded flow rate, e.g. 1.3mm3/s (required)", "FLOW"},
+         {"width", true, "measured road width, e.g. 0.0142in (required)", "LENGTH"},
+         {"z", true, "height on the block where it was measured", "LENGTH"},
+         {"position", true, "where on the part, e.g. 'north face'", "TEXT"},
+         {"quality", true, "remarks on quality: curl, gaps, delamination", "TEXT"}},
+        "Usage: fdmctl calib measure --run ID --thickness L --flow Q --width W [OPTIONS]\n\n"
+        "Adds one measured road to a run.\n"}},
+      {"fit",
+       {FitCommand,
+        {{"profile", true, "the profile fitted (required)", "NAME"},
+         {"model", true, "continuous (default) or piecewise_log", "MODEL"},
+         {"segments", true, "piecewise_log: logarithmic pieces per thickness (default 1)", "N"},
+         {"runs", true, "only these runs, e.g. 1,3 (default: all of the profile)", "IDS"},
+         {"notes", true, "free text kept with the fit", "TEXT"}},
+        "Usage: fdmctl calib fit --profile NAME [--model continuous|piecewise_log]\n\n"
+        "Fits flow curves to the profile's measurements and stores them, not active. Prints\n"
+        "the residuals and the width step between adjacent thicknesses at equal flow.\n"}},
+      {"activate",
+       {Activate,
+        {{"fit", true, "the fit to use from now on (required)", "ID"}},
+        "Usage: fdmctl calib activate --fit ID\n\nMakes a fit the one its profile uses; "
+        "earlier fits are kept.\n"}},
+      {"show",
+       {Show,
+        {{"profile", true, "show a profile, its active fit, its fits and runs", "NAME"},
+         {"run", true, "show a run, its block plan and measurements", "ID"},
+         {"fit", true, "show a fit's curves, residuals and steps", "ID"}},
+        "Usage: fdmctl calib show --profile NAME | --run ID | --fit ID\n"}},
+      {"history",
+       {History,
+        {{"profile", true, "only changes to this profile", "NAME"},
+         {"limit", true, "at most N entries (default 50)", "N"}},
+        "Usage: fdmctl calib history [--profile NAME] [--limit N]\n\nThe audit log, newest "
+        "first.\n"}},
+      {"export",
+       {Export,
+        {{"profile", true, "the profile exported (required)", "NAME"},
+         {"format", true, "json or csv (default: from --out's extension, else json)", "FORMAT"},
+         {"out", true, "the file to write (default: standard output)", "FILE"}},
+        "Usage: fdmctl calib export --profile NAME [--format json|csv] [--out FILE]\n"}},
+      {"import",
+       {Import,
+        {{"format", true, "json or csv (default: told by the content)", "FORMAT"}},
+        "Usage: fdmctl calib import FILE [--format json|csv]\n\nAdds the file's profile, runs, "
+        "measurements and fits; what is already present is skipped.\nImported fits are not "
+        "activated.\n"}},
+  };
+  return kCommands;
+}
+
+}  // namespace
+
+int RunCalib(const std::vector<std::string>& argv) {
+  if (argv.empty()) {
+    std::fputs(kUsage, stderr);
+    return kExitUsage;
+  }
+  const std::string& sub = argv.front();
+  if (sub == "-h" || sub == "--help" || sub == "help") {
+    std::fputs(kUsage, stdout);
+    return kExitOk;
+  }
+  auto it = Subcommands().find(sub);
+  if (it == Subcommands().end()) {
+    std::fprintf(stderr, "fdmctl calib: unknown command '%s'\n\n%s", sub.c_str(), kUsage);
+    return kExitUsage;
+  }
+  Context ctx;
+  ctx.name = "fdmctl calib " + sub;
+  std::vector<FlagSpec> flags = kCommonFlags;
+  flags.insert(flags.end(), it->second.flags.begin(), it->second.flags.end());
+  Result<Args> args = Args::Parse({argv.begin() + 1, argv.end()}, flags);
+  if (!args) return Usage(ctx, args.error().message());
+  if (args->help()) {
+    std::printf("%s\n%s", it->second.help, FormatFlags(flags).c_str());
+    return kExitOk;
+  }
+  ctx.args = std::move(*args);
+  if (sub != "import" && !ctx.args.positional().empty()) {
+    return Usage(ctx, "unexpected argument '" + ctx.args.positional().front() + "'");
+  }
+  if (auto u = ctx.args.Get("units")) {
+    Result<LengthUnit> unit = ParseLengthUnit(*u);
+    if (!unit) return Usage(ctx, "--units: " + unit.error().message());
+    ctx.unit = *unit;
+  }
+  ctx.json = ctx.args.Has("json");
+  if (auto db = ctx.args.Get("db")) {
+    ctx.db_path = *db;
+  } else if (const char* env = std::getenv("FDM_CALIB_DB"); env && *env) {
+    ctx.db_path = env;
+  } else {
+    ctx.db_path = kDefaultDb;
+  }
+  ctx.actor = ctx.args.Get("operator").value_or(LoginName());
+  if (ctx.actor.empty()) return Usage(ctx, "--operator must not be empty");
+  return it->second.run(ctx);
+}
+
+}  // namespace fdm::cli

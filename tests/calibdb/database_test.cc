@@ -1,0 +1,332 @@
+#include "fdm/calibdb/database.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fdm/calibdb/defaults.h"
+#include "fdm/common/atomic_file.h"
+#include "test_util.h"
+
+namespace fdm::calibdb {
+namespace {
+
+using testing::RawDb;
+using testing::TempDir;
+
+const std::string kProfile = kDefaultProfileName;
+
+class DatabaseTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Result<CalibrationDb> db = CalibrationDb::Open(path_, testing::FixedClockOptions());
+    ASSERT_TRUE(db) << db.error().message();
+    db_ = std::make_unique<CalibrationDb>(std::move(*db));
+  }
+
+  // Row counts of every table, to show that a refused change wrote nothing.
+  std::string Snapshot() {
+    RawDb raw(path_);
+    std::string out;
+    for (const char* t :
+         {"machines", "materials", "nozzles", "profiles", "calibration_runs", "measurements",
+          "flow_fits", "flow_curves", "curve_knots", "activations", "audit_log"}) {
+      out += std::string(t) + "=" +
+             std::to_string(raw.Int(std::string("SELECT count(*) FROM ") + t)) + " ";
+    }
+    return out;
+  }
+
+  int64_t NewRun() {
+    Result<CalibrationRun> run = db_->CreateRun(kProfile, FlowSetting::kDefault, "alice", "");
+    EXPECT_TRUE(run) << run.error().message();
+    return run ? run->id : 0;
+  }
+
+  TempDir dir_;
+  std::string path_ = dir_.File("calib.sqlite");
+  std::unique_ptr<CalibrationDb> db_;
+};
+
+TEST_F(DatabaseTest, NewFileIsWalWithForeignKeysAndTheCurrentSchema) {
+  EXPECT_EQ(db_->schema_version(), 3);
+  RawDb raw(path_);
+  EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), 3);
+  EXPECT_EQ(raw.Int("PRAGMA application_id"), 0x46444d43);
+  EXPECT_EQ(raw.Text("PRAGMA integrity_check"), "ok");
+}
+
+TEST_F(DatabaseTest, StartsWithTheDefaultsLabelledAsDefaults) {
+  Result<std::vector<Profile>> profiles = db_->ListProfiles();
+  ASSERT_TRUE(profiles);
+  ASSERT_EQ(profiles->size(), 1u);
+  EXPECT_EQ((*profiles)[0].name, kProfile);
+  EXPECT_EQ((*profiles)[0].machine.name, "fdm1600");
+  Result<FitRecord> fit = db_->ActiveFit(kProfile);
+  ASSERT_TRUE(fit) << fit.error().message();
+  EXPECT_EQ(fit->origin, FitOrigin::kDefault);
+  EXPECT_EQ(fit->uid, kDefaultFitUid);
+  EXPECT_EQ(fit->curves.size(), 4u);
+  EXPECT_FALSE(fit->rms_mm);
+  EXPECT_NE(fit->notes.find("not measurements"), std::string::npos);
+  EXPECT_EQ(fit->created_at, "2027-01-15T08:00:00Z");  // the injected clock
+}
+
+TEST_F(DatabaseTest, RecordsARunWhenItIsCreated) {
+  Result<CalibrationRun> run = db_->CreateRun(kProfile, FlowSetting::kAdjusted, "alice", "first");
+  ASSERT_TRUE(run) << run.error().message();
+  EXPECT_EQ(run->parameters, (ParameterSet{270, 70, BuildStyle::kRaster, FlowSetting::kAdjusted}));
+  Result<CalibrationRun> back = db_->GetRun(run->id);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->uid, run->uid);
+  EXPECT_EQ(back->operator_name, "alice");
+  EXPECT_EQ(back->notes, "first");
+  EXPECT_EQ(back->measurements, 0);
+  Result<std::vector<AuditEntry>> h = db_->History({kProfile, 1});
+  ASSERT_TRUE(h);
+  ASSERT_EQ(h->size(), 1u);
+  EXPECT_EQ((*h)[0].action, "create-run");
+  EXPECT_EQ((*h)[0].operator_name, "alice");
+  EXPECT_NE((*h)[0].details.find("270/70-raster-adjusted"), std::string::npos);
+}
+
+TEST_F(DatabaseTest, AddsMeasurementsAllOrNone) {
+  const int64_t run = NewRun();
+  std::vector<Measurement> ms =
+      testing::AsMeasurements(testing::SyntheticPoints({1, 0, 0, 0.2}, 20.32, 3, 0.0));
+  Result<std::vector<int64_t>> ids = db_->AddMeasurements(run, ms, "bob");
+  ASSERT_TRUE(ids) << ids.error().message();
+  EXPECT_EQ(ids->size(), 12u);
+  Result<std::vector<Measurement>> back = db_->ListMeasurements(run);
+  ASSERT_TRUE(back);
+  ASSERT_EQ(back->size(), 12u);
+  EXPECT_EQ((*back)[0].operator_name, "bob");
+  EXPECT_EQ((*back)[0].position, "north face");
+  EXPECT_NEAR((*back)[5].width.mm(), ms[5].width.mm(), 1e-15);
+
+  // One bad value in a batch: nothing of the batch is written.
+  const std::string before = Snapshot();
+  ms[7].width = Length::Mm(-0.2);
+  Result<std::vector<int64_t>> bad = db_->AddMeasurements(run, ms, "bob");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.error().message().find("measurement 8 of 12"), std::string::npos)
+      << bad.error().message();
+  EXPECT_NE(bad.error().message().find("road width"), std::string::npos);
+  EXPECT_EQ(Snapshot(), before);
+}
+
+TEST_F(DatabaseTest, RefusesInvalidValuesWithClearMessagesAndWritesNothing) {
+  const int64_t run = NewRun();
+  const std::string before = Snapshot();
+  struct Case {
+    const char* what;
+    Measurement m;
+    const char* message;
+  };
+  auto base = [] {
+    Measurement m;
+    m.thickness = Length::In(0.005);
+    m.flow_mm3_per_s = 1.0;
+    m.width = Length::In(0.014);
+    return m;
+  };
+  std::vector<Case> cases;
+  Measurement m = base();
+  m.thickness = Length::In(0.006);
+  cases.push_back({"thickness not in the block", m, "not a layer of the calibration block"});
+  m = base();
+  m.flow_mm3_per_s = 0.0;
+  cases.push_back({"zero flow", m, "flow rate 0 mm3/s is out of range"});
+  m = base();
+  m.flow_mm3_per_s = std::nan("");
+  cases.push_back({"nan flow", m, "flow rate"});
+  m = base();
+  m.width = Length::Mm(25);
+  cases.push_back({"huge width", m, "road width"});
+  m = base();
+  m.z = Length::In(0.9);
+  cases.push_back({"z above the block", m, "not on the calibration block"});
+  m = base();
+  m.position = std::string("a\x01b");
+  cases.push_back({"control character", m, "control character"});
+  for (const Case& c : cases) {
+    Result<std::vector<int64_t>> r = db_->AddMeasurements(run, {c.m}, "bob");
+    ASSERT_FALSE(r) << c.what;
+    EXPECT_EQ(r.error().code(), StatusCode::kInvalidArgument) << c.what;
+    EXPECT_NE(r.error().message().find(c.message), std::string::npos)
+        << c.what << ": " << r.error().message();
+  }
+  // A temperature above the machine's limit, an unknown machine.
+  ProfileSpec hot = DefaultProfileSpec();
+  hot.name = "too-hot";
+  hot.liquefier_c = 320;
+  Result<Profile> p = db_->AddProfile(hot, "alice");
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message().find("liquefier temperature 320 C is out of range"),
+            std::string::npos)
+      << p.error().message();
+  EXPECT_NE(p.error().message().find("to 300 C"), std::string::npos);
+  hot.liquefier_c = 290;
+  hot.chamber_c = 80;
+  EXPECT_FALSE(db_->AddProfile(hot, "alice"));
+  hot.chamber_c = 50;
+  hot.head_speed_mm_per_s = 0;
+  EXPECT_FALSE(db_->AddProfile(hot, "alice"));
+  hot.head_speed_mm_per_s = 20;
+  hot.machine = "fdm9000";
+  p = db_->AddProfile(hot, "alice");
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().code(), StatusCode::kNotFound);
+  hot.machine = "fdm1600";
+  hot.name = "bad name!";
+  EXPECT_FALSE(db_->AddProfile(hot, "alice"));
+  Nozzle nozzle = DefaultNozzle();
+  nozzle.name = "t16";
+  nozzle.max_layer = Length::In(0.003);
+  EXPECT_FALSE(db_->AddNozzle(nozzle, "alice"));
+  EXPECT_FALSE(db_->AddMachine(DefaultMachine(), "alice"));  // duplicate name
+  EXPECT_EQ(Snapshot(), before);
+}
+
+TEST_F(DatabaseTest, UnknownProfilesRunsAndFitsAreNotFound) {
+  const std::string before = Snapshot();
+  Result<CalibrationRun> run = db_->CreateRun("p401", FlowSetting::kDefault, "alice", "");
+  ASSERT_FALSE(run);
+  EXPECT_EQ(run.error().code(), StatusCode::kNotFound);
+  EXPECT_EQ(run.error().message(), "no profile named 'p401' (known: " + kProfile + ")");
+  EXPECT_EQ(db_->Fit("p401", {}, "alice").error().code(), StatusCode::kNotFound);
+  EXPECT_EQ(db_->AddMeasurements(99, {Measurement{}}, "bob").error().code(), StatusCode::kNotFound);
+  EXPECT_EQ(db_->Activate(99, "alice").error().code(), StatusCode::kNotFound);
+  EXPECT_EQ(db_->History({"p401", 5}).error().code(), StatusCode::kNotFound);
+  EXPECT_EQ(db_->Export("p401").error().code(), StatusCode::kNotFound);
+  EXPECT_EQ(Snapshot(), before);
+}
+
+TEST_F(DatabaseTest, FitIsStoredButUsedOnlyOnceActivated) {
+  const int64_t run = NewRun();
+  const ContinuousCoefficients truth{0.95, 0.3, 0.01, 0.2};
+  ASSERT_TRUE(db_->AddMeasurements(
+      run, testing::AsMeasurements(testing::SyntheticPoints(truth, 20.32, 5, 0.001)), "bob"));
+  Result<FitRecord> fit = db_->Fit(kProfile, {}, "alice");
+  ASSERT_TRUE(fit) << fit.error().message();
+  EXPECT_EQ(fit->origin, FitOrigin::kFit);
+  EXPECT_FALSE(fit->active);
+  EXPECT_EQ(fit->points, 20);
+  ASSERT_TRUE(fit->rms_mm);
+  EXPECT_LT(*fit->rms_mm, 0.002);
+  ASSERT_EQ(fit->run_uids.size(), 1u);
+  EXPECT_EQ(fit->run_uids[0], db_->GetRun(run)->uid);
+  for (const StoredCurve& c : fit->curves) ASSERT_TRUE(c.residual);
+  EXPECT_EQ(db_->ActiveFit(kProfile)->uid, kDefaultFitUid);
+
+  Result<bool> changed = db_->Activate(fit->id, "alice");
+  ASSERT_TRUE(changed);
+  EXPECT_TRUE(*changed);
+  EXPECT_EQ(db_->ActiveFit(kProfile)->id, fit->id);
+  EXPECT_FALSE(*db_->Activate(fit->id, "alice"));  // already active: nothing written
+
+  // The defaults stay, for history, and can be switched back to.
+  Result<std::vector<FitRecord>> fits = db_->ListFits(kProfile);
+  ASSERT_TRUE(fits);
+  ASSERT_EQ(fits->size(), 2u);
+  EXPECT_FALSE((*fits)[0].active);
+  EXPECT_TRUE((*fits)[1].active);
+  ASSERT_TRUE(db_->Activate((*fits)[0].id, "carol"));
+  EXPECT_EQ(db_->ActiveFit(kProfile)->uid, kDefaultFitUid);
+  RawDb raw(path_);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM activations"), 3);
+
+  Result<std::vector<AuditEntry>> h = db_->History({kProfile, 3});
+  ASSERT_TRUE(h);
+  ASSERT_EQ(h->size(), 3u);
+  EXPECT_EQ((*h)[0].action, "activate");
+  EXPECT_EQ((*h)[0].operator_name, "carol");
+  EXPECT_EQ((*h)[1].action, "activate");
+  EXPECT_EQ((*h)[2].action, "store-fit");
+}
+
+TEST_F(DatabaseTest, FitWithoutMeasurementsOrFromAnotherProfilesRunIsRefused) {
+  const std::string before = Snapshot();
+  Result<FitRecord> fit = db_->Fit(kProfile, {}, "alice");
+  ASSERT_FALSE(fit);
+  EXPECT_EQ(fit.error().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(fit.error().message().find("no measurements"), std::string::npos);
+  EXPECT_EQ(Snapshot(), before);
+  ProfileSpec other = DefaultProfileSpec();
+  other.name = "p400-t12-290-50-raster";
+  other.liquefier_c = 290;
+  other.chamber_c = 50;
+  ASSERT_TRUE(db_->AddProfile(other, "alice"));
+  Result<CalibrationRun> run = db_->CreateRun(other.name, FlowSetting::kDefault, "alice", "");
+  ASSERT_TRUE(run);
+  FitRequest request;
+  request.run_ids = {run->id};
+  fit = db_->Fit(kProfile, request, "alice");
+  ASSERT_FALSE(fit);
+  EXPECT_NE(fit.error().message().find("belongs to profile 'p400-t12-290-50-raster'"),
+            std::string::npos);
+}
+
+TEST_F(DatabaseTest, HistoryIsAppendOnly) {
+  RawDb raw(path_);
+  EXPECT_NE(raw.Exec("UPDATE audit_log SET operator = 'mallory'").find("append-only"),
+            std::string::npos);
+  EXPECT_NE(raw.Exec("DELETE FROM audit_log").find("append-only"), std::string::npos);
+  EXPECT_NE(raw.Exec("DELETE FROM flow_fits").find("kept"), std::string::npos);
+  EXPECT_NE(raw.Exec("UPDATE flow_curves SET max_width_mm = 2").find("kept"), std::string::npos);
+  EXPECT_NE(raw.Exec("DELETE FROM activations").find("append-only"), std::string::npos);
+}
+
+TEST_F(DatabaseTest, ConstraintsHoldAgainstWritesThatBypassTheLibrary) {
+  RawDb raw(path_);
+  raw.Exec("PRAGMA foreign_keys = ON");
+  EXPECT_NE(raw.Exec("INSERT INTO measurements (run_id, layer_thickness_mm, flow_mm3_per_s, "
+                     "road_width_mm, measured_at, operator) VALUES (1, -0.1, 1, 0.3, "
+                     "'2026-01-01T00:00:00Z', 'x')"),
+            "");
+  EXPECT_NE(raw.Exec("INSERT INTO measurements (run_id, layer_thickness_mm, flow_mm3_per_s, "
+                     "road_width_mm, measured_at, operator) VALUES (4242, 0.127, 1, 0.3, "
+                     "'2026-01-01T00:00:00Z', 'x')")
+                .find("FOREIGN KEY"),
+            std::string::npos);
+  EXPECT_NE(raw.Exec("INSERT INTO profiles (name, machine_id, material_id, nozzle_id, "
+                     "liquefier_c, chamber_c, head_speed_mm_per_s, build_style, created_at) "
+                     "VALUES ('x', 1, 1, 1, 299, 90, 20, 'raster', '2026-01-01T00:00:00Z')")
+                .find("machine's range"),
+            std::string::npos);
+  EXPECT_NE(raw.Exec("INSERT INTO calibration_runs (uid, profile_id, created_at, operator, "
+                     "liquefier_c, chamber_c, build_style, flow_setting) VALUES ('u', 1, "
+                     "'2026-01-01T00:00:00Z', 'x', 270, 70, 'spiral', 'default')")
+                .find("CHECK"),
+            std::string::npos);
+}
+
+TEST_F(DatabaseTest, RefusesAFileThatIsNotACalibrationDatabase) {
+  const std::string other = dir_.File("other.sqlite");
+  { RawDb raw(other); }
+  sqlite3* db = nullptr;
+  sqlite3_open(other.c_str(), &db);
+  sqlite3_exec(db, "CREATE TABLE t (x)", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  Result<CalibrationDb> r = CalibrationDb::Open(other);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
+  EXPECT_NE(r.error().message().find("not a calibration database"), std::string::npos);
+
+  const std::string text = dir_.File("notes.txt");
+  ASSERT_TRUE(WriteFileAtomically(text, std::string(4096, 'x')).ok());
+  r = CalibrationDb::Open(text);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
+
+  OpenOptions no_create;
+  no_create.create = false;
+  r = CalibrationDb::Open(dir_.File("missing.sqlite"), no_create);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace fdm::calibdb
