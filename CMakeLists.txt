@@ -13,7 +13,6 @@ option(FDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(FDM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(FDM_BENCH "Build the benchmarks" ON)
 option(FDM_CALIBDB "Build the calibration database" ON)
-option(FDM_HWLINK "Build the machine link" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -42,12 +41,10 @@ enable_testing()
 
 add_subdirectory(common)
 add_subdirectory(slicer)
-if(FDM_CALIBDB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/calibdb/CMakeLists.txt)
+if(FDM_CALIBDB)
   add_subdirectory(calibdb)
 endif()
-if(FDM_HWLINK AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hwlink/CMakeLists.txt)
-  add_subdirectory(hwlink)
-endif()
+add_subdirectory(hwlink)
 if(FDM_FUZZ)
   add_subdirectory(tests/fuzz)  # only the fuzz targets
   return()

@@ -7,9 +7,7 @@ add_executable(slicer_bench slicer_bench.cc)
 target_link_libraries(slicer_bench PRIVATE fdm_slicer fdm_meshgen fdm_warnings benchmark::benchmark)
 
 # Benchmarks of the machine link live in their own file.
-if(FDM_HWLINK)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/hwlink.cmake OPTIONAL)
-endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/hwlink.cmake)
 
 if(TARGET fdm_calibdb)
   add_executable(calib_bench calib_bench.cc)

@@ -15,3 +15,7 @@ if(TARGET fdm_calibdb)
 else()
   target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)
 endif()
+
+# fdmctl machines and fdmctl link: USB discovery and recorded-session decoding.
+target_sources(fdmctl PRIVATE fdmctl/machines_command.cc fdmctl/link_command.cc)
+target_link_libraries(fdmctl PRIVATE fdm_hwlink)

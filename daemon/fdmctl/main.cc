@@ -18,6 +18,8 @@ constexpr const char* kUsage =
     "  generate SHAPE       write a generated test part as STL (sphere, block, torus, ...)\n"
     "  calib COMMAND        the calibration database: runs, measurements, flow curves\n"
     "  slice PART.stl...    slice a build: local, conventional or uniform; SSL, CLI, SVG out\n"
+    "  machines --scan      list the USB serial adapters machines attach through\n"
+    "  link decode FILE     decode a recorded machine-link session\n"
     "\n"
     "Run 'fdmctl COMMAND --help' for a command's options.\n"
     "Exit codes: 0 success, 1 failure, 64 wrong usage, 65 malformed input, 66 missing input,\n"
@@ -45,6 +47,8 @@ int main(int argc, char** argv) {
   if (command == "generate") return fdm::cli::RunGenerate(args);
   if (command == "calib") return fdm::cli::RunCalib(args);
   if (command == "slice") return fdm::cli::RunSlice(args);
+  if (command == "machines") return fdm::cli::RunMachines(args);
+  if (command == "link") return fdm::cli::RunLink(args);
   std::fprintf(stderr, "fdmctl: unknown command '%s'\n\n%s", command.c_str(), kUsage);
   return fdm::cli::kExitUsage;
 }

@@ -1,0 +1,101 @@
+// The payloads of the link's control frames (everything but DATA), as value types with their
+// encodings. docs/PROTOCOL.md gives each layout. Pure functions; thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "fdm/hwlink/wire.h"
+
+namespace fdm::hwlink {
+
+// HELLO (host to machine). `base` is the lowest command index the host can still send.
+struct Hello {
+  uint8_t major = kProtocolMajor;
+  uint8_t minor = kProtocolMinor;
+  uint32_t nonce = 0;
+  uint64_t base = 0;
+  friend bool operator==(const Hello&, const Hello&) = default;
+};
+
+// HELLO_REPLY (machine to host): who the machine is and where its program stands.
+struct HelloReply {
+  uint8_t major = kProtocolMajor;
+  uint8_t minor = kProtocolMinor;
+  bool accepted = true;     // false: the machine refuses the host's major version
+  uint32_t nonce = 0;       // the HELLO's nonce, echoed
+  uint16_t capacity = 0;    // command slots in the machine's buffer
+  uint8_t max_payload = 0;  // the longest DATA payload the machine takes
+  uint8_t units = kUnitsMicrometres;
+  uint32_t resolution_nm = 1000;  // the machine's positioning step
+  uint64_t exec_next = 0;         // every command below this index has been executed
+  uint64_t recv_next = 0;         // every command below this index has been received
+  MachineState state = MachineState::kIdle;
+  std::string machine_id;  // at most 64 bytes
+  friend bool operator==(const HelloReply&, const HelloReply&) = default;
+};
+
+// The credit fields of ACK, NAK and PONG. In ACK and NAK the low bits of the received index
+// travel in the frame's SEQ; PONG carries them in its payload because its SEQ is the token.
+struct CreditReport {
+  uint16_t recv_lo = 0;
+  uint16_t exec_lo = 0;
+  uint16_t free = 0;  // free command slots
+  MachineState state = MachineState::kIdle;
+  friend bool operator==(const CreditReport&, const CreditReport&) = default;
+};
+
+// URGENT (host to machine).
+struct UrgentRequest {
+  UrgentOp op = UrgentOp::kStatus;
+  friend bool operator==(const UrgentRequest&, const UrgentRequest&) = default;
+};
+
+// URGENT_ACK (machine to host): the operation is done; the machine's full status.
+struct UrgentAck {
+  UrgentOp op = UrgentOp::kStatus;
+  MachineState state = MachineState::kIdle;
+  FaultCode fault = FaultCode::kNone;
+  uint64_t exec_next = 0;
+  uint64_t recv_next = 0;
+  uint16_t free = 0;
+  int16_t liquefier_decidegrees = 0;
+  int16_t chamber_decidegrees = 0;
+  friend bool operator==(const UrgentAck&, const UrgentAck&) = default;
+};
+
+// FAULT (machine to host).
+struct FaultReport {
+  FaultCode code = FaultCode::kNone;
+  uint64_t index = 0;   // the command the machine was executing or refused
+  std::string message;  // at most 200 bytes of text
+  friend bool operator==(const FaultReport&, const FaultReport&) = default;
+};
+
+// Encoders: the payload bytes of each message.
+std::vector<uint8_t> EncodePayload(const Hello& m);
+std::vector<uint8_t> EncodePayload(const HelloReply& m);
+std::vector<uint8_t> EncodePayload(const UrgentRequest& m);
+std::vector<uint8_t> EncodePayload(const UrgentAck& m);
+std::vector<uint8_t> EncodePayload(const FaultReport& m);
+// ACK/NAK payload (without recv_lo, which is the SEQ) and PONG payload (with it).
+std::vector<uint8_t> EncodeAckPayload(const CreditReport& m);
+std::vector<uint8_t> EncodePongPayload(const CreditReport& m);
+
+// Decoders: false when the payload is too short or a field is out of range. Extra trailing
+// bytes are allowed (a later minor version may append fields).
+bool DecodePayload(std::span<const uint8_t> p, Hello& m);
+bool DecodePayload(std::span<const uint8_t> p, HelloReply& m);
+bool DecodePayload(std::span<const uint8_t> p, UrgentRequest& m);
+bool DecodePayload(std::span<const uint8_t> p, UrgentAck& m);
+bool DecodePayload(std::span<const uint8_t> p, FaultReport& m);
+bool DecodeAckPayload(std::span<const uint8_t> p, uint16_t seq, CreditReport& m);
+bool DecodePongPayload(std::span<const uint8_t> p, CreditReport& m);
+
+// Reads only the version bytes of a HELLO or HELLO_REPLY: they never move, so a refusal can
+// name the other side's version even when the rest of its layout is unknown.
+bool PeekVersion(std::span<const uint8_t> p, uint8_t& major, uint8_t& minor);
+
+}  // namespace fdm::hwlink

@@ -1,0 +1,247 @@
+#include "fdm/hwlink/commands.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <limits>
+
+#include "fdm/hwlink/byte_order.h"
+
+namespace fdm::hwlink {
+namespace {
+
+// Encoders, one per command; each appends its opcode and fields.
+void Put(std::vector<uint8_t>& out, const Home& c) {
+  out.push_back(static_cast<uint8_t>(Opcode::kHome));
+  out.push_back(c.axes);
+}
+void Put(std::vector<uint8_t>& out, const SetTemperature& c) {
+  out.push_back(static_cast<uint8_t>(Opcode::kSetTemperature));
+  out.push_back(static_cast<uint8_t>(c.heater));
+  PutLe(out, c.target_decidegrees, 2);
+  out.push_back(c.wait ? 1 : 0);
+}
+void Put(std::vector<uint8_t>& out, const ZStep& c) {
+  out.push_back(static_cast<uint8_t>(Opcode::kZStep));
+  PutVarint(out, c.z_um);
+  PutLe(out, c.thickness_um, 2);
+}
+void Put(std::vector<uint8_t>& out, const Road& c) {
+  out.push_back(static_cast<uint8_t>(Opcode::kRoad));
+  PutLe(out, c.width_um, 2);
+  PutLe(out, c.flow_nl_s, 2);
+  out.push_back(static_cast<uint8_t>(c.points.size()));
+  // The first point is absolute, the others are deltas: short segments take two bytes each.
+  PointUm prev{0, 0};
+  for (const PointUm& p : c.points) {
+    PutVarint(out, ZigZag(int64_t{p.x} - prev.x));
+    PutVarint(out, ZigZag(int64_t{p.y} - prev.y));
+    prev = p;
+  }
+}
+void Put(std::vector<uint8_t>& out, const Travel& c) {
+  out.push_back(static_cast<uint8_t>(Opcode::kTravel));
+  PutLe(out, c.speed_dmm_s, 2);
+  PutVarint(out, ZigZag(c.to.x));
+  PutVarint(out, ZigZag(c.to.y));
+}
+void Put(std::vector<uint8_t>& out, const Dwell& c) {
+  out.push_back(static_cast<uint8_t>(Opcode::kDwell));
+  PutVarint(out, c.ms);
+}
+void Put(std::vector<uint8_t>& out, const End&) {
+  out.push_back(static_cast<uint8_t>(Opcode::kEnd));
+}
+
+// Reads a signed varint that must fit an int32 after adding `base`.
+bool ReadCoordinate(ByteReader& r, int64_t base, int32_t& v) {
+  int64_t d = 0;
+  if (!r.SignedVarint(d)) return false;
+  if (d > INT64_C(1) << 33 || d < -(INT64_C(1) << 33)) return false;
+  const int64_t sum = base + d;
+  if (sum > std::numeric_limits<int32_t>::max() || sum < std::numeric_limits<int32_t>::min()) {
+    return false;
+  }
+  v = static_cast<int32_t>(sum);
+  return true;
+}
+
+bool Read(ByteReader& r, Home& c) { return r.U8(c.axes) && (c.axes & ~7) == 0; }
+bool Read(ByteReader& r, SetTemperature& c) {
+  uint8_t heater = 0, flags = 0;
+  if (!r.U8(heater) || !r.U16(c.target_decidegrees) || !r.U8(flags)) return false;
+  if (heater > 1 || flags > 1) return false;
+  c.heater = static_cast<Heater>(heater);
+  c.wait = flags == 1;
+  return true;
+}
+bool Read(ByteReader& r, ZStep& c) {
+  uint64_t z = 0;
+  if (!r.Varint(z) || z > std::numeric_limits<uint32_t>::max()) return false;
+  c.z_um = static_cast<uint32_t>(z);
+  return r.U16(c.thickness_um);
+}
+bool Read(ByteReader& r, Road& c) {
+  uint8_t n = 0;
+  if (!r.U16(c.width_um) || !r.U16(c.flow_nl_s) || !r.U8(n) || n == 0) return false;
+  c.points.resize(n);
+  PointUm prev{0, 0};
+  for (PointUm& p : c.points) {
+    if (!ReadCoordinate(r, prev.x, p.x) || !ReadCoordinate(r, prev.y, p.y)) return false;
+    prev = p;
+  }
+  return true;
+}
+bool Read(ByteReader& r, Travel& c) {
+  return r.U16(c.speed_dmm_s) && ReadCoordinate(r, 0, c.to.x) && ReadCoordinate(r, 0, c.to.y);
+}
+bool Read(ByteReader& r, Dwell& c) {
+  uint64_t ms = 0;
+  if (!r.Varint(ms) || ms > std::numeric_limits<uint32_t>::max()) return false;
+  c.ms = static_cast<uint32_t>(ms);
+  return true;
+}
+bool Read(ByteReader&, End&) { return true; }
+
+// Decodes the fields of the command type at variant index I.
+template <size_t I>
+bool ReadAs(ByteReader& r, Command& command) {
+  std::variant_alternative_t<I, Command> c;
+  if (!Read(r, c)) return false;
+  command = std::move(c);
+  return true;
+}
+
+// Millimetres with three decimals from micrometres.
+std::string Mm(int64_t um) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%s%" PRId64 ".%03" PRId64, um < 0 ? "-" : "",
+                (um < 0 ? -um : um) / 1000, (um < 0 ? -um : um) % 1000);
+  return buf;
+}
+
+std::string Format(const Home& c) {
+  std::string axes;
+  if (c.axes & kAxisX) axes += 'x';
+  if (c.axes & kAxisY) axes += 'y';
+  if (c.axes & kAxisZ) axes += 'z';
+  return "HOME " + (axes.empty() ? std::string("none") : axes);
+}
+std::string Format(const SetTemperature& c) {
+  char buf[80];
+  std::snprintf(buf, sizeof buf, "SET_TEMPERATURE %s %u.%uC%s",
+                c.heater == Heater::kLiquefier ? "liquefier" : "chamber",
+                c.target_decidegrees / 10u, c.target_decidegrees % 10u, c.wait ? " wait" : "");
+  return buf;
+}
+std::string Format(const ZStep& c) {
+  return "Z_STEP z=" + Mm(c.z_um) + "mm thickness=" + Mm(c.thickness_um) + "mm";
+}
+std::string Format(const Road& c) {
+  std::string s = "ROAD width=" + Mm(c.width_um) + "mm flow=" + Mm(c.flow_nl_s) + "mm3/s";
+  for (const PointUm& p : c.points) s += " (" + Mm(p.x) + "," + Mm(p.y) + ")";
+  return s;
+}
+std::string Format(const Travel& c) {
+  char speed[32];
+  std::snprintf(speed, sizeof speed, "%u.%u", c.speed_dmm_s / 10u, c.speed_dmm_s % 10u);
+  return "TRAVEL (" + Mm(c.to.x) + "," + Mm(c.to.y) + ") speed=" + speed + "mm/s";
+}
+std::string Format(const Dwell& c) { return "DWELL " + std::to_string(c.ms) + "ms"; }
+std::string Format(const End&) { return "END"; }
+
+}  // namespace
+
+Status EncodeCommand(const Command& command, std::vector<uint8_t>& out) {
+  if (const Road* road = std::get_if<Road>(&command)) {
+    if (road->points.empty() || road->points.size() > 255) {
+      return Status::InvalidArgument("a road needs 1 to 255 points, this one has " +
+                                     std::to_string(road->points.size()));
+    }
+  }
+  if (const Home* home = std::get_if<Home>(&command); home && (home->axes & ~7) != 0) {
+    return Status::InvalidArgument("HOME axes must be a combination of x, y and z bits");
+  }
+  const size_t start = out.size();
+  std::visit([&out](const auto& c) { Put(out, c); }, command);
+  if (out.size() - start > kMaxCommandSize) {
+    const size_t size = out.size() - start;
+    out.resize(start);
+    return Status::OutOfRange("command encodes to " + std::to_string(size) +
+                              " bytes, more than the " + std::to_string(kMaxCommandSize) +
+                              " a frame holds; split the road");
+  }
+  return Status::Ok();
+}
+
+Result<size_t> DecodeCommand(std::span<const uint8_t> bytes, Command& command) {
+  ByteReader r(bytes);
+  uint8_t op = 0;
+  if (!r.U8(op)) return Status::DataError("empty command");
+  bool ok = false;
+  switch (static_cast<Opcode>(op)) {
+    case Opcode::kHome:
+      ok = ReadAs<0>(r, command);
+      break;
+    case Opcode::kSetTemperature:
+      ok = ReadAs<1>(r, command);
+      break;
+    case Opcode::kZStep:
+      ok = ReadAs<2>(r, command);
+      break;
+    case Opcode::kRoad:
+      ok = ReadAs<3>(r, command);
+      break;
+    case Opcode::kTravel:
+      ok = ReadAs<4>(r, command);
+      break;
+    case Opcode::kDwell:
+      ok = ReadAs<5>(r, command);
+      break;
+    case Opcode::kEnd:
+      ok = ReadAs<6>(r, command);
+      break;
+    default: {
+      char b[48];
+      std::snprintf(b, sizeof b, "unknown opcode 0x%02x", op);
+      return Status::DataError(b);
+    }
+  }
+  if (!ok) {
+    static constexpr const char* kNames[] = {"HOME",   "SET_TEMPERATURE", "Z_STEP", "ROAD",
+                                             "TRAVEL", "DWELL",           "END"};
+    return Status::DataError(std::string("malformed or truncated ") + kNames[op - 1] + " command");
+  }
+  if (r.position() > kMaxCommandSize) {
+    return Status::DataError("command of " + std::to_string(r.position()) +
+                             " bytes, longer than a frame holds");
+  }
+  return r.position();
+}
+
+Result<std::vector<Command>> DecodeCommands(std::span<const uint8_t> payload) {
+  std::vector<Command> commands;
+  size_t pos = 0;
+  while (pos < payload.size()) {
+    Command c;
+    Result<size_t> used = DecodeCommand(payload.subspan(pos), c);
+    if (!used) {
+      return used.error().WithContext("command " + std::to_string(commands.size()) + " at byte " +
+                                      std::to_string(pos));
+    }
+    pos += *used;
+    commands.push_back(std::move(c));
+  }
+  return commands;
+}
+
+std::string FormatCommand(const Command& command) {
+  return std::visit([](const auto& c) { return Format(c); }, command);
+}
+
+std::string_view CommandName(const Command& command) {
+  static constexpr std::string_view kNames[] = {"HOME",   "SET_TEMPERATURE", "Z_STEP", "ROAD",
+                                                "TRAVEL", "DWELL",           "END"};
+  return kNames[command.index()];
+}
+
+}  // namespace fdm::hwlink

@@ -1,0 +1,566 @@
+#include "fdm/hwlink/host_session.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace fdm::hwlink {
+namespace {
+
+// "1.0" from a version pair.
+std::string Version(uint8_t major, uint8_t minor) {
+  return std::to_string(major) + "." + std::to_string(minor);
+}
+
+}  // namespace
+
+std::string_view HostStateName(HostState s) {
+  switch (s) {
+    case HostState::kHandshaking:
+      return "handshaking";
+    case HostState::kConnected:
+      return "connected";
+    case HostState::kRefused:
+      return "refused";
+    case HostState::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+HostSession::HostSession(const HostConfig& config)
+    : cfg_(config),
+      start_index_(config.start_index),
+      store_begin_(config.start_index),
+      next_index_(config.start_index),
+      exec_known_(config.start_index),
+      acked_(config.start_index),
+      sent_next_(config.start_index),
+      sent_high_(config.start_index),
+      credit_limit_(config.start_index),
+      cur_payload_(config.max_payload),
+      rto_(config.rto_initial),
+      hello_backoff_(config.hello_min),
+      progress_reported_(config.start_index) {
+  cfg_.min_payload = std::min(cfg_.min_payload, cfg_.max_payload);
+  rto_ = std::clamp(rto_, cfg_.rto_min, cfg_.rto_max);
+  diag_.stats.rto = rto_;
+}
+
+Result<uint64_t> HostSession::Submit(const Command& command) {
+  if (state_ == HostState::kRefused || state_ == HostState::kFailed) {
+    return Status::FailedPrecondition("the link is " + std::string(HostStateName(state_)));
+  }
+  if (abort_pending_) return Status::FailedPrecondition("an abort is in progress");
+  std::vector<uint8_t> bytes;
+  FDM_RETURN_IF_ERROR(EncodeCommand(command, bytes));
+  store_.push_back(std::move(bytes));
+  return next_index_++;
+}
+
+Status HostSession::SendUrgent(UrgentOp op) {
+  if (state_ == HostState::kRefused || state_ == HostState::kFailed) {
+    return Status::FailedPrecondition("the link is " + std::string(HostStateName(state_)));
+  }
+  urgent_queue_.push_back(op);
+  if (op == UrgentOp::kAbort) abort_pending_ = true;
+  if (!urgent_inflight_) urgent_due_ = true;
+  return Status::Ok();
+}
+
+void HostSession::OnTransportUp(TimePoint now) {
+  transport_up_ = true;
+  decoder_.Reset();
+  if (state_ == HostState::kHandshaking || state_ == HostState::kConnected) EnterHandshake(now);
+}
+
+void HostSession::OnTransportDown(TimePoint now) {
+  transport_up_ = false;
+  decoder_.Reset();
+  if (state_ == HostState::kConnected) {
+    diag_.stats.link_losses += 1;
+    Emit(HostEvent::Kind::kLinkLost, "the device went away");
+    EnterHandshake(now);
+  }
+}
+
+void HostSession::EnterHandshake(TimePoint now) {
+  state_ = HostState::kHandshaking;
+  diag_.stats.retransmitted_frames += frames_.size();
+  frames_.clear();
+  inflight_bytes_ = 0;
+  sent_next_ = acked_;
+  rtx_deadline_ = kNever;
+  probe_deadline_ = kNever;
+  ping_mark_ = 0;
+  next_ping_ = kNever;
+  ping_outstanding_ = ping_due_ = false;
+  urgent_inflight_ = false;
+  urgent_deadline_ = kNever;
+  hello_due_ = true;
+  hello_backoff_ = cfg_.hello_min;
+  next_hello_ = now;
+}
+
+void HostSession::OnBytes(std::span<const uint8_t> bytes, TimePoint now) {
+  diag_.stats.bytes_rx += bytes.size();
+  decoder_.Feed(bytes);
+  while (auto frame = decoder_.Next()) HandleFrame(*frame, now);
+  if (exec_known_ != progress_reported_) {
+    progress_reported_ = exec_known_;
+    Emit(HostEvent::Kind::kProgress);
+  }
+}
+
+void HostSession::HandleFrame(const FrameView& f, TimePoint now) {
+  diag_.OnReceived(now, f.type, f.seq, f.payload.size());
+  if (state_ == HostState::kRefused || state_ == HostState::kFailed) return;
+  last_rx_ = now;
+  const bool connected = state_ == HostState::kConnected;
+  CreditReport report;
+  switch (f.type) {
+    case FrameType::kHelloReply:
+      HandleHelloReply(f, now);
+      return;
+    case FrameType::kAck:
+    case FrameType::kNak:
+      if (connected && DecodeAckPayload(f.payload, f.seq, report)) {
+        HandleCredit(report, now, f.type == FrameType::kNak);
+        return;
+      }
+      break;
+    case FrameType::kPong:
+      if (connected) return HandlePong(f, now);
+      break;
+    case FrameType::kUrgentAck:
+      if (connected) return HandleUrgentAck(f);
+      break;
+    case FrameType::kFault:
+      return HandleFault(f);
+    default:
+      break;
+  }
+  diag_.stats.unknown_frames += 1;
+}
+
+void HostSession::HandleHelloReply(const FrameView& f, TimePoint now) {
+  if (state_ != HostState::kHandshaking) return;  // a late duplicate
+  HelloReply reply;
+  uint8_t major = 0, minor = 0;
+  if (!DecodePayload(f.payload, reply)) {
+    // A machine of another major version may lay out the rest differently; its version
+    // bytes never move, so the refusal can still name it.
+    if (PeekVersion(f.payload, major, minor) && major != cfg_.major) {
+      reply.major = major;
+      reply.minor = minor;
+      reply.accepted = false;
+      reply.nonce = cfg_.nonce;
+    } else {
+      diag_.stats.unknown_frames += 1;
+      return;
+    }
+  }
+  if (reply.nonce != cfg_.nonce) return;  // answers an older host's HELLO
+  if (reply.major != cfg_.major || !reply.accepted) {
+    Refuse("the machine speaks link protocol " + Version(reply.major, reply.minor) +
+           " and this host speaks " + Version(cfg_.major, cfg_.minor) +
+           (reply.major != cfg_.major ? ": the major versions differ, so the link is refused"
+                                      : ": the machine refused the handshake"));
+    return;
+  }
+  ApplyHandshake(reply, now);
+}
+
+void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
+  const uint64_t exec = reply.exec_next, recv = reply.recv_next;
+  if (exec > recv || recv - exec > reply.capacity) {
+    return Fail("the machine reports inconsistent indices (executed below " + std::to_string(exec) +
+                ", received below " + std::to_string(recv) + ", capacity " +
+                std::to_string(reply.capacity) + ")");
+  }
+  if (recv < store_begin_) {
+    return Fail("the machine expects command " + std::to_string(recv) +
+                " next, but this host holds commands from " + std::to_string(store_begin_) +
+                " on: it cannot resume there");
+  }
+  if (ever_connected_ && exec < exec_known_) {
+    return Fail("the machine reports commands below " + std::to_string(exec) +
+                " executed, but it had reported " + std::to_string(exec_known_) +
+                ": it lost its state");
+  }
+  machine_ = reply;
+  ever_connected_ = true;
+  state_ = HostState::kConnected;
+  diag_.stats.handshakes += 1;
+  // Resume: everything below recv is in the machine's buffer or done; send from there.
+  exec_known_ = exec;
+  acked_ = sent_next_ = sent_high_ = recv;
+  credit_limit_ = exec + reply.capacity;
+  diag_.stats.credits = static_cast<uint32_t>(credit_limit_ - recv);
+  AdvanceExec(exec);
+  cur_payload_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
+  urgent_seq_ = 0;
+  urgent_due_ = !urgent_queue_.empty();
+  next_ping_ = now + cfg_.heartbeat_interval;
+  HostEvent e{HostEvent::Kind::kConnected, exec, recv, reply.machine_id, {}, {}};
+  events_.push_back(std::move(e));
+}
+
+void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool nak) {
+  const uint64_t recv = WidenIndex(acked_, report.recv_lo);
+  if (recv < acked_ || recv > sent_high_) return;  // stale, or not something we sent
+  diag_.stats.naks_rx += nak ? 1 : 0;
+  // exec <= recv and recv - exec <= capacity < 32768, so the masked delta is exact; a report
+  // that breaks this is corrupt and its executed index is ignored.
+  const uint16_t behind = static_cast<uint16_t>(report.recv_lo - report.exec_lo);
+  const uint64_t exec = behind <= machine_.capacity && behind <= recv ? recv - behind : 0;
+  AdvanceAck(recv, now);
+  AdvanceExec(std::max(exec, exec_known_));
+  credit_limit_ = std::max(credit_limit_, recv + report.free);
+  diag_.stats.credits = report.free;
+  if (!nak || frames_.empty()) return;
+  // Several frames behind a lost one each draw a NAK: rewind once per loss, not per NAK.
+  const Duration guard = have_rtt_ ? srtt_ : cfg_.rto_min;
+  if (last_nak_index_ == acked_ && now - last_nak_time_ < guard) return;
+  last_nak_index_ = acked_;
+  last_nak_time_ = now;
+  diag_.stats.fast_retransmits += 1;
+  Rewind(now, /*timeout=*/false);
+}
+
+void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
+  if (recv <= acked_) return;
+  acked_ = recv;
+  bool sampled = false;
+  while (!frames_.empty() && frames_.front().end <= acked_) {
+    const InFlight& fr = frames_.front();
+    if (!fr.retransmission && !sampled) {
+      SampleRtt(now - fr.sent);
+      sampled = true;
+    }
+    inflight_bytes_ -= fr.wire_bytes;
+    frames_.pop_front();
+  }
+  if (sent_next_ < acked_) sent_next_ = acked_;  // acked beyond a rewind: skip those
+  rtx_deadline_ = frames_.empty() ? kNever : now + rto_;
+  ArmProbe(now);
+  // A clean acknowledgement grows the frame size again after a loss shrank it.
+  cur_payload_ = std::min<size_t>(cur_payload_ + 8, cfg_.max_payload);
+}
+
+void HostSession::AdvanceExec(uint64_t exec) {
+  if (exec > exec_known_) exec_known_ = exec;
+  const uint64_t drop_to = std::min(exec_known_, next_index_);
+  while (store_begin_ < drop_to) {
+    store_.pop_front();
+    ++store_begin_;
+  }
+}
+
+void HostSession::HandlePong(const FrameView& f, TimePoint now) {
+  CreditReport report;
+  if (!DecodePongPayload(f.payload, report)) {
+    diag_.stats.unknown_frames += 1;
+    return;
+  }
+  const bool answers_ping = ping_outstanding_ && f.seq == ping_token_;
+  if (answers_ping) {
+    ping_outstanding_ = false;
+    SampleRtt(now - ping_sent_);
+  }
+  HandleCredit(report, now, /*nak=*/false);
+  // Everything sent before the PING has reached the machine or is lost: a loss, resend.
+  if (answers_ping && ping_mark_ > acked_ && !frames_.empty()) {
+    diag_.stats.fast_retransmits += 1;
+    Rewind(now, /*timeout=*/false);
+  }
+  if (answers_ping) ping_mark_ = 0;
+}
+
+void HostSession::ArmProbe(TimePoint now) {
+  // TCP's tail-loss probe timeout: two smoothed RTTs, sooner than the retransmission timeout.
+  const Duration pto = have_rtt_ ? std::max<Duration>(2 * srtt_, 1ms) : rto_;
+  probe_deadline_ = frames_.empty() || pto >= rto_ ? kNever : now + pto;
+}
+
+void HostSession::HandleUrgentAck(const FrameView& f) {
+  UrgentAck ack;
+  if (!DecodePayload(f.payload, ack)) {
+    diag_.stats.unknown_frames += 1;
+    return;
+  }
+  if (!urgent_inflight_ || f.seq != urgent_seq_ || ack.op != urgent_queue_.front()) return;
+  urgent_queue_.pop_front();
+  urgent_inflight_ = false;
+  urgent_deadline_ = kNever;
+  ++urgent_seq_;
+  urgent_due_ = !urgent_queue_.empty();
+  if (ack.op == UrgentOp::kAbort) FinishAbort(ack);
+  HostEvent e{HostEvent::Kind::kUrgentDone, ack.exec_next, ack.recv_next, {}, {}, ack};
+  events_.push_back(std::move(e));
+}
+
+void HostSession::FinishAbort(const UrgentAck& ack) {
+  // The machine discarded its queue: commands from ack.exec_next on will never run, and
+  // the next command submitted takes that index.
+  const uint64_t e = std::max(ack.exec_next, exec_known_);
+  AdvanceExec(e);
+  store_.clear();
+  store_begin_ = next_index_ = e;
+  start_index_ = std::min(start_index_, e);
+  diag_.stats.retransmitted_frames += frames_.size();
+  frames_.clear();
+  inflight_bytes_ = 0;
+  rtx_deadline_ = kNever;
+  acked_ = sent_next_ = sent_high_ = e;
+  credit_limit_ = e + ack.free;
+  abort_pending_ = std::find(urgent_queue_.begin(), urgent_queue_.end(), UrgentOp::kAbort) !=
+                   urgent_queue_.end();
+  HostEvent ev{HostEvent::Kind::kAborted, e, e, {}, {}, ack};
+  events_.push_back(std::move(ev));
+}
+
+void HostSession::HandleFault(const FrameView& f) {
+  FaultReport report;
+  if (!DecodePayload(f.payload, report)) {
+    diag_.stats.unknown_frames += 1;
+    return;
+  }
+  // The machine repeats an active fault with every PONG; report each fault number once.
+  if (have_fault_seq_ && f.seq == last_fault_seq_) return;
+  have_fault_seq_ = true;
+  last_fault_seq_ = f.seq;
+  HostEvent e{HostEvent::Kind::kFault, report.index, 0, report.message, report, {}};
+  events_.push_back(std::move(e));
+}
+
+void HostSession::Rewind(TimePoint now, bool timeout) {
+  // Go back N: everything after the last acknowledged command is sent again, in frames that
+  // are halved in size because a loss suggests a noisy line.
+  diag_.stats.retransmitted_frames += frames_.size();
+  frames_.clear();
+  inflight_bytes_ = 0;
+  sent_next_ = acked_;
+  rtx_deadline_ = kNever;
+  probe_deadline_ = kNever;
+  ping_mark_ = 0;
+  cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
+  if (timeout) {
+    diag_.stats.timeouts += 1;
+    rto_ = std::min(rto_ * 2, cfg_.rto_max);
+    diag_.stats.rto = rto_;
+  }
+  (void)now;
+}
+
+void HostSession::SampleRtt(Duration rtt) {
+  // RFC 6298 section 2, with the clock granularity taken as zero.
+  if (!have_rtt_) {
+    srtt_ = rtt;
+    rttvar_ = rtt / 2;
+    have_rtt_ = true;
+  } else {
+    const Duration err = srtt_ > rtt ? srtt_ - rtt : rtt - srtt_;
+    rttvar_ = (3 * rttvar_ + err) / 4;
+    srtt_ = (7 * srtt_ + rtt) / 8;
+  }
+  rto_ = std::clamp(srtt_ + 4 * rttvar_, cfg_.rto_min, cfg_.rto_max);
+  diag_.stats.srtt = srtt_;
+  diag_.stats.rttvar = rttvar_;
+  diag_.stats.rto = rto_;
+  diag_.stats.rtt_valid = true;
+}
+
+void HostSession::Refuse(std::string message) {
+  state_ = HostState::kRefused;
+  Emit(HostEvent::Kind::kRefused, std::move(message));
+}
+
+void HostSession::Fail(std::string message) {
+  state_ = HostState::kFailed;
+  Emit(HostEvent::Kind::kFailed, std::move(message));
+}
+
+void HostSession::OnTimer(TimePoint now) {
+  if (state_ == HostState::kHandshaking) {
+    if (now >= next_hello_) hello_due_ = true;
+    return;
+  }
+  if (state_ != HostState::kConnected) return;
+  if (now - last_rx_ >= cfg_.link_timeout) {
+    diag_.stats.link_losses += 1;
+    Emit(HostEvent::Kind::kLinkLost, "no frame from the machine for the link timeout");
+    EnterHandshake(now);
+    return;
+  }
+  if (now >= rtx_deadline_) Rewind(now, /*timeout=*/true);
+  if (now >= next_ping_) ping_due_ = true;
+  if (now >= probe_deadline_) {
+    probe_deadline_ = kNever;
+    ping_due_ = true;  // a probe; a newer token supersedes an unanswered PING
+  }
+  if (urgent_inflight_ && now >= urgent_deadline_) urgent_due_ = true;
+}
+
+TimePoint HostSession::NextDeadline() const {
+  if (state_ == HostState::kHandshaking) return hello_due_ ? kNever : next_hello_;
+  if (state_ != HostState::kConnected) return kNever;
+  TimePoint t = last_rx_ + cfg_.link_timeout;
+  t = std::min(t, rtx_deadline_);
+  t = std::min(t, probe_deadline_);
+  if (!ping_due_) t = std::min(t, next_ping_);
+  if (urgent_inflight_ && !urgent_due_) t = std::min(t, urgent_deadline_);
+  return t;
+}
+
+void HostSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
+  if (!transport_up_) return;
+  if (state_ == HostState::kHandshaking) {
+    if (hello_due_) AppendHello(now, out);
+    return;
+  }
+  if (state_ != HostState::kConnected) return;
+  if (ping_due_) AppendPing(now, out);
+  if (urgent_due_ && !urgent_queue_.empty()) AppendUrgent(now, out);
+  // No DATA while an abort is pending: it would land behind the abort and survive it.
+  if (!abort_pending_) AppendData(now, out);
+}
+
+void HostSession::AppendHello(TimePoint now, std::vector<uint8_t>& out) {
+  Hello hello{cfg_.major, cfg_.minor, cfg_.nonce, store_begin_};
+  Send(now, out, FrameType::kHello, 0, EncodePayload(hello));
+  hello_due_ = false;
+  next_hello_ = now + hello_backoff_;
+  hello_backoff_ = std::min(hello_backoff_ * 2, cfg_.hello_max);
+}
+
+void HostSession::AppendPing(TimePoint now, std::vector<uint8_t>& out) {
+  ++ping_token_;
+  Send(now, out, FrameType::kPing, ping_token_, {});
+  ping_sent_ = now;
+  ping_mark_ = sent_next_;
+  ping_outstanding_ = true;
+  ping_due_ = false;
+  next_ping_ = now + cfg_.heartbeat_interval;
+}
+
+void HostSession::AppendUrgent(TimePoint now, std::vector<uint8_t>& out) {
+  UrgentRequest req{urgent_queue_.front()};
+  Send(now, out, FrameType::kUrgent, urgent_seq_, EncodePayload(req));
+  diag_.stats.urgent_tx += 1;
+  urgent_inflight_ = true;
+  urgent_due_ = false;
+  urgent_deadline_ = now + rto_;
+}
+
+void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
+  if (frames_.size() >= cfg_.max_frames_in_flight) return;  // window full
+  const uint64_t first = sent_next_;
+  const uint64_t limit = std::min(next_index_, credit_limit_);
+  if (first >= limit) return;  // nothing to send, or no credits
+  std::vector<uint8_t> payload;
+  uint64_t i = first;
+  for (; i < limit; ++i) {
+    const std::vector<uint8_t>& cmd = store_[i - store_begin_];
+    if (!payload.empty() && payload.size() + cmd.size() > cur_payload_) break;
+    payload.insert(payload.end(), cmd.begin(), cmd.end());
+  }
+  // Nagle's rule: while frames are in flight, a small frame waits for the acknowledgement
+  // (which brings more credits), so that a slow machine does not cause a stream of tiny frames.
+  if (i == limit && !frames_.empty() && payload.size() < cur_payload_ / 2) return;
+  const size_t before = out.size();
+  Send(now, out, FrameType::kData, WireIndex(first), payload);
+  const uint64_t fresh_from = std::max(first, sent_high_);
+  LinkStats& s = diag_.stats;
+  s.data_frames_tx += 1;
+  s.commands_tx += i > fresh_from ? i - fresh_from : 0;
+  s.retransmitted_commands += std::min(i, sent_high_) - first;
+  for (uint64_t k = fresh_from; k < i; ++k) s.payload_bytes_tx += store_[k - store_begin_].size();
+  frames_.push_back({first, i, out.size() - before, now, first < sent_high_});
+  inflight_bytes_ += out.size() - before;
+  sent_next_ = i;
+  sent_high_ = std::max(sent_high_, i);
+  if (rtx_deadline_ == kNever) rtx_deadline_ = now + rto_;
+  if (probe_deadline_ == kNever) ArmProbe(now);
+}
+
+void HostSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
+                       std::span<const uint8_t> payload) {
+  const size_t wire = AppendFrame(out, type, seq, payload);
+  diag_.OnSent(now, type, seq, payload.size(), wire);
+}
+
+void HostSession::Emit(HostEvent::Kind kind, std::string message) {
+  HostEvent e{kind, exec_known_, acked_, std::move(message), {}, {}};
+  events_.push_back(std::move(e));
+}
+
+std::vector<HostEvent> HostSession::TakeEvents() {
+  std::vector<HostEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+LinkStats HostSession::stats() const {
+  LinkStats s = diag_.stats;
+  const DecoderCounters& d = decoder_.counters();
+  s.crc_errors = d.crc_errors;
+  s.resyncs = d.resyncs;
+  s.bytes_skipped = d.bytes_skipped;
+  return s;
+}
+
+std::string HostSession::DumpDiagnostics(TimePoint now) const {
+  Diagnostics copy = diag_;
+  copy.stats = stats();
+  char title[160];
+  std::snprintf(
+      title, sizeof title,
+      "host link: %s, executed < %llu, acked < %llu, sent < %llu, submitted < %llu",
+      std::string(HostStateName(state_)).c_str(), static_cast<unsigned long long>(exec_known_),
+      static_cast<unsigned long long>(acked_), static_cast<unsigned long long>(sent_next_),
+      static_cast<unsigned long long>(next_index_));
+  return copy.Dump(now, title);
+}
+
+Status HostSession::CheckInvariants() const {
+  auto bad = [](const char* what) { return Status::Internal(std::string("host: ") + what); };
+  if (store_.size() != next_index_ - store_begin_) return bad("store size != submitted - begin");
+  if (store_begin_ < start_index_ || store_begin_ > next_index_) return bad("store begin range");
+  if (store_begin_ > std::max(exec_known_, start_index_)) return bad("store lost a command");
+  if (store_begin_ < std::min(exec_known_, next_index_)) return bad("executed command kept");
+  if (!(exec_known_ <= acked_ && acked_ <= sent_next_ && sent_next_ <= sent_high_)) {
+    return bad("exec <= acked <= sent <= sent_high");
+  }
+  if (state_ == HostState::kConnected && sent_next_ > std::max(credit_limit_, acked_)) {
+    return bad("sent beyond the machine's credits");
+  }
+  if (frames_.size() > cfg_.max_frames_in_flight) return bad("window exceeded");
+  if (frames_.empty() != (rtx_deadline_ == kNever) && state_ == HostState::kConnected) {
+    return bad("retransmit timer armed exactly when frames are in flight");
+  }
+  size_t bytes = 0;
+  for (size_t k = 0; k < frames_.size(); ++k) {
+    bytes += frames_[k].wire_bytes;
+    if (k + 1 < frames_.size() && frames_[k].end != frames_[k + 1].first) {
+      return bad("frames in flight not contiguous");
+    }
+  }
+  if (bytes != inflight_bytes_) return bad("in-flight bytes != sum of frames");
+  if (frames_.empty() ? sent_next_ != acked_
+                      : (frames_.front().first > acked_ || frames_.front().end <= acked_ ||
+                         frames_.back().end != sent_next_)) {
+    return bad("frames in flight do not cover [acked, sent)");
+  }
+  if (state_ == HostState::kHandshaking && !frames_.empty()) return bad("frames while handshaking");
+  if (rto_ < cfg_.rto_min || rto_ > cfg_.rto_max) return bad("rto out of bounds");
+  if (cur_payload_ < cfg_.min_payload || cur_payload_ > cfg_.max_payload) {
+    return bad("payload limit out of bounds");
+  }
+  if (urgent_inflight_ && urgent_queue_.empty()) return bad("urgent in flight without a queue");
+  const bool abort_queued = std::find(urgent_queue_.begin(), urgent_queue_.end(),
+                                      UrgentOp::kAbort) != urgent_queue_.end();
+  if (abort_queued != abort_pending_) return bad("abort_pending != abort queued");
+  return Status::Ok();
+}
+
+}  // namespace fdm::hwlink

@@ -1,0 +1,340 @@
+#include "fdm/hwlink/machine_session.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace fdm::hwlink {
+namespace {
+
+std::string Version(uint8_t major, uint8_t minor) {
+  return std::to_string(major) + "." + std::to_string(minor);
+}
+
+}  // namespace
+
+MachineSession::MachineSession(const MachineConfig& config)
+    : cfg_(config),
+      exec_next_(config.first_index),
+      recv_next_(config.first_index),
+      reported_limit_(config.first_index + config.capacity) {
+  cfg_.capacity = std::clamp<uint16_t>(cfg_.capacity, 1, 16384);
+  reported_limit_ = cfg_.first_index + cfg_.capacity;
+  credit_batch_ =
+      cfg_.credit_batch ? cfg_.credit_batch : static_cast<uint16_t>(std::max(1, cfg_.capacity / 4));
+}
+
+void MachineSession::OnTransportUp(TimePoint now) {
+  transport_up_ = true;
+  decoder_.Reset();
+  (void)now;
+}
+
+void MachineSession::OnTransportDown(TimePoint now) {
+  transport_up_ = false;
+  decoder_.Reset();
+  (void)now;
+}
+
+void MachineSession::OnBytes(std::span<const uint8_t> bytes, TimePoint now) {
+  diag_.stats.bytes_rx += bytes.size();
+  decoder_.Feed(bytes);
+  while (auto frame = decoder_.Next()) HandleFrame(*frame, now);
+}
+
+void MachineSession::HandleFrame(const FrameView& f, TimePoint now) {
+  diag_.OnReceived(now, f.type, f.seq, f.payload.size());
+  last_rx_ = now;
+  link_alive_ = true;
+  switch (f.type) {
+    case FrameType::kHello:
+      return HandleHello(f);
+    case FrameType::kData:
+      if (linked_) return HandleData(f, now);
+      break;
+    case FrameType::kUrgent:
+      if (linked_) return HandleUrgent(f);
+      break;
+    case FrameType::kPing:
+      if (linked_) {
+        pong_due_ = f.seq;
+        if (fault_) fault_due_ = true;  // repeated until the host clears it
+        return;
+      }
+      break;
+    default:
+      break;
+  }
+  diag_.stats.unknown_frames += 1;
+}
+
+void MachineSession::HandleHello(const FrameView& f) {
+  Hello hello;
+  if (!DecodePayload(f.payload, hello)) {
+    uint8_t major = 0, minor = 0;
+    if (!PeekVersion(f.payload, major, minor)) {
+      diag_.stats.unknown_frames += 1;
+      return;
+    }
+    hello.major = major;  // another layout: enough to refuse by name
+    hello.minor = minor;
+  }
+  host_nonce_ = hello.nonce;
+  if (hello.major != cfg_.major) {
+    linked_ = false;
+    hello_reply_due_ = false;
+    events_.push_back({MachineEvent::Kind::kRefused, UrgentOp::kStatus, 0,
+                       "the host speaks link protocol " + Version(hello.major, hello.minor) +
+                           " and this machine speaks " + Version(cfg_.major, cfg_.minor)});
+    return;
+  }
+  // An idle machine adopts a host that starts numbering later; indices only move forward.
+  if (queue_.empty() && hello.base > recv_next_) {
+    exec_next_ = recv_next_ = hello.base;
+    reported_limit_ = exec_next_ + cfg_.capacity;
+    events_.push_back({MachineEvent::Kind::kRebased, UrgentOp::kStatus, hello.base, {}});
+  }
+  linked_ = true;
+  hello_reply_due_ = true;
+  urgent_expected_ = 0;
+  last_urgent_ack_.reset();
+  nak_index_ = UINT64_MAX;
+  diag_.stats.handshakes += 1;
+  events_.push_back({MachineEvent::Kind::kConnected, UrgentOp::kStatus, recv_next_, {}});
+}
+
+void MachineSession::HandleData(const FrameView& f, TimePoint now) {
+  const uint64_t first = WidenIndex(recv_next_, f.seq);
+  if (first > recv_next_) {
+    diag_.stats.out_of_order += 1;
+    return HandleGap(now);
+  }
+  Result<std::vector<Command>> commands = DecodeCommands(f.payload);
+  if (!commands) {
+    if (!fault_) {
+      RaiseFault(
+          FaultCode::kInvalidCommand,
+          "DATA frame at command " + std::to_string(first) + ": " + commands.error().message(),
+          now);
+    }
+    return;
+  }
+  if (first + commands->size() <= recv_next_) {
+    diag_.stats.duplicates += 1;  // our ACK was lost: say again what we have
+    ack_due_ = true;
+    return;
+  }
+  AcceptCommands(*commands, first);
+}
+
+void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t first) {
+  for (size_t k = recv_next_ - first; k < commands.size(); ++k) {
+    if (queue_.size() >= cfg_.capacity) {
+      // Beyond the credits we gave: a host bug. Keep what fits; the ACK says where we stand.
+      diag_.stats.unknown_frames += 1;
+      break;
+    }
+    queue_.push_back(std::move(commands[k]));
+    ++recv_next_;
+  }
+  ack_due_ = true;
+}
+
+void MachineSession::HandleGap(TimePoint now) {
+  // One NAK per loss, repeated only if the retransmission does not come.
+  if (nak_index_ == recv_next_ && now - last_nak_ < cfg_.nak_interval) return;
+  nak_index_ = recv_next_;
+  last_nak_ = now;
+  nak_due_ = true;
+}
+
+void MachineSession::HandleUrgent(const FrameView& f) {
+  UrgentRequest req;
+  if (!DecodePayload(f.payload, req)) {
+    diag_.stats.unknown_frames += 1;
+    return;
+  }
+  diag_.stats.urgent_rx += 1;
+  if (f.seq == urgent_expected_) {
+    ApplyUrgent(req.op);
+    last_urgent_ack_ = MakeUrgentAck(req.op);
+    last_urgent_seq_ = f.seq;
+    ++urgent_expected_;
+    urgent_ack_due_ = true;
+  } else if (last_urgent_ack_ && f.seq == last_urgent_seq_) {
+    urgent_ack_due_ = true;  // our URGENT_ACK was lost; the operation is not done twice
+  }
+}
+
+void MachineSession::ApplyUrgent(UrgentOp op) {
+  switch (op) {
+    case UrgentOp::kPause:
+      paused_ = true;
+      break;
+    case UrgentOp::kResume:
+      paused_ = false;
+      fault_.reset();
+      break;
+    case UrgentOp::kAbort:
+      queue_.clear();
+      recv_next_ = exec_next_;
+      paused_ = false;
+      fault_.reset();
+      break;
+    case UrgentOp::kStatus:
+      break;
+  }
+  events_.push_back({MachineEvent::Kind::kUrgent, op, exec_next_, {}});
+}
+
+UrgentAck MachineSession::MakeUrgentAck(UrgentOp op) const {
+  UrgentAck a;
+  a.op = op;
+  a.state = state();
+  a.fault = fault_ ? fault_->code : FaultCode::kNone;
+  a.exec_next = exec_next_;
+  a.recv_next = recv_next_;
+  a.free = free_slots();
+  a.liquefier_decidegrees = liquefier_;
+  a.chamber_decidegrees = chamber_;
+  return a;
+}
+
+void MachineSession::PopExecuted(TimePoint now) {
+  queue_.pop_front();
+  ++exec_next_;
+  const uint64_t unreported = exec_next_ + cfg_.capacity - reported_limit_;
+  // Report freed slots in batches (fewer, fuller frames from the host); below half full the
+  // host should refill soon, so a short timer bounds the wait; near empty, report at once.
+  if (unreported >= credit_batch_ || queue_.size() <= credit_batch_) {
+    ack_due_ = true;
+  } else if (queue_.size() <= cfg_.capacity / 2u && credit_deadline_ == kNever) {
+    credit_deadline_ = now + cfg_.credit_delay;
+  }
+}
+
+void MachineSession::RaiseFault(FaultCode code, std::string message, TimePoint now) {
+  fault_ = FaultReport{code, exec_next_, std::move(message)};
+  ++fault_seq_;
+  fault_due_ = true;
+  (void)now;
+}
+
+void MachineSession::SetTemperatures(int16_t liquefier_decidegrees, int16_t chamber_decidegrees) {
+  liquefier_ = liquefier_decidegrees;
+  chamber_ = chamber_decidegrees;
+}
+
+MachineState MachineSession::state() const {
+  if (fault_) return MachineState::kFault;
+  if (paused_) return MachineState::kPaused;
+  return queue_.empty() ? MachineState::kIdle : MachineState::kRunning;
+}
+
+void MachineSession::OnTimer(TimePoint now) {
+  if (now >= credit_deadline_) ack_due_ = true;
+  if (link_alive_ && now - last_rx_ >= cfg_.link_timeout) {
+    link_alive_ = false;
+    diag_.stats.link_losses += 1;
+    events_.push_back({MachineEvent::Kind::kLinkLost, UrgentOp::kStatus, exec_next_, {}});
+  }
+}
+
+TimePoint MachineSession::NextDeadline() const {
+  TimePoint t = ack_due_ ? kNever : credit_deadline_;
+  if (link_alive_) t = std::min(t, last_rx_ + cfg_.link_timeout);
+  return t;
+}
+
+void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
+  if (!transport_up_) return;
+  if (hello_reply_due_) {
+    HelloReply r{cfg_.major,    cfg_.minor,       *hello_reply_due_, host_nonce_,
+                 cfg_.capacity, cfg_.max_payload, kUnitsMicrometres, cfg_.resolution_nm,
+                 exec_next_,    recv_next_,       state(),           cfg_.machine_id};
+    Send(now, out, FrameType::kHelloReply, 0, EncodePayload(r));
+    reported_limit_ = exec_next_ + cfg_.capacity;
+    credit_deadline_ = kNever;
+    hello_reply_due_.reset();
+  }
+  if (!linked_) return;
+  if (urgent_ack_due_ && last_urgent_ack_) {
+    Send(now, out, FrameType::kUrgentAck, last_urgent_seq_, EncodePayload(*last_urgent_ack_));
+    urgent_ack_due_ = false;
+  }
+  if (fault_due_ && fault_) {
+    Send(now, out, FrameType::kFault, fault_seq_, EncodePayload(*fault_));
+    fault_due_ = false;
+  }
+  if (nak_due_) {
+    AppendCredit(now, out, FrameType::kNak, WireIndex(recv_next_));
+    diag_.stats.naks_tx += 1;
+  } else if (ack_due_) {
+    AppendCredit(now, out, FrameType::kAck, WireIndex(recv_next_));
+  }
+  if (pong_due_) {
+    Send(now, out, FrameType::kPong, *pong_due_, EncodePongPayload(MakeCreditReport()));
+    reported_limit_ = exec_next_ + cfg_.capacity;
+    credit_deadline_ = kNever;
+    pong_due_.reset();
+  }
+}
+
+CreditReport MachineSession::MakeCreditReport() const {
+  return {WireIndex(recv_next_), WireIndex(exec_next_), free_slots(), state()};
+}
+
+void MachineSession::AppendCredit(TimePoint now, std::vector<uint8_t>& out, FrameType type,
+                                  uint16_t seq) {
+  Send(now, out, type, seq, EncodeAckPayload(MakeCreditReport()));
+  reported_limit_ = exec_next_ + cfg_.capacity;
+  credit_deadline_ = kNever;
+  ack_due_ = nak_due_ = false;
+  diag_.stats.credits = free_slots();
+}
+
+void MachineSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
+                          std::span<const uint8_t> payload) {
+  const size_t wire = AppendFrame(out, type, seq, payload);
+  diag_.OnSent(now, type, seq, payload.size(), wire);
+}
+
+std::vector<MachineEvent> MachineSession::TakeEvents() {
+  std::vector<MachineEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+LinkStats MachineSession::stats() const {
+  LinkStats s = diag_.stats;
+  const DecoderCounters& d = decoder_.counters();
+  s.crc_errors = d.crc_errors;
+  s.resyncs = d.resyncs;
+  s.bytes_skipped = d.bytes_skipped;
+  return s;
+}
+
+std::string MachineSession::DumpDiagnostics(TimePoint now) const {
+  Diagnostics copy = diag_;
+  copy.stats = stats();
+  char title[160];
+  std::snprintf(title, sizeof title, "machine link: %s, executed < %llu, received < %llu",
+                std::string(MachineStateName(state())).c_str(),
+                static_cast<unsigned long long>(exec_next_),
+                static_cast<unsigned long long>(recv_next_));
+  return copy.Dump(now, title);
+}
+
+Status MachineSession::CheckInvariants() const {
+  auto bad = [](const char* what) { return Status::Internal(std::string("machine: ") + what); };
+  if (exec_next_ > recv_next_) return bad("exec_next > recv_next");
+  if (recv_next_ - exec_next_ > cfg_.capacity) return bad("queue beyond capacity");
+  if (queue_.size() != recv_next_ - exec_next_) return bad("queue size != recv - exec");
+  if (reported_limit_ > exec_next_ + cfg_.capacity) return bad("credit given for no slot");
+  if (credit_deadline_ != kNever && reported_limit_ == exec_next_ + cfg_.capacity) {
+    return bad("credit timer armed with nothing to report");
+  }
+  if (fault_ && state() != MachineState::kFault) return bad("fault not reported as state");
+  return Status::Ok();
+}
+
+}  // namespace fdm::hwlink

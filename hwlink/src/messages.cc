@@ -1,0 +1,170 @@
+#include "fdm/hwlink/messages.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "fdm/hwlink/byte_order.h"
+
+namespace fdm::hwlink {
+namespace {
+
+constexpr size_t kMaxMachineId = 64;
+constexpr size_t kMaxFaultMessage = 200;
+
+bool ValidState(uint8_t s) { return s <= static_cast<uint8_t>(MachineState::kFault); }
+bool ValidOp(uint8_t op) { return op >= 1 && op <= 4; }
+bool ValidFault(uint8_t f) { return f <= static_cast<uint8_t>(FaultCode::kEmergencyStop); }
+
+void PutMagicAndVersion(std::vector<uint8_t>& out, uint8_t major, uint8_t minor) {
+  out.insert(out.end(), std::begin(kHelloMagic), std::end(kHelloMagic));
+  out.push_back(major);
+  out.push_back(minor);
+}
+
+}  // namespace
+
+std::vector<uint8_t> EncodePayload(const Hello& m) {
+  std::vector<uint8_t> out;
+  PutMagicAndVersion(out, m.major, m.minor);
+  PutLe(out, m.nonce, 4);
+  PutLe(out, m.base, 8);
+  return out;
+}
+
+std::vector<uint8_t> EncodePayload(const HelloReply& m) {
+  std::vector<uint8_t> out;
+  PutMagicAndVersion(out, m.major, m.minor);
+  out.push_back(m.accepted ? 1 : 0);
+  PutLe(out, m.nonce, 4);
+  PutLe(out, m.capacity, 2);
+  out.push_back(m.max_payload);
+  out.push_back(m.units);
+  PutLe(out, m.resolution_nm, 4);
+  PutLe(out, m.exec_next, 8);
+  PutLe(out, m.recv_next, 8);
+  out.push_back(static_cast<uint8_t>(m.state));
+  const size_t n = std::min(m.machine_id.size(), kMaxMachineId);
+  out.push_back(static_cast<uint8_t>(n));
+  out.insert(out.end(), m.machine_id.begin(), m.machine_id.begin() + static_cast<long>(n));
+  return out;
+}
+
+std::vector<uint8_t> EncodePayload(const UrgentRequest& m) { return {static_cast<uint8_t>(m.op)}; }
+
+std::vector<uint8_t> EncodePayload(const UrgentAck& m) {
+  std::vector<uint8_t> out;
+  out.push_back(static_cast<uint8_t>(m.op));
+  out.push_back(static_cast<uint8_t>(m.state));
+  out.push_back(static_cast<uint8_t>(m.fault));
+  PutLe(out, m.exec_next, 8);
+  PutLe(out, m.recv_next, 8);
+  PutLe(out, m.free, 2);
+  PutLe(out, static_cast<uint16_t>(m.liquefier_decidegrees), 2);
+  PutLe(out, static_cast<uint16_t>(m.chamber_decidegrees), 2);
+  return out;
+}
+
+std::vector<uint8_t> EncodePayload(const FaultReport& m) {
+  std::vector<uint8_t> out;
+  out.push_back(static_cast<uint8_t>(m.code));
+  PutLe(out, m.index, 8);
+  const size_t n = std::min(m.message.size(), kMaxFaultMessage);
+  out.insert(out.end(), m.message.begin(), m.message.begin() + static_cast<long>(n));
+  return out;
+}
+
+std::vector<uint8_t> EncodeAckPayload(const CreditReport& m) {
+  std::vector<uint8_t> out;
+  PutLe(out, m.exec_lo, 2);
+  PutLe(out, m.free, 2);
+  out.push_back(static_cast<uint8_t>(m.state));
+  return out;
+}
+
+std::vector<uint8_t> EncodePongPayload(const CreditReport& m) {
+  std::vector<uint8_t> out;
+  PutLe(out, m.recv_lo, 2);
+  std::vector<uint8_t> rest = EncodeAckPayload(m);
+  out.insert(out.end(), rest.begin(), rest.end());
+  return out;
+}
+
+bool PeekVersion(std::span<const uint8_t> p, uint8_t& major, uint8_t& minor) {
+  if (p.size() < 6 || std::memcmp(p.data(), kHelloMagic, 4) != 0) return false;
+  major = p[4];
+  minor = p[5];
+  return true;
+}
+
+bool DecodePayload(std::span<const uint8_t> p, Hello& m) {
+  if (!PeekVersion(p, m.major, m.minor)) return false;
+  ByteReader r(p.subspan(6));
+  return r.U32(m.nonce) && r.U64(m.base);
+}
+
+bool DecodePayload(std::span<const uint8_t> p, HelloReply& m) {
+  if (!PeekVersion(p, m.major, m.minor)) return false;
+  ByteReader r(p.subspan(6));
+  uint8_t accepted = 0, state = 0, id_len = 0;
+  if (!r.U8(accepted) || !r.U32(m.nonce) || !r.U16(m.capacity) || !r.U8(m.max_payload) ||
+      !r.U8(m.units) || !r.U32(m.resolution_nm) || !r.U64(m.exec_next) || !r.U64(m.recv_next) ||
+      !r.U8(state) || !r.U8(id_len)) {
+    return false;
+  }
+  std::string_view id;
+  if (accepted > 1 || !ValidState(state) || id_len > kMaxMachineId || !r.Text(id_len, id)) {
+    return false;
+  }
+  m.accepted = accepted == 1;
+  m.state = static_cast<MachineState>(state);
+  m.machine_id.assign(id);
+  return true;
+}
+
+bool DecodePayload(std::span<const uint8_t> p, UrgentRequest& m) {
+  if (p.empty() || !ValidOp(p[0])) return false;
+  m.op = static_cast<UrgentOp>(p[0]);
+  return true;
+}
+
+bool DecodePayload(std::span<const uint8_t> p, UrgentAck& m) {
+  ByteReader r(p);
+  uint8_t op = 0, state = 0, fault = 0;
+  if (!r.U8(op) || !r.U8(state) || !r.U8(fault) || !r.U64(m.exec_next) || !r.U64(m.recv_next) ||
+      !r.U16(m.free) || !r.I16(m.liquefier_decidegrees) || !r.I16(m.chamber_decidegrees)) {
+    return false;
+  }
+  if (!ValidOp(op) || !ValidState(state) || !ValidFault(fault)) return false;
+  m.op = static_cast<UrgentOp>(op);
+  m.state = static_cast<MachineState>(state);
+  m.fault = static_cast<FaultCode>(fault);
+  return true;
+}
+
+bool DecodePayload(std::span<const uint8_t> p, FaultReport& m) {
+  ByteReader r(p);
+  uint8_t code = 0;
+  if (!r.U8(code) || !ValidFault(code) || !r.U64(m.index)) return false;
+  std::string_view text;
+  if (r.remaining() > kMaxFaultMessage || !r.Text(r.remaining(), text)) return false;
+  m.code = static_cast<FaultCode>(code);
+  m.message.assign(text);
+  return true;
+}
+
+bool DecodeAckPayload(std::span<const uint8_t> p, uint16_t seq, CreditReport& m) {
+  ByteReader r(p);
+  uint8_t state = 0;
+  if (!r.U16(m.exec_lo) || !r.U16(m.free) || !r.U8(state) || !ValidState(state)) return false;
+  m.recv_lo = seq;
+  m.state = static_cast<MachineState>(state);
+  return true;
+}
+
+bool DecodePongPayload(std::span<const uint8_t> p, CreditReport& m) {
+  if (p.size() < 2) return false;
+  const uint16_t recv_lo = static_cast<uint16_t>(p[0] | (p[1] << 8));
+  return DecodeAckPayload(p.subspan(2), recv_lo, m);
+}
+
+}  // namespace fdm::hwlink

@@ -1,0 +1,191 @@
+// Fuzz target: the link's frame decoder, command decoder, recording parser and both session
+// state machines. The first byte picks the mode; in the session modes the rest is a script of
+// frames that the harness wraps with valid CRCs (so the fuzzer reaches the state machines
+// instead of stopping at the CRC), interleaved with raw noise and clock steps. Invariants of both
+// sessions are checked after every step; any violation aborts.
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <span>
+#include <vector>
+
+#include "fdm/hwlink/commands.h"
+#include "fdm/hwlink/frame_codec.h"
+#include "fdm/hwlink/host_session.h"
+#include "fdm/hwlink/machine_session.h"
+#include "fdm/hwlink/recorder.h"
+#include "fdm/hwlink/stream_decoder.h"
+
+namespace {
+
+using namespace fdm::hwlink;
+
+void Check(bool ok) {
+  if (!ok) std::abort();
+}
+
+// Raw bytes through the decoder: every frame found re-encodes to the bytes it came from.
+void FuzzDecoder(std::span<const uint8_t> data) {
+  FrameDecoder d;
+  size_t pos = 0;
+  while (pos < data.size()) {
+    const size_t n = std::min<size_t>(data.size() - pos, 1 + data[pos] % 64);
+    d.Feed(data.subspan(pos, n));
+    pos += n;
+    while (auto f = d.Next()) {
+      std::vector<uint8_t> again;
+      AppendFrame(again, f->type, f->seq, f->payload);
+      Check(again.size() == f->wire_size);
+    }
+    Check(d.buffered() <= kMaxWireFrameSize + 64);
+  }
+}
+
+// Commands: what decodes re-encodes to the same bytes and decodes to the same command.
+void FuzzCommands(std::span<const uint8_t> data) {
+  size_t pos = 0;
+  while (pos < data.size()) {
+    Command c;
+    fdm::Result<size_t> used = DecodeCommand(data.subspan(pos), c);
+    if (!used) return;
+    std::vector<uint8_t> again;
+    Check(EncodeCommand(c, again).ok());
+    Command back;
+    fdm::Result<size_t> used2 = DecodeCommand(again, back);
+    Check(used2 && *used2 == again.size() && back == c);
+    (void)FormatCommand(c);
+    pos += *used;
+  }
+}
+
+// Reads a script byte, or 0 at the end.
+struct Script {
+  std::span<const uint8_t> data;
+  size_t pos = 0;
+  uint8_t Next() { return pos < data.size() ? data[pos++] : 0; }
+  bool done() const { return pos >= data.size(); }
+  std::span<const uint8_t> Take(size_t n) {
+    n = std::min(n, data.size() - pos);
+    std::span<const uint8_t> s = data.subspan(pos, n);
+    pos += n;
+    return s;
+  }
+};
+
+// Builds the next input for a session from the script: a CRC-valid frame, raw noise, or nothing.
+std::vector<uint8_t> NextInput(Script& s, bool to_machine) {
+  std::vector<uint8_t> out;
+  const uint8_t op = s.Next();
+  if (op % 4 == 3) {
+    std::span<const uint8_t> noise = s.Take(op / 4 % 16);
+    out.assign(noise.begin(), noise.end());
+    return out;
+  }
+  static constexpr FrameType kToMachine[] = {FrameType::kHello, FrameType::kData,
+                                             FrameType::kUrgent, FrameType::kPing};
+  static constexpr FrameType kToHost[] = {FrameType::kHelloReply, FrameType::kAck,
+                                          FrameType::kNak,        FrameType::kUrgentAck,
+                                          FrameType::kPong,       FrameType::kFault};
+  const uint8_t t = s.Next();
+  const FrameType type = to_machine ? kToMachine[t % 4] : kToHost[t % 6];
+  const uint16_t seq = static_cast<uint16_t>(s.Next() | (s.Next() << 8));
+  std::span<const uint8_t> payload = s.Take(s.Next() % (kMaxPayload + 1));
+  AppendFrame(out, type, seq, payload);
+  return out;
+}
+
+// Aborts with the broken invariant named.
+void CheckStatus(const fdm::Status& s) {
+  if (s.ok()) return;
+  std::fprintf(stderr, "%s\n", s.ToString().c_str());
+  std::abort();
+}
+void CheckHost(const HostSession& h) { CheckStatus(h.CheckInvariants()); }
+void CheckMachine(const MachineSession& m) { CheckStatus(m.CheckInvariants()); }
+
+// A machine fed scripted frames; it executes some commands each step.
+void FuzzMachine(std::span<const uint8_t> data) {
+  MachineConfig mc;
+  mc.capacity = 8;
+  MachineSession m(mc);
+  Script s{data};
+  TimePoint now{};
+  std::vector<uint8_t> out;
+  while (!s.done()) {
+    m.OnBytes(NextInput(s, /*to_machine=*/true), now);
+    CheckMachine(m);
+    const uint8_t act = s.Next();
+    for (int k = 0; k < act % 4 && m.CanExecute(); ++k) m.PopExecuted(now);
+    if (act & 0x10) m.RaiseFault(FaultCode::kAxisLimit, "fuzz", now);
+    now += std::chrono::milliseconds(act >> 5);
+    if (m.NextDeadline() <= now) m.OnTimer(now);
+    out.clear();
+    m.TakeOutbox(now, out);
+    CheckMachine(m);
+  }
+}
+
+// A host with a program, fed scripted machine frames, plus a real machine answering its HELLO
+// first so that the connected state is reached too.
+void FuzzHost(std::span<const uint8_t> data) {
+  HostConfig hc;
+  hc.start_index = data.size() > 1 ? data[1] * 300u : 0;
+  HostSession h(hc);
+  for (int i = 0; i < 40; ++i) (void)h.Submit(Road{400, 1800, {{i * 100, 5}}});
+  MachineSession m;
+  TimePoint now{};
+  std::vector<uint8_t> out, back;
+  h.TakeOutbox(now, out);
+  m.OnBytes(out, now);
+  m.TakeOutbox(now, back);
+  h.OnBytes(back, now);
+  CheckHost(h);
+  Script s{data.subspan(std::min<size_t>(2, data.size()))};
+  while (!s.done()) {
+    h.OnBytes(NextInput(s, /*to_machine=*/false), now);
+    CheckHost(h);
+    const uint8_t act = s.Next();
+    if (act & 1) (void)h.SendUrgent(static_cast<UrgentOp>(1 + (act >> 1) % 4));
+    if (act & 0x20) (void)h.Submit(Dwell{act});
+    now += std::chrono::milliseconds(act >> 4);
+    if (h.NextDeadline() <= now) h.OnTimer(now);
+    out.clear();
+    h.TakeOutbox(now, out);
+    CheckHost(h);
+    if (act & 0x40) h.OnTransportUp(now);
+    (void)h.TakeEvents();
+  }
+}
+
+// A recording: parse and decode must not crash on anything.
+void FuzzRecording(std::span<const uint8_t> data) {
+  std::string file(kRecordingMagic);
+  file.append(reinterpret_cast<const char*>(data.data()), data.size());
+  auto chunks = ParseRecording(file);
+  if (chunks) (void)FormatDecoded(DecodeChunks(*chunks));
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  std::span<const uint8_t> rest(data + 1, size - 1);
+  switch (data[0] % 5) {
+    case 0:
+      FuzzDecoder(rest);
+      break;
+    case 1:
+      FuzzCommands(rest);
+      break;
+    case 2:
+      FuzzMachine(rest);
+      break;
+    case 3:
+      FuzzHost(std::span<const uint8_t>(data, size));
+      break;
+    default:
+      FuzzRecording(rest);
+      break;
+  }
+  return 0;
+}

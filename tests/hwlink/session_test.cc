@@ -1,0 +1,759 @@
+// Byte-level tests of the two session state machines, host and machine, wired back to back
+// through a filter that can drop, corrupt, duplicate, reorder or inject bytes per frame. Time is
+// a fake clock; invariants of both sides are checked after every exchange.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "fdm/hwlink/host_session.h"
+#include "fdm/hwlink/machine_session.h"
+
+namespace fdm::hwlink {
+namespace {
+
+using Frame = std::vector<uint8_t>;
+
+// Splits a session's output (whole, valid frames) into frames: each starts at a sync byte, and
+// sync bytes are escaped inside frames.
+std::vector<Frame> SplitFrames(const std::vector<uint8_t>& bytes) {
+  std::vector<Frame> frames;
+  for (uint8_t b : bytes) {
+    if (b == kSync) frames.emplace_back();
+    frames.back().push_back(b);
+  }
+  return frames;
+}
+
+// The type byte (never escaped: every type is below 0x7D or above 0x7E).
+FrameType TypeOf(const Frame& f) { return static_cast<FrameType>(f[1] == kEscape ? f[3] : f[2]); }
+
+// Flips a bit in the middle of a frame without creating or destroying a sync or escape byte.
+void Corrupt(Frame& f) {
+  for (size_t i = f.size() / 2; i < f.size(); ++i) {
+    if (f[i] == kEscape || f[i - 1] == kEscape) continue;
+    for (uint8_t mask : {0x01, 0x02, 0x04, 0x08}) {
+      const uint8_t v = f[i] ^ mask;
+      if (v != kSync && v != kEscape) {
+        f[i] = v;
+        return;
+      }
+    }
+  }
+}
+
+HostConfig TestHostConfig() {
+  HostConfig c;
+  c.heartbeat_interval = 100ms;
+  c.link_timeout = 1s;
+  c.rto_initial = 50ms;
+  c.rto_min = 10ms;
+  c.rto_max = 400ms;
+  c.hello_min = 20ms;
+  c.hello_max = 200ms;
+  return c;
+}
+
+MachineConfig TestMachineConfig(uint16_t capacity = 32) {
+  MachineConfig c;
+  c.machine_id = "test-machine";
+  c.capacity = capacity;
+  c.link_timeout = 1s;
+  return c;
+}
+
+// A small program: a mix of every command kind, deterministic.
+std::vector<Command> Program(size_t n, uint32_t seed = 7) {
+  std::mt19937 rng(seed);
+  std::vector<Command> p;
+  for (size_t i = 0; i < n; ++i) {
+    switch (rng() % 5) {
+      case 0:
+        p.push_back(Travel{{static_cast<int32_t>(rng() % 250000), 5000}, 1200});
+        break;
+      case 1:
+        p.push_back(ZStep{static_cast<uint32_t>(i * 127), 127});
+        break;
+      case 2:
+        p.push_back(Dwell{static_cast<uint32_t>(rng() % 1000)});
+        break;
+      default:
+        p.push_back(Road{400, 1800, {{static_cast<int32_t>(rng() % 250000), 1000}, {3, 4}}});
+    }
+  }
+  return p;
+}
+
+// The host and the machine, back to back, with per-frame filters.
+class Link {
+ public:
+  explicit Link(HostConfig hc = TestHostConfig(), MachineConfig mc = TestMachineConfig())
+      : host(hc), machine(mc) {}
+
+  // Each filter gets every frame; it may edit it, return extra frames, or drop it (empty).
+  using Filter = std::function<std::vector<Frame>(Frame)>;
+
+  // Exchanges bytes until neither side has anything to send.
+  void Pump() {
+    for (int round = 0; round < 10000; ++round) {
+      std::vector<uint8_t> h, m;
+      host.TakeOutbox(now, h);
+      Deliver(h, to_machine, machine, frames_to_machine);
+      if (auto_execute) ExecuteAll();
+      machine.TakeOutbox(now, m);
+      Deliver(m, to_host, host, frames_to_host);
+      CheckBoth();
+      if (h.empty() && m.empty()) return;
+    }
+    ADD_FAILURE() << "the link never went quiet";
+  }
+
+  // Advances the clock by `d`, fires due timers, exchanges.
+  void Tick(Duration d) {
+    now += d;
+    if (host.NextDeadline() <= now) host.OnTimer(now);
+    if (machine.NextDeadline() <= now) machine.OnTimer(now);
+    Pump();
+  }
+
+  // Ticks in `step`s for `total`.
+  void Run(Duration total, Duration step = 1ms) {
+    for (Duration t{0}; t < total; t += step) Tick(step);
+  }
+
+  void Connect() {
+    Pump();
+    ASSERT_EQ(host.state(), HostState::kConnected);
+  }
+
+  // Submits `program` (all of it).
+  void Submit(const std::vector<Command>& program) {
+    for (const Command& c : program) ASSERT_TRUE(host.Submit(c));
+  }
+
+  // Runs until the machine has executed `n` commands or `limit` passes.
+  void RunUntilExecuted(size_t n, Duration limit = 30s) {
+    for (Duration t{0}; t < limit && executed.size() < n; t += 1ms) Tick(1ms);
+  }
+
+  void ExecuteAll() {
+    while (machine.CanExecute()) {
+      executed.push_back({machine.exec_next(), machine.Front()});
+      machine.PopExecuted(now);
+    }
+  }
+
+  void CheckBoth() {
+    Status h = host.CheckInvariants(), m = machine.CheckInvariants();
+    ASSERT_TRUE(h.ok()) << h.ToString();
+    ASSERT_TRUE(m.ok()) << m.ToString();
+  }
+
+  // The executed log equals `program` from `first` on, each index once, in order.
+  void ExpectExecuted(const std::vector<Command>& program, uint64_t first = 0) {
+    ASSERT_EQ(executed.size(), program.size());
+    for (size_t i = 0; i < program.size(); ++i) {
+      ASSERT_EQ(executed[i].first, first + i);
+      ASSERT_EQ(executed[i].second, program[i]) << "command " << i;
+    }
+  }
+
+  std::vector<HostEvent> HostEvents(HostEvent::Kind kind) {
+    std::vector<HostEvent> all = host.TakeEvents(), out;
+    for (HostEvent& e : all) {
+      if (e.kind == kind) out.push_back(std::move(e));
+    }
+    return out;
+  }
+
+  HostSession host;
+  MachineSession machine;
+  TimePoint now{std::chrono::hours(1)};
+  Filter to_machine, to_host;
+  bool auto_execute = true;
+  std::vector<std::pair<uint64_t, Command>> executed;
+  std::vector<Frame> frames_to_machine, frames_to_host;  // as delivered
+
+ private:
+  void Deliver(const std::vector<uint8_t>& bytes, const Filter& filter, LinkEndpoint& to,
+               std::vector<Frame>& log) {
+    for (Frame& f : SplitFrames(bytes)) {
+      std::vector<Frame> out = filter ? filter(f) : std::vector<Frame>{f};
+      for (const Frame& g : out) {
+        to.OnBytes(g, now);
+        log.push_back(g);
+      }
+    }
+  }
+};
+
+size_t Count(const std::vector<Frame>& frames, FrameType type) {
+  return static_cast<size_t>(std::count_if(frames.begin(), frames.end(),
+                                           [type](const Frame& f) { return TypeOf(f) == type; }));
+}
+
+TEST(Session, HandshakeReportsTheMachine) {
+  Link link;
+  link.Connect();
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kConnected);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].message, "test-machine");
+  EXPECT_EQ(link.host.machine().capacity, 32);
+  EXPECT_EQ(link.host.machine().resolution_nm, 1000u);
+  EXPECT_EQ(link.host.credit_limit(), 32u);
+  EXPECT_TRUE(link.machine.linked());
+}
+
+TEST(Session, CleanStreamExecutesTheProgramOnce) {
+  Link link;
+  link.Connect();
+  std::vector<Command> program = Program(500);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_EQ(link.host.exec_next(), 500u);
+  LinkStats s = link.host.stats();
+  EXPECT_EQ(s.retransmitted_commands, 0u);
+  EXPECT_EQ(s.commands_tx, 500u);
+  EXPECT_EQ(link.machine.stats().crc_errors, 0u);
+}
+
+TEST(Session, LostFrameIsNakedAndResent) {
+  HostConfig hc = TestHostConfig();
+  hc.max_payload = 32;  // small frames, so that the lost one has frames behind it
+  hc.min_payload = 32;
+  Link link(hc, TestMachineConfig(200));
+  link.Connect();
+  int data_frames = 0;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == FrameType::kData && ++data_frames == 2) return {};  // lost
+    return {f};
+  };
+  std::vector<Command> program = Program(40);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_GE(link.machine.stats().naks_tx, 1u);
+  EXPECT_GE(link.host.stats().fast_retransmits, 1u);
+}
+
+TEST(Session, LostLastFrameIsResentOnTimeout) {
+  Link link;
+  link.Connect();
+  bool dropped = false;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == FrameType::kData && !dropped) {
+      dropped = true;
+      return {};
+    }
+    return {f};
+  };
+  std::vector<Command> program = {Home{}};
+  link.Submit(program);
+  link.Pump();
+  EXPECT_TRUE(link.executed.empty());
+  link.RunUntilExecuted(1);
+  link.ExpectExecuted(program);
+  EXPECT_EQ(link.host.stats().timeouts, 1u);
+  EXPECT_EQ(link.machine.stats().naks_tx, 0u);
+}
+
+TEST(Session, CorruptedCrcIsDroppedAndRecovered) {
+  Link link;
+  link.Connect();
+  int n = 0;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == FrameType::kData && ++n <= 3) Corrupt(f);
+    return {f};
+  };
+  std::vector<Command> program = Program(100);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_EQ(link.machine.stats().crc_errors, 3u);
+}
+
+TEST(Session, DuplicatedFramesAreExecutedOnce) {
+  Link link;
+  link.Connect();
+  link.to_machine = [](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == FrameType::kData) return {f, f};
+    return {f};
+  };
+  link.to_host = [](Frame f) -> std::vector<Frame> { return {f, f}; };
+  std::vector<Command> program = Program(200);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.Run(50ms);
+  link.ExpectExecuted(program);
+  EXPECT_GE(link.machine.stats().duplicates, 1u);
+}
+
+TEST(Session, ReorderedFramesAreExecutedInOrder) {
+  Link link;
+  link.Connect();
+  std::vector<Frame> held;
+  int n = 0;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) != FrameType::kData) return {f};
+    ++n;
+    if (n % 5 == 1) {  // hold this one back and deliver it after the next
+      held.push_back(f);
+      return {};
+    }
+    std::vector<Frame> out = {f};
+    out.insert(out.end(), held.begin(), held.end());
+    held.clear();
+    return out;
+  };
+  std::vector<Command> program = Program(300);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_GE(link.machine.stats().out_of_order, 1u);
+}
+
+TEST(Session, LostAcksAreRecoveredWithoutDuplicates) {
+  Link link;
+  link.Connect();
+  int acks = 0;
+  link.to_host = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == FrameType::kAck && ++acks % 2 == 1) return {};  // every other ACK lost
+    return {f};
+  };
+  std::vector<Command> program = Program(300);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, GarbageBetweenFramesIsSkipped) {
+  Link link;
+  std::mt19937 rng(99);
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    Frame noise(rng() % 12);
+    for (uint8_t& b : noise) b = static_cast<uint8_t>(rng() % 3 == 0 ? kSync : rng());
+    return {noise, f};
+  };
+  link.to_host = link.to_machine;
+  link.Run(100ms);
+  ASSERT_EQ(link.host.state(), HostState::kConnected);  // a sync byte always starts a frame
+  std::vector<Command> program = Program(300);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_GT(link.machine.stats().resyncs, 0u);
+  EXPECT_GT(link.host.stats().resyncs, 0u);
+}
+
+TEST(Session, WindowFullStopsSending) {
+  HostConfig hc = TestHostConfig();
+  hc.max_frames_in_flight = 2;
+  hc.max_payload = 32;
+  hc.min_payload = 32;
+  Link link(hc, TestMachineConfig(200));
+  link.Connect();
+  bool cut = true;
+  link.to_host = [&](Frame f) -> std::vector<Frame> {
+    if (cut) return {};
+    return {f};
+  };
+  std::vector<Command> program = Program(100);
+  link.Submit(program);
+  link.Pump();
+  link.Tick(5ms);
+  EXPECT_EQ(Count(link.frames_to_machine, FrameType::kData), 2u);
+  EXPECT_EQ(link.host.frames_in_flight(), 2u);
+  cut = false;
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, ExhaustedCreditsStopDataUntilSlotsFree) {
+  Link link(TestHostConfig(), TestMachineConfig(8));
+  link.auto_execute = false;
+  link.Connect();
+  std::vector<Command> program = Program(50);
+  link.Submit(program);
+  link.Run(300ms);  // heartbeats go on; no DATA beyond the 8 slots
+  EXPECT_EQ(link.machine.queued(), 8u);
+  EXPECT_EQ(link.host.sent_next(), 8u);
+  EXPECT_EQ(link.host.acked(), 8u);
+  EXPECT_EQ(link.host.stats().timeouts, 0u);
+  EXPECT_GT(Count(link.frames_to_machine, FrameType::kPing), 1u);
+  link.auto_execute = true;
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, HeartbeatTimeoutLosesTheLinkAndHandshakesAgain) {
+  Link link;
+  link.Connect();
+  link.host.TakeEvents();
+  bool cut = true;
+  link.to_host = [&](Frame f) -> std::vector<Frame> {
+    if (cut) return {};
+    return {f};
+  };
+  const size_t pings_before = Count(link.frames_to_machine, FrameType::kPing);
+  link.Run(900ms, 10ms);
+  EXPECT_EQ(link.host.state(), HostState::kConnected);
+  EXPECT_GE(Count(link.frames_to_machine, FrameType::kPing) - pings_before, 8u);
+  link.Run(200ms, 10ms);
+  EXPECT_EQ(link.host.state(), HostState::kHandshaking);
+  EXPECT_EQ(link.HostEvents(HostEvent::Kind::kLinkLost).size(), 1u);
+  EXPECT_GE(Count(link.frames_to_machine, FrameType::kHello), 2u);
+  cut = false;
+  link.Run(300ms, 10ms);
+  EXPECT_EQ(link.host.state(), HostState::kConnected);
+  EXPECT_EQ(link.host.stats().handshakes, 2u);
+}
+
+TEST(Session, MachineNoticesHostSilence) {
+  Link link;
+  link.Connect();
+  link.to_machine = [](Frame) -> std::vector<Frame> { return {}; };
+  link.Run(1100ms, 10ms);
+  std::vector<MachineEvent> ev = link.machine.TakeEvents();
+  EXPECT_TRUE(std::any_of(ev.begin(), ev.end(), [](const MachineEvent& e) {
+    return e.kind == MachineEvent::Kind::kLinkLost;
+  }));
+}
+
+TEST(Session, SequenceNumbersWrapAt16Bits) {
+  for (uint64_t start : {uint64_t{65536 - 40}, (uint64_t{1} << 40) + 65500}) {
+    HostConfig hc = TestHostConfig();
+    hc.start_index = start;
+    Link link(hc);
+    link.Connect();
+    EXPECT_EQ(link.machine.exec_next(), start);  // the idle machine adopted the host's base
+    std::vector<Command> program = Program(300);
+    int n = 0;
+    link.to_machine = [&](Frame f) -> std::vector<Frame> {
+      if (TypeOf(f) == FrameType::kData && ++n % 7 == 3) return {};  // losses across the wrap
+      return {f};
+    };
+    link.Submit(program);
+    link.RunUntilExecuted(program.size());
+    link.ExpectExecuted(program, start);
+    EXPECT_EQ(link.host.exec_next(), start + 300);
+  }
+}
+
+TEST(Session, MajorVersionMismatchIsRefusedNamingBothVersions) {
+  HostConfig hc = TestHostConfig();
+  hc.major = 2;
+  hc.minor = 3;
+  Link link(hc);
+  link.Pump();
+  EXPECT_EQ(link.host.state(), HostState::kRefused);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kRefused);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_NE(ev[0].message.find("1.0"), std::string::npos) << ev[0].message;
+  EXPECT_NE(ev[0].message.find("2.3"), std::string::npos) << ev[0].message;
+  std::vector<MachineEvent> mev = link.machine.TakeEvents();
+  ASSERT_FALSE(mev.empty());
+  EXPECT_EQ(mev[0].kind, MachineEvent::Kind::kRefused);
+  EXPECT_NE(mev[0].message.find("2.3"), std::string::npos);
+  EXPECT_FALSE(link.machine.linked());
+  EXPECT_FALSE(link.host.Submit(Home{}));
+  link.Run(200ms, 10ms);  // a refused host stays quiet
+  EXPECT_EQ(Count(link.frames_to_machine, FrameType::kHello), 1u);
+}
+
+TEST(Session, ReplyFromAFutureLayoutIsStillRefusedByName) {
+  HostSession host(TestHostConfig());
+  std::vector<uint8_t> hello;
+  host.TakeOutbox(TimePoint{}, hello);
+  // A major-3 machine whose HELLO_REPLY layout this host does not know.
+  std::vector<uint8_t> payload = {'F', 'D', 'M', 'L', 3, 1, 0xEE};
+  std::vector<uint8_t> reply;
+  AppendFrame(reply, FrameType::kHelloReply, 0, payload);
+  host.OnBytes(reply, TimePoint{});
+  EXPECT_EQ(host.state(), HostState::kRefused);
+  std::vector<HostEvent> ev = host.TakeEvents();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_NE(ev[0].message.find("3.1"), std::string::npos) << ev[0].message;
+}
+
+TEST(Session, ResumeAfterReconnectStartsAtTheMachinesIndex) {
+  Link link(TestHostConfig(), TestMachineConfig(64));
+  link.Connect();
+  link.auto_execute = false;
+  std::vector<Command> program = Program(400);
+  link.Submit(program);
+  link.Pump();
+  // The machine executes 20; then the cable is pulled while more frames are in flight.
+  while (link.executed.size() < 20 && link.machine.CanExecute()) {
+    link.executed.push_back({link.machine.exec_next(), link.machine.Front()});
+    link.machine.PopExecuted(link.now);
+  }
+  bool cut = true;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (cut) return {};
+    return {f};
+  };
+  link.to_host = link.to_machine;
+  link.Pump();
+  link.host.TakeEvents();
+  link.host.OnTransportDown(link.now);
+  link.machine.OnTransportDown(link.now);
+  // While unplugged the machine goes on with its buffer.
+  link.ExecuteAll();
+  const uint64_t exec_at_plug = link.machine.exec_next();
+  const uint64_t recv_at_plug = link.machine.recv_next();
+  cut = false;
+  link.host.OnTransportUp(link.now);
+  link.machine.OnTransportUp(link.now);
+  link.auto_execute = true;
+  link.Pump();
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kConnected);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].exec_next, exec_at_plug);
+  EXPECT_EQ(ev[0].recv_next, recv_at_plug);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, ResumeAfterMachineLostItsQueueResendsFromExecuted) {
+  Link link(TestHostConfig(), TestMachineConfig(64));
+  link.Connect();
+  link.auto_execute = false;
+  std::vector<Command> program = Program(300);
+  link.Submit(program);
+  link.Pump();
+  for (int i = 0; i < 10; ++i) {
+    link.executed.push_back({link.machine.exec_next(), link.machine.Front()});
+    link.machine.PopExecuted(link.now);
+  }
+  ASSERT_GT(link.machine.recv_next(), 10u);
+  // The machine restarts: it remembers what it executed, but its buffer is gone.
+  MachineConfig mc = TestMachineConfig(64);
+  mc.first_index = link.machine.exec_next();
+  link.machine = MachineSession(mc);
+  link.host.OnTransportDown(link.now);
+  link.host.OnTransportUp(link.now);
+  link.auto_execute = true;
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, ResumeIsRefusedWhenTheMachineNeedsCommandsThisHostNoLongerHas) {
+  HostConfig hc = TestHostConfig();
+  hc.start_index = 1000;
+  Link link(hc);
+  // A machine that still holds queued commands below the host's first index.
+  MachineConfig mc = TestMachineConfig();
+  mc.first_index = 500;
+  link.machine = MachineSession(mc);
+  // Give the machine a queued command the host does not know.
+  std::vector<uint8_t> cmd;
+  ASSERT_TRUE(EncodeCommand(Home{}, cmd).ok());
+  std::vector<uint8_t> hello, data;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 0, 9, 500}));
+  AppendFrame(data, FrameType::kData, WireIndex(500), cmd);
+  link.machine.OnBytes(hello, link.now);
+  link.machine.OnBytes(data, link.now);
+  std::vector<uint8_t> discard;
+  link.machine.TakeOutbox(link.now, discard);
+  link.auto_execute = false;
+  link.Pump();
+  EXPECT_EQ(link.host.state(), HostState::kFailed);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFailed);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_NE(ev[0].message.find("501"), std::string::npos) << ev[0].message;
+  EXPECT_NE(ev[0].message.find("1000"), std::string::npos) << ev[0].message;
+}
+
+TEST(Session, RestartedHostSkipsWhatTheMachineAlreadyHas) {
+  std::vector<Command> program = Program(200);
+  Link link(TestHostConfig(), TestMachineConfig(64));
+  link.Connect();
+  link.Submit(program);
+  link.RunUntilExecuted(120);
+  link.auto_execute = false;
+  link.Run(20ms);
+  const uint64_t exec = link.machine.exec_next();
+  // A new host process resumes from a checkpoint at 100 (before what the machine executed).
+  HostConfig hc = TestHostConfig();
+  hc.start_index = 100;
+  hc.nonce = 2;
+  link.host = HostSession(hc);
+  link.Submit(std::vector<Command>(program.begin() + 100, program.end()));
+  link.auto_execute = true;
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_GE(exec, 100u);
+}
+
+TEST(Session, UrgentPauseOvertakesQueuedData) {
+  Link link(TestHostConfig(), TestMachineConfig(8));
+  link.auto_execute = false;
+  link.Connect();
+  link.Submit(Program(100));
+  link.Pump();
+  ASSERT_EQ(link.machine.queued(), 8u);  // credits exhausted
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kPause).ok());
+  std::vector<uint8_t> out;
+  link.host.TakeOutbox(link.now, out);
+  std::vector<Frame> frames = SplitFrames(out);
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(TypeOf(frames[0]), FrameType::kUrgent);
+  link.machine.OnBytes(out, link.now);
+  EXPECT_TRUE(link.machine.paused());
+  EXPECT_FALSE(link.machine.CanExecute());
+  link.Pump();
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kUrgentDone);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].urgent.state, MachineState::kPaused);
+  link.auto_execute = true;
+  link.Run(50ms);
+  EXPECT_TRUE(link.executed.empty());  // paused
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
+  link.RunUntilExecuted(100);
+  EXPECT_EQ(link.executed.size(), 100u);
+}
+
+TEST(Session, AbortDiscardsTheQueueAndRenumbersFromTheExecutedIndex) {
+  Link link(TestHostConfig(), TestMachineConfig(16));
+  link.auto_execute = false;
+  link.Connect();
+  std::vector<Command> program = Program(100);
+  link.Submit(program);
+  link.Pump();
+  for (int i = 0; i < 5; ++i) {
+    link.executed.push_back({link.machine.exec_next(), link.machine.Front()});
+    link.machine.PopExecuted(link.now);
+  }
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kAbort).ok());
+  EXPECT_FALSE(link.host.Submit(Home{}));  // no new commands while the abort is in flight
+  link.Pump();
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kAborted);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].exec_next, 5u);
+  EXPECT_EQ(link.machine.queued(), 0u);
+  EXPECT_EQ(link.host.next_index(), 5u);
+  // A new program continues at index 5; none of the aborted commands ever runs.
+  std::vector<Command> next = Program(30, 99);
+  link.Submit(next);
+  link.auto_execute = true;
+  link.RunUntilExecuted(35);
+  ASSERT_EQ(link.executed.size(), 35u);
+  for (size_t i = 0; i < 30; ++i) {
+    EXPECT_EQ(link.executed[5 + i].first, 5 + i);
+    EXPECT_EQ(link.executed[5 + i].second, next[i]);
+  }
+}
+
+TEST(Session, LostUrgentAckIsRetriedButTheOperationRunsOnce) {
+  Link link;
+  link.Connect();
+  int dropped = 0;
+  link.to_host = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == FrameType::kUrgentAck && dropped++ < 2) return {};
+    return {f};
+  };
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kPause).ok());
+  link.Run(500ms);
+  EXPECT_EQ(link.HostEvents(HostEvent::Kind::kUrgentDone).size(), 1u);
+  std::vector<MachineEvent> ev = link.machine.TakeEvents();
+  EXPECT_EQ(
+      std::count_if(ev.begin(), ev.end(),
+                    [](const MachineEvent& e) { return e.kind == MachineEvent::Kind::kUrgent; }),
+      1);
+  EXPECT_GE(Count(link.frames_to_machine, FrameType::kUrgent), 3u);
+}
+
+TEST(Session, FaultIsReportedOnceAndClearedByResume) {
+  Link link;
+  link.Connect();
+  link.machine.RaiseFault(FaultCode::kOverTemperature, "liquefier at 312.0C", link.now);
+  link.Run(500ms, 10ms);  // the fault is repeated with every PONG
+  EXPECT_GE(Count(link.frames_to_host, FrameType::kFault), 3u);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFault);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].fault.code, FaultCode::kOverTemperature);
+  EXPECT_EQ(ev[0].fault.message, "liquefier at 312.0C");
+  EXPECT_EQ(link.machine.state(), MachineState::kFault);
+  std::vector<Command> program = Program(20);
+  link.Submit(program);
+  link.Run(50ms);
+  EXPECT_TRUE(link.executed.empty());
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, UndecodableCommandRaisesAFault) {
+  Link link;
+  link.Connect();
+  std::vector<uint8_t> bad;
+  AppendFrame(bad, FrameType::kData, 0, std::vector<uint8_t>{0x42, 0x00});
+  link.machine.OnBytes(bad, link.now);
+  EXPECT_EQ(link.machine.state(), MachineState::kFault);
+  EXPECT_EQ(link.machine.recv_next(), 0u);
+  link.Pump();
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFault);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].fault.code, FaultCode::kInvalidCommand);
+  EXPECT_NE(ev[0].message.find("0x42"), std::string::npos) << ev[0].message;
+}
+
+TEST(Session, RttIsMeasuredAndTheTimeoutStaysInBounds) {
+  Link link;
+  link.Connect();
+  link.Submit(Program(100));
+  link.RunUntilExecuted(100);
+  link.Run(300ms, 5ms);
+  LinkStats s = link.host.stats();
+  EXPECT_TRUE(s.rtt_valid);
+  EXPECT_GE(s.rto, TestHostConfig().rto_min);
+  EXPECT_LE(s.rto, TestHostConfig().rto_max);
+}
+
+TEST(Session, TimeoutsBackOffUpToTheMaximum) {
+  Link link;
+  link.Connect();
+  link.to_host = [](Frame) -> std::vector<Frame> { return {}; };
+  link.Submit(Program(10));
+  link.Run(900ms);
+  EXPECT_EQ(link.host.stats().rto, TestHostConfig().rto_max);
+  EXPECT_GE(link.host.stats().timeouts, 3u);
+}
+
+TEST(Session, LossesShrinkFramesAndCleanAcksGrowThemBack) {
+  Link link(TestHostConfig(), TestMachineConfig(400));
+  link.Connect();
+  EXPECT_EQ(link.host.payload_limit(), kMaxPayload);
+  int n = 0;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == FrameType::kData && ++n <= 2) return {};
+    return {f};
+  };
+  link.Submit(Program(20));
+  link.Tick(1ms);
+  link.Run(200ms);
+  link.Submit(Program(2000));
+  link.RunUntilExecuted(2020);
+  EXPECT_EQ(link.host.payload_limit(), kMaxPayload);
+  EXPECT_GE(link.host.stats().timeouts, 1u);
+}
+
+TEST(Session, DiagnosticsDumpNamesCountersAndFrames) {
+  Link link;
+  link.Connect();
+  link.Submit(Program(10));
+  link.RunUntilExecuted(10);
+  std::string dump = link.host.DumpDiagnostics(link.now);
+  EXPECT_NE(dump.find("retransmitted frames"), std::string::npos);
+  EXPECT_NE(dump.find("HELLO"), std::string::npos);
+  EXPECT_NE(dump.find("HELLO_REPLY"), std::string::npos);
+  EXPECT_NE(dump.find("DATA"), std::string::npos);
+  std::string mdump = link.machine.DumpDiagnostics(link.now);
+  EXPECT_NE(mdump.find("ACK"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fdm::hwlink
