@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -75,6 +76,13 @@ TEST(PlanWriters, AsciiCliHeaderAndGeometry) {
   EXPECT_EQ(cli.rfind("$$HEADERSTART\n$$ASCII\n$$UNITS/00000001.000000\n$$VERSION/200\n", 0), 0u);
   EXPECT_NE(cli.find("$$LAYERS/" + std::to_string(plan.steps.size()) + "\n"), std::string::npos);
   EXPECT_NE(cli.find("$$LABEL/1,"), std::string::npos);
+  // One label per part and thickness.
+  std::set<std::pair<uint32_t, long>> expected;
+  for (const Region& r : plan.regions) expected.insert({r.part, std::lround(r.thickness_mm * 1e6)});
+  size_t labels = 0;
+  for (size_t at = 0; (at = cli.find("$$LABEL/", at)) != std::string::npos; ++at) ++labels;
+  EXPECT_EQ(labels, expected.size());
+  EXPECT_GE(labels, 2u);
   size_t layers = 0, polylines = 0;
   for (size_t at = 0; (at = cli.find("$$LAYER/", at)) != std::string::npos; ++at) ++layers;
   for (size_t at = 0; (at = cli.find("$$POLYLINE/", at)) != std::string::npos; ++at) ++polylines;

@@ -147,28 +147,54 @@ TEST(SlabDecomposition, TorusRimAndHoleShareASubSlab) {
 }
 
 TEST(SlabDecomposition, FeatureInsideOneSlabIsNotLost) {
-  // A 0.4 mm plate floating between the planes of one 0.762 mm slab: no contour on either plane.
-  mesh::Mesh m = mesh::MakeBlock({0, 0, 0}, {20, 20, 0.8});
-  mesh::AppendMesh(m, mesh::MakeBlock({5, 5, 0.9}, {8, 8, 1.3}));
+  // Plates floating between the planes of one 0.762 mm slab: no contour on either plane. The
+  // thinner one also falls between both mid-layer sections of its region's two layers.
+  for (double bottom : {0.9, 1.0}) {
+    mesh::Mesh m = mesh::MakeBlock({0, 0, 0}, {20, 20, 0.8});
+    mesh::AppendMesh(m, mesh::MakeBlock({5, 5, bottom}, {8, 8, 1.3}));
+    mesh::PreparedMesh p = Prepare(m);
+    SlabDecomposition d = Decompose(p);
+    ASSERT_GE(d.slabs.size(), 2u);
+    const Slab& slab = d.slabs[1];  // 0.762 .. 1.524 mm
+    int inside = 0;
+    for (const SubSlab& s : slab.sub_slabs) {
+      if (s.kind != SubSlabKind::kInside) continue;
+      ++inside;
+      EXPECT_EQ(s.shell, 1u);
+      EXPECT_EQ(s.direction, SliceDirection::kBoth);
+      EXPECT_FALSE(s.facets.empty());
+    }
+    EXPECT_EQ(inside, 1);
+    BuildPlan plan = testing::Plan(p, d, SlicingMethod::kLocal);
+    double area = 0;
+    for (const Region& r : plan.regions) {
+      if (r.slab != 1 || r.kind != SubSlabKind::kInside) continue;
+      ASSERT_FALSE(r.layers.empty()) << "plate from " << bottom << " mm lost";
+      area = r.layers[0].area_mm2;
+    }
+    EXPECT_NEAR(area, 9.0, 1e-9) << bottom;
+  }
+}
+
+TEST(SlabDecomposition, CavityInsideOneSlabIsAHoleOfItsPart) {
+  // A 4 x 4 x 0.4 mm closed cavity between the planes of slab 2 (1.524 .. 2.286 mm).
+  mesh::Mesh m = mesh::MakeBlock({0, 0, 0}, {10, 10, 5});
+  mesh::AppendMesh(m, mesh::MakeBlock({3, 3, 1.7}, {7, 7, 2.1}));  // OrientShells turns it inward
   mesh::PreparedMesh p = Prepare(m);
+  ASSERT_TRUE(p.shells.shells[1].is_void());
   SlabDecomposition d = Decompose(p);
-  ASSERT_GE(d.slabs.size(), 2u);
-  const Slab& slab = d.slabs[1];  // 0.762 .. 1.524 mm
-  int inside = 0;
-  for (const SubSlab& s : slab.sub_slabs) {
-    if (s.kind != SubSlabKind::kInside) continue;
-    ++inside;
-    EXPECT_EQ(s.shell, 1u);
-    EXPECT_EQ(s.direction, SliceDirection::kBoth);
-    EXPECT_FALSE(s.facets.empty());
-  }
-  EXPECT_EQ(inside, 1);
+  const Slab& slab = d.slabs[2];
+  ASSERT_EQ(slab.sub_slabs.size(), 1u);  // the cavity joins the block's sub-slab
   BuildPlan plan = testing::Plan(p, d, SlicingMethod::kLocal);
-  bool deposited = false;
+  int checked = 0;
   for (const Region& r : plan.regions) {
-    if (r.slab == 1 && r.kind == SubSlabKind::kInside) deposited = !r.layers.empty();
+    if (r.slab != 2) continue;
+    for (const Layer& l : r.layers) {
+      EXPECT_NEAR(l.area_mm2, 100.0 - 16.0, 1e-9);  // both mid-layer sections cut the cavity
+      ++checked;
+    }
   }
-  EXPECT_TRUE(deposited);
+  EXPECT_EQ(checked, 2);
 }
 
 TEST(SlabDecomposition, VirtualTestJoinsContoursTheSurfaceDoesNotConnectInsideTheSlab) {

@@ -73,6 +73,32 @@ void MeasureLayer(Layer& layer) {
   }
 }
 
+// A region whose material lies wholly between two section heights (a feature thinner than
+// half its layer) would lose every layer; give it the one layer whose span holds the middle of
+// its material, sectioned there.
+void AddThinFeatureLayer(PlaneSlicer& slicer, const SubSlab& sub, const Slab& slab, uint32_t s,
+                         int64_t ticks_per_slab, const BuildPlan& plan, Region& r) {
+  double lo = slab.z_hi_mm, hi = slab.z_lo_mm;
+  for (uint32_t f : sub.facets) {
+    lo = std::min(lo, std::max(slicer.z_min(f), slab.z_lo_mm));
+    hi = std::max(hi, std::min(slicer.z_max(f), slab.z_hi_mm));
+  }
+  if (!(hi > lo)) return;
+  const double z_mid = 0.5 * (lo + hi);
+  std::vector<Contour> contours = slicer.Slice(z_mid, SectionSide::kFromBelow, sub.facets);
+  if (contours.empty()) return;
+  const int k =
+      std::clamp(static_cast<int>((z_mid - slab.z_lo_mm) / r.thickness_mm) + 1, 1, r.alpha);
+  Layer layer;
+  layer.index = k;
+  layer.tick = int64_t{s} * ticks_per_slab + k * (ticks_per_slab / r.alpha);
+  layer.z_top_mm = plan.z0_mm + static_cast<double>(layer.tick) * plan.tick_mm;
+  layer.thickness_mm = r.thickness_mm;
+  layer.contours = std::move(contours);
+  MeasureLayer(layer);
+  r.layers.push_back(std::move(layer));
+}
+
 }  // namespace
 
 Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposition& d,
@@ -84,6 +110,12 @@ Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposi
   plan.z0_mm = d.z0_mm;
   const auto alphas = ChooseAlphas(d, method);
   const int64_t ticks_per_slab = TicksPerSlab(alphas);
+  if (ticks_per_slab > (int64_t{1} << 40) / static_cast<int64_t>(d.slabs.size() + 1)) {
+    return Status::InvalidArgument(
+        "the calibrated thicknesses give too fine a grid of heights: their layer counts per "
+        "slab have a least common multiple of " +
+        std::to_string(ticks_per_slab));
+  }
   const double l_max = d.params.l_max.mm();
   plan.tick_mm = l_max / static_cast<double>(ticks_per_slab);
   const double reachable_nz = d.params.c_max / d.params.l_min;
@@ -131,6 +163,7 @@ Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposi
         MeasureLayer(layer);
         r.layers.push_back(std::move(layer));
       }
+      if (r.layers.empty()) AddThinFeatureLayer(slicer, sub, slab, s, ticks_per_slab, plan, r);
       plan.regions.push_back(std::move(r));
     }
   }

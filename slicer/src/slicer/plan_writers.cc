@@ -101,9 +101,17 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
             box.max.x, box.max.y, box.max.z);
   }
   Appendf(out, "$$LAYERS/%zu\n", plan.steps.size());
+  // One label per (part, thickness): under a label, a layer's thickness is the difference to
+  // that label's previous layer, as CLI readers expect.
+  std::map<std::pair<uint32_t, int64_t>, int32_t> labels;
+  std::vector<int32_t> label_of_region(plan.regions.size());
   for (const Region& r : plan.regions) {
-    Appendf(out, "$$LABEL/%u,part %u slab %u region %u %.4fmm\n", r.id + 1, r.part, r.slab,
-            r.sub_slab, r.thickness_mm);
+    const auto key = std::make_pair(r.part, std::llround(r.thickness_mm / plan.tick_mm));
+    auto [it, added] = labels.emplace(key, static_cast<int32_t>(labels.size() + 1));
+    label_of_region[r.id] = it->second;
+    if (added) {
+      Appendf(out, "$$LABEL/%d,part %u %.4fmm layers\n", it->second, r.part, r.thickness_mm);
+    }
   }
   out += "$$HEADEREND";
   if (!binary) out += "\n$$GEOMETRYSTART\n";
@@ -119,7 +127,7 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
     for (const LayerRef& ref : step.layers) {
       const Region& r = plan.regions[ref.region];
       for (const Contour& c : r.layers[ref.layer].contours) {
-        const int32_t id = static_cast<int32_t>(r.id + 1);
+        const int32_t id = label_of_region[r.id];
         const int32_t dir = !c.closed ? 2 : c.is_outer() ? 1 : 0;
         // CLI closes a polyline by repeating its first point.
         const int32_t n = static_cast<int32_t>(c.points.size() + (c.closed ? 1 : 0));

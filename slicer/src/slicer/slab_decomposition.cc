@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 
 namespace fdm::slicer {
 namespace {
@@ -168,13 +169,22 @@ class Decomposer {
     return pieces;
   }
 
-  ContourPair Judge(const Slab& slab, uint32_t i, uint32_t j) {
+  // The upper contours that cross a facet of lower contour `i` (a facet spanning the slab).
+  std::vector<uint32_t> DirectPartners(const Slab& slab, uint32_t i) const {
+    std::vector<uint32_t> partners;
+    for (uint32_t f : slab.lower[i].facets) {
+      if (mark_[f] == stamp_ && upper_of_[f] != UINT32_MAX) partners.push_back(upper_of_[f]);
+    }
+    std::sort(partners.begin(), partners.end());
+    partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
+    return partners;
+  }
+
+  ContourPair Judge(const Slab& slab, uint32_t i, uint32_t j, const std::vector<uint32_t>& direct) {
     const Contour& lo = slab.lower[i];
     const Contour& up = slab.upper[j];
     ContourPair p{i, j, MatchTest::kDirect, MatchOutcome::kCertain};
-    for (uint32_t f : lo.facets) {
-      if (mark_[f] == stamp_ && upper_of_[f] == j) return p;  // a facet spans the slab
-    }
+    if (std::binary_search(direct.begin(), direct.end(), j)) return p;
     auto verdict = [&](MatchTest t, MatchOutcome o) {
       p.decided_by = t;
       p.outcome = o;
@@ -223,11 +233,13 @@ class Decomposer {
         groups.Union(pieces + nl + j, pieces + nl + static_cast<uint32_t>(slab.upper_parent[j]));
       }
     }
+    JoinVoidsToTheirParts(facets, pieces, groups);
     std::vector<bool> probable_node(pieces + nl + nu, false);
     slab.pairs.reserve(size_t{nl} * nu);
     for (uint32_t i = 0; i < nl; ++i) {
+      const std::vector<uint32_t> direct = DirectPartners(slab, i);
       for (uint32_t j = 0; j < nu; ++j) {
-        ContourPair p = Judge(slab, i, j);
+        ContourPair p = Judge(slab, i, j, direct);
         slab.pairs.push_back(p);
         if (p.outcome == MatchOutcome::kProbable) {
           groups.Union(pieces + i, pieces + nl + j);
@@ -236,6 +248,26 @@ class Decomposer {
       }
     }
     AssembleSubSlabs(slab, facets, pieces, groups, probable_node);
+  }
+
+  // A void (a shell inside a part) that no plane of the slab cuts is a cavity wholly inside the
+  // slab: it must be laid as a hole of the part around it, not as a region of its own. Joins
+  // each void's pieces to a piece of its parent shell in this slab.
+  void JoinVoidsToTheirParts(std::span<const uint32_t> facets, uint32_t pieces, UnionFind& groups) {
+    const auto& shells = part_.shells;
+    std::vector<uint32_t> piece_shell(pieces, mesh::kNoShell);
+    std::unordered_map<uint32_t, uint32_t> piece_of_shell;
+    for (uint32_t f : facets) {
+      const uint32_t piece = local_[f], shell = shells.facet_shell[f];
+      piece_shell[piece] = shell;
+      piece_of_shell.emplace(shell, piece);
+    }
+    for (uint32_t piece = 0; piece < pieces; ++piece) {
+      const uint32_t shell = piece_shell[piece];
+      if (shell == mesh::kNoShell || !shells.shells[shell].is_void()) continue;
+      auto parent = piece_of_shell.find(shells.shells[shell].parent);
+      if (parent != piece_of_shell.end()) groups.Union(piece, parent->second);
+    }
   }
 
   void AssembleSubSlabs(Slab& slab, std::span<const uint32_t> facets, uint32_t pieces,
@@ -272,8 +304,6 @@ class Decomposer {
       if (nz < kHorizontal) s.max_abs_nz = std::max(s.max_abs_nz, nz);
       if (s.shell == mesh::kNoShell) s.shell = part_.shells.facet_shell[f];
     }
-    // Pieces made only of horizontal facets lying in the slab's interior are flat sheets of no
-    // height; they deposit nothing and are dropped with their empty sub-slab.
     for (SubSlab& s : slab.sub_slabs) {
       const bool lower = !s.lower_contours.empty(), upper = !s.upper_contours.empty();
       s.kind = lower && upper ? SubSlabKind::kThrough

@@ -7,6 +7,9 @@ namespace {
 
 std::string In(Length l) { return FormatLength(l, LengthUnit::kInch, 5); }
 
+constexpr int kMaxLayersPerSlab = 64;
+constexpr size_t kMaxThicknesses = 8;
+
 bool Divides(Length thickness, Length l_max) {
   double n = l_max.mm() / thickness.mm();
   return std::abs(n - std::round(n)) < 1e-6 && std::round(n) >= 1;
@@ -70,6 +73,16 @@ Status Validate(const SlicingParameters& p) {
       return Status::InvalidArgument("calibrated thickness " + In(t) + " does not divide L_max " +
                                      In(p.l_max) + " into a whole number of layers");
     }
+  }
+  if (LayersPerSlab(p, p.l_min) > kMaxLayersPerSlab) {
+    return Status::InvalidArgument("L_max " + In(p.l_max) + " / L_min " + In(p.l_min) + " is " +
+                                   std::to_string(LayersPerSlab(p, p.l_min)) +
+                                   " layers per slab; at most " +
+                                   std::to_string(kMaxLayersPerSlab) + " are supported");
+  }
+  if (p.thicknesses.size() > kMaxThicknesses) {
+    return Status::InvalidArgument("at most " + std::to_string(kMaxThicknesses) +
+                                   " calibrated thicknesses are supported");
   }
   if (!Divides(p.uniform_thickness, p.l_max)) {
     return Status::InvalidArgument("the uniform thickness " + In(p.uniform_thickness) +

@@ -3,8 +3,9 @@
 // side view of the build (an xz section) with each region's layers, coloured by thickness.
 //
 // SSL holds one thickness per layer record, so the plan is written as one "Z z dz" record per
-// (z, thickness) pair, ordered by z (then thickness). CLI stores z only; each region gets a
-// label ($$LABEL), and a layer's thickness is the difference to that label's previous layer.
+// (z, thickness) pair, ordered by z (then thickness). CLI stores z only; each (part, thickness)
+// gets a label ($$LABEL), so a layer's thickness is the difference to that label's previous
+// layer wherever the part keeps its thickness from slab to slab.
 #pragma once
 
 #include <string>

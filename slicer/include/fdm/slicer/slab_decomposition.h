@@ -7,9 +7,10 @@
 //
 // Sub-slabs are the connected groups of: contours, the pieces of surface inside the slab that
 // they cut (a contour belongs to the piece its facets lie on), each hole joined to the smallest
-// outer contour enclosing it on its plane, and the pairs the virtual test connected. So branching
-// and merging fall into one sub-slab, a hole is laid at its outer's thickness, and no piece of
-// surface is sliced by two sub-slabs. A piece of surface that no plane contour touches (a feature
+// outer contour enclosing it on its plane, the pieces of a void joined to its parent shell's, and
+// the pairs the virtual test connected. So branching and merging fall into one sub-slab, a hole
+// (or a cavity inside the slab) is laid at its outer's thickness, and no piece of surface is
+// sliced by two sub-slabs. A piece of surface that no plane contour touches (a feature
 // wholly inside the slab, shorter than L_max) becomes a sub-slab of its own: features are never
 // lost.
 //
