@@ -37,7 +37,7 @@ TEST(PlanWriters, SslHasOneRecordPerHeightAndThicknessInOrder) {
   std::getline(in, line);
   EXPECT_EQ(line, "SLICES()");
   double last_z = -1, last_dz = -1;
-  size_t records = 0, closes = 0, layers = 0;
+  size_t records = 0, closes = 0, layers = 0, first_vertex_ok = 0;
   std::set<std::pair<long, long>> seen;
   bool ended = false;
   while (std::getline(in, line)) {
@@ -48,6 +48,20 @@ TEST(PlanWriters, SslHasOneRecordPerHeightAndThicknessInOrder) {
     if (line == "C") {
       ++closes;
       continue;
+    }
+    if (records == 1 && closes == 0 && line.rfind("Z ", 0) != 0) {
+      // The first vertex, in inches, is the first layer's first contour point.
+      double x, y;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%lf %lf", &x, &y), 2) << line;
+      const Layer* first = nullptr;
+      for (const Region& r : plan.regions) {
+        for (const Layer& l : r.layers) {
+          if (!first || l.tick < first->tick) first = &l;
+        }
+      }
+      ASSERT_NE(first, nullptr);
+      const Point2 p = first->contours[0].points[0];
+      if (std::abs(x - p.x / kIn) < 1e-5 && std::abs(y - p.y / kIn) < 1e-5) ++first_vertex_ok;
     }
     if (line.rfind("Z ", 0) == 0) {
       double z, dz;
@@ -60,6 +74,7 @@ TEST(PlanWriters, SslHasOneRecordPerHeightAndThicknessInOrder) {
     }
   }
   EXPECT_TRUE(ended);
+  EXPECT_GE(first_vertex_ok, 1u);
   size_t contours = 0;
   for (const Region& r : plan.regions) {
     layers += r.layers.size();
@@ -114,6 +129,8 @@ TEST(PlanWriters, BinaryCliParsesBack) {
       std::memcpy(&z, cli.data() + at, 4);
       at += 4;
       EXPECT_GT(z, last_z);
+      ASSERT_LT(layers, plan.steps.size());
+      EXPECT_FLOAT_EQ(z, static_cast<float>(plan.steps[layers].z_mm));
       last_z = z;
       ++layers;
     } else {
