@@ -74,6 +74,7 @@ std::string Diagnostics::Dump(TimePoint now, const std::string& title) const {
   Line(out, "unknown frames", s.unknown_frames);
   Line(out, "duplicate frames", s.duplicates);
   Line(out, "out-of-order frames", s.out_of_order);
+  Line(out, "overflow drops", s.overflow_drops);
   Line(out, "link losses", s.link_losses);
   Line(out, "handshakes", s.handshakes);
   Line(out, "credits", s.credits);

@@ -36,6 +36,7 @@ HostSession::HostSession(const HostConfig& config)
       acked_(config.start_index),
       sent_next_(config.start_index),
       sent_high_(config.start_index),
+      sent_max_(config.start_index),
       credit_limit_(config.start_index),
       cur_payload_(config.max_payload),
       rto_(config.rto_initial),
@@ -54,7 +55,9 @@ Result<uint64_t> HostSession::Submit(const Command& command) {
   std::vector<uint8_t> bytes;
   FDM_RETURN_IF_ERROR(EncodeCommand(command, bytes));
   store_.push_back(std::move(bytes));
-  return next_index_++;
+  const uint64_t index = next_index_++;
+  AdvanceExec(exec_known_);  // below what the machine executed (a resumed checkpoint): done
+  return index;
 }
 
 Status HostSession::SendUrgent(UrgentOp op) {
@@ -177,15 +180,15 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
                 ", received below " + std::to_string(recv) + ", capacity " +
                 std::to_string(reply.capacity) + ")");
   }
+  if (ever_connected_ && exec < exec_known_) {
+    return Fail("the machine reports commands below " + std::to_string(exec) +
+                " executed, but it had reported " + std::to_string(exec_known_) +
+                ": it restarted or lost its state, so the session cannot resume");
+  }
   if (recv < store_begin_) {
     return Fail("the machine expects command " + std::to_string(recv) +
                 " next, but this host holds commands from " + std::to_string(store_begin_) +
                 " on: it cannot resume there");
-  }
-  if (ever_connected_ && exec < exec_known_) {
-    return Fail("the machine reports commands below " + std::to_string(exec) +
-                " executed, but it had reported " + std::to_string(exec_known_) +
-                ": it lost its state");
   }
   machine_ = reply;
   ever_connected_ = true;
@@ -198,11 +201,21 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
   diag_.stats.credits = static_cast<uint32_t>(credit_limit_ - recv);
   AdvanceExec(exec);
   cur_payload_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
-  urgent_seq_ = 0;
-  urgent_due_ = !urgent_queue_.empty();
+  ResumeUrgent(reply.urgent_next);
   next_ping_ = now + cfg_.heartbeat_interval;
   HostEvent e{HostEvent::Kind::kConnected, exec, recv, reply.machine_id, {}, {}};
   events_.push_back(std::move(e));
+}
+
+void HostSession::ResumeUrgent(uint16_t machine_next) {
+  // Urgent numbering survives handshakes. An operation the machine already carried out (its
+  // URGENT_ACK was lost) goes again under its number and is answered without being redone.
+  const bool applied = urgent_sent_ && machine_next == static_cast<uint16_t>(urgent_seq_ + 1);
+  if (!applied) {
+    urgent_seq_ = machine_next;
+    urgent_sent_ = false;
+  }
+  urgent_due_ = !urgent_queue_.empty();
 }
 
 void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool nak) {
@@ -290,32 +303,38 @@ void HostSession::HandleUrgentAck(const FrameView& f) {
   }
   if (!urgent_inflight_ || f.seq != urgent_seq_ || ack.op != urgent_queue_.front()) return;
   urgent_queue_.pop_front();
-  urgent_inflight_ = false;
+  urgent_inflight_ = urgent_sent_ = false;
   urgent_deadline_ = kNever;
   ++urgent_seq_;
   urgent_due_ = !urgent_queue_.empty();
   if (ack.op == UrgentOp::kAbort) FinishAbort(ack);
+  if (state_ != HostState::kConnected) return;
   HostEvent e{HostEvent::Kind::kUrgentDone, ack.exec_next, ack.recv_next, {}, {}, ack};
   events_.push_back(std::move(e));
 }
 
 void HostSession::FinishAbort(const UrgentAck& ack) {
-  // The machine discarded its queue: commands from ack.exec_next on will never run, and
-  // the next command submitted takes that index.
-  const uint64_t e = std::max(ack.exec_next, exec_known_);
-  AdvanceExec(e);
+  // The machine retired [retired_from, recv_next): those commands never run and their indices
+  // are never used again; the next command submitted takes recv_next.
+  abort_pending_ = std::find(urgent_queue_.begin(), urgent_queue_.end(), UrgentOp::kAbort) !=
+                   urgent_queue_.end();
+  const uint64_t b = ack.recv_next;
+  if (ack.exec_next != b || b < std::max(sent_max_, exec_known_)) {
+    return Fail("the machine answered ABORT with executed below " + std::to_string(ack.exec_next) +
+                " and received below " + std::to_string(b) + ", but this host sent up to " +
+                std::to_string(sent_max_) + ": the indices cannot be reconciled");
+  }
+  const uint64_t first_discarded = std::clamp(ack.retired_from, exec_known_, b);
   store_.clear();
-  store_begin_ = next_index_ = e;
-  start_index_ = std::min(start_index_, e);
+  store_begin_ = next_index_ = exec_known_ = b;
   diag_.stats.retransmitted_frames += frames_.size();
   frames_.clear();
   inflight_bytes_ = 0;
   rtx_deadline_ = kNever;
-  acked_ = sent_next_ = sent_high_ = e;
-  credit_limit_ = e + ack.free;
-  abort_pending_ = std::find(urgent_queue_.begin(), urgent_queue_.end(), UrgentOp::kAbort) !=
-                   urgent_queue_.end();
-  HostEvent ev{HostEvent::Kind::kAborted, e, e, {}, {}, ack};
+  probe_deadline_ = kNever;
+  acked_ = sent_next_ = sent_high_ = sent_max_ = b;
+  credit_limit_ = b + ack.free;
+  HostEvent ev{HostEvent::Kind::kAborted, first_discarded, b, {}, {}, ack};
   events_.push_back(std::move(ev));
 }
 
@@ -426,7 +445,7 @@ void HostSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 void HostSession::AppendHello(TimePoint now, std::vector<uint8_t>& out) {
-  Hello hello{cfg_.major, cfg_.minor, cfg_.nonce, store_begin_};
+  Hello hello{cfg_.major, cfg_.minor, cfg_.nonce, store_begin_, !ever_connected_};
   Send(now, out, FrameType::kHello, 0, EncodePayload(hello));
   hello_due_ = false;
   next_hello_ = now + hello_backoff_;
@@ -444,10 +463,11 @@ void HostSession::AppendPing(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 void HostSession::AppendUrgent(TimePoint now, std::vector<uint8_t>& out) {
-  UrgentRequest req{urgent_queue_.front()};
+  // An abort retires every index the host ever put on the wire, so none is used twice.
+  UrgentRequest req{urgent_queue_.front(), std::max(sent_max_, acked_)};
   Send(now, out, FrameType::kUrgent, urgent_seq_, EncodePayload(req));
   diag_.stats.urgent_tx += 1;
-  urgent_inflight_ = true;
+  urgent_inflight_ = urgent_sent_ = true;
   urgent_due_ = false;
   urgent_deadline_ = now + rto_;
 }
@@ -479,6 +499,7 @@ void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
   inflight_bytes_ += out.size() - before;
   sent_next_ = i;
   sent_high_ = std::max(sent_high_, i);
+  sent_max_ = std::max(sent_max_, i);
   if (rtx_deadline_ == kNever) rtx_deadline_ = now + rto_;
   if (probe_deadline_ == kNever) ArmProbe(now);
 }
@@ -531,6 +552,7 @@ Status HostSession::CheckInvariants() const {
   if (!(exec_known_ <= acked_ && acked_ <= sent_next_ && sent_next_ <= sent_high_)) {
     return bad("exec <= acked <= sent <= sent_high");
   }
+  if (sent_max_ > next_index_) return bad("sent beyond what was submitted");
   if (state_ == HostState::kConnected && sent_next_ > std::max(credit_limit_, acked_)) {
     return bad("sent beyond the machine's credits");
   }

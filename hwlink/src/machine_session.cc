@@ -87,16 +87,15 @@ void MachineSession::HandleHello(const FrameView& f) {
                            " and this machine speaks " + Version(cfg_.major, cfg_.minor)});
     return;
   }
-  // An idle machine adopts a host that starts numbering later; indices only move forward.
-  if (queue_.empty() && hello.base > recv_next_) {
+  // An idle machine adopts a new program that starts numbering later; indices only move
+  // forward. A reconnecting host never rebases, so it sees a machine that lost its state.
+  if (hello.new_program && queue_.empty() && hello.base > recv_next_) {
     exec_next_ = recv_next_ = hello.base;
     reported_limit_ = exec_next_ + cfg_.capacity;
     events_.push_back({MachineEvent::Kind::kRebased, UrgentOp::kStatus, hello.base, {}});
   }
   linked_ = true;
-  hello_reply_due_ = true;
-  urgent_expected_ = 0;
-  last_urgent_ack_.reset();
+  hello_reply_due_ = true;  // urgent numbering is kept: a repeat is never carried out again
   nak_index_ = UINT64_MAX;
   diag_.stats.handshakes += 1;
   events_.push_back({MachineEvent::Kind::kConnected, UrgentOp::kStatus, recv_next_, {}});
@@ -123,14 +122,19 @@ void MachineSession::HandleData(const FrameView& f, TimePoint now) {
     ack_due_ = true;
     return;
   }
-  AcceptCommands(*commands, first);
+  AcceptCommands(*commands, first, now);
 }
 
-void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t first) {
+void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t first, TimePoint now) {
   for (size_t k = recv_next_ - first; k < commands.size(); ++k) {
     if (queue_.size() >= cfg_.capacity) {
       // Beyond the credits we gave: a host bug. Keep what fits; the ACK says where we stand.
-      diag_.stats.unknown_frames += 1;
+      diag_.stats.overflow_drops += commands.size() - k;
+      if (!fault_) {
+        RaiseFault(FaultCode::kProtocolViolation,
+                   "the host sent command " + std::to_string(recv_next_) + " beyond its credits",
+                   now);
+      }
       break;
     }
     queue_.push_back(std::move(commands[k]));
@@ -155,7 +159,7 @@ void MachineSession::HandleUrgent(const FrameView& f) {
   }
   diag_.stats.urgent_rx += 1;
   if (f.seq == urgent_expected_) {
-    ApplyUrgent(req.op);
+    ApplyUrgent(req);
     last_urgent_ack_ = MakeUrgentAck(req.op);
     last_urgent_seq_ = f.seq;
     ++urgent_expected_;
@@ -165,8 +169,9 @@ void MachineSession::HandleUrgent(const FrameView& f) {
   }
 }
 
-void MachineSession::ApplyUrgent(UrgentOp op) {
-  switch (op) {
+void MachineSession::ApplyUrgent(const UrgentRequest& req) {
+  retired_from_ = exec_next_;
+  switch (req.op) {
     case UrgentOp::kPause:
       paused_ = true;
       break;
@@ -175,15 +180,24 @@ void MachineSession::ApplyUrgent(UrgentOp op) {
       fault_.reset();
       break;
     case UrgentOp::kAbort:
-      queue_.clear();
-      recv_next_ = exec_next_;
+      RetireQueue(req.next_index);
       paused_ = false;
       fault_.reset();
       break;
     case UrgentOp::kStatus:
       break;
   }
-  events_.push_back({MachineEvent::Kind::kUrgent, op, exec_next_, {}});
+  events_.push_back({MachineEvent::Kind::kUrgent, req.op, exec_next_, {}});
+}
+
+void MachineSession::RetireQueue(uint64_t host_next) {
+  // Discarded commands count as done without executing; their indices are never used again,
+  // so a late DATA frame from before the abort is a duplicate.
+  queue_.clear();
+  exec_next_ = recv_next_ = std::max(recv_next_, host_next);
+  reported_limit_ = exec_next_ + cfg_.capacity;  // the URGENT_ACK reports every slot free
+  credit_deadline_ = kNever;
+  nak_index_ = UINT64_MAX;
 }
 
 UrgentAck MachineSession::MakeUrgentAck(UrgentOp op) const {
@@ -196,6 +210,7 @@ UrgentAck MachineSession::MakeUrgentAck(UrgentOp op) const {
   a.free = free_slots();
   a.liquefier_decidegrees = liquefier_;
   a.chamber_decidegrees = chamber_;
+  a.retired_from = retired_from_;
   return a;
 }
 
@@ -248,9 +263,10 @@ TimePoint MachineSession::NextDeadline() const {
 void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
   if (!transport_up_) return;
   if (hello_reply_due_) {
-    HelloReply r{cfg_.major,    cfg_.minor,       *hello_reply_due_, host_nonce_,
-                 cfg_.capacity, cfg_.max_payload, kUnitsMicrometres, cfg_.resolution_nm,
-                 exec_next_,    recv_next_,       state(),           cfg_.machine_id};
+    HelloReply r{cfg_.major,      cfg_.minor,       *hello_reply_due_, host_nonce_,
+                 cfg_.capacity,   cfg_.max_payload, kUnitsMicrometres, cfg_.resolution_nm,
+                 exec_next_,      recv_next_,       state(),           cfg_.machine_id,
+                 urgent_expected_};
     Send(now, out, FrameType::kHelloReply, 0, EncodePayload(r));
     reported_limit_ = exec_next_ + cfg_.capacity;
     credit_deadline_ = kNever;

@@ -28,6 +28,7 @@ std::vector<uint8_t> EncodePayload(const Hello& m) {
   PutMagicAndVersion(out, m.major, m.minor);
   PutLe(out, m.nonce, 4);
   PutLe(out, m.base, 8);
+  out.push_back(m.new_program ? 1 : 0);
   return out;
 }
 
@@ -46,10 +47,15 @@ std::vector<uint8_t> EncodePayload(const HelloReply& m) {
   const size_t n = std::min(m.machine_id.size(), kMaxMachineId);
   out.push_back(static_cast<uint8_t>(n));
   out.insert(out.end(), m.machine_id.begin(), m.machine_id.begin() + static_cast<long>(n));
+  PutLe(out, m.urgent_next, 2);
   return out;
 }
 
-std::vector<uint8_t> EncodePayload(const UrgentRequest& m) { return {static_cast<uint8_t>(m.op)}; }
+std::vector<uint8_t> EncodePayload(const UrgentRequest& m) {
+  std::vector<uint8_t> out = {static_cast<uint8_t>(m.op)};
+  if (m.op == UrgentOp::kAbort) PutLe(out, m.next_index, 8);
+  return out;
+}
 
 std::vector<uint8_t> EncodePayload(const UrgentAck& m) {
   std::vector<uint8_t> out;
@@ -61,6 +67,7 @@ std::vector<uint8_t> EncodePayload(const UrgentAck& m) {
   PutLe(out, m.free, 2);
   PutLe(out, static_cast<uint16_t>(m.liquefier_decidegrees), 2);
   PutLe(out, static_cast<uint16_t>(m.chamber_decidegrees), 2);
+  PutLe(out, m.retired_from, 8);
   return out;
 }
 
@@ -99,7 +106,10 @@ bool PeekVersion(std::span<const uint8_t> p, uint8_t& major, uint8_t& minor) {
 bool DecodePayload(std::span<const uint8_t> p, Hello& m) {
   if (!PeekVersion(p, m.major, m.minor)) return false;
   ByteReader r(p.subspan(6));
-  return r.U32(m.nonce) && r.U64(m.base);
+  uint8_t flags = 0;
+  if (!r.U32(m.nonce) || !r.U64(m.base) || !r.U8(flags)) return false;
+  m.new_program = (flags & 1) != 0;
+  return true;
 }
 
 bool DecodePayload(std::span<const uint8_t> p, HelloReply& m) {
@@ -112,7 +122,8 @@ bool DecodePayload(std::span<const uint8_t> p, HelloReply& m) {
     return false;
   }
   std::string_view id;
-  if (accepted > 1 || !ValidState(state) || id_len > kMaxMachineId || !r.Text(id_len, id)) {
+  if (accepted > 1 || !ValidState(state) || id_len > kMaxMachineId || !r.Text(id_len, id) ||
+      !r.U16(m.urgent_next)) {
     return false;
   }
   m.accepted = accepted == 1;
@@ -122,16 +133,20 @@ bool DecodePayload(std::span<const uint8_t> p, HelloReply& m) {
 }
 
 bool DecodePayload(std::span<const uint8_t> p, UrgentRequest& m) {
-  if (p.empty() || !ValidOp(p[0])) return false;
-  m.op = static_cast<UrgentOp>(p[0]);
-  return true;
+  ByteReader r(p);
+  uint8_t op = 0;
+  if (!r.U8(op) || !ValidOp(op)) return false;
+  m.op = static_cast<UrgentOp>(op);
+  m.next_index = 0;
+  return m.op != UrgentOp::kAbort || r.U64(m.next_index);
 }
 
 bool DecodePayload(std::span<const uint8_t> p, UrgentAck& m) {
   ByteReader r(p);
   uint8_t op = 0, state = 0, fault = 0;
   if (!r.U8(op) || !r.U8(state) || !r.U8(fault) || !r.U64(m.exec_next) || !r.U64(m.recv_next) ||
-      !r.U16(m.free) || !r.I16(m.liquefier_decidegrees) || !r.I16(m.chamber_decidegrees)) {
+      !r.U16(m.free) || !r.I16(m.liquefier_decidegrees) || !r.I16(m.chamber_decidegrees) ||
+      !r.U64(m.retired_from)) {
     return false;
   }
   if (!ValidOp(op) || !ValidState(state) || !ValidFault(fault)) return false;

@@ -30,9 +30,9 @@ contains() {
 hex() { for b in "$@"; do printf "\\x$b"; done; }
 
 # The frames of docs/PROTOCOL.md's test vectors.
-hello="7e 12 01 00 00 46 44 4d 4c 01 00 04 03 02 01 00 00 00 00 00 00 00 00 2d 21 b4 96"
-reply="7e 2c 81 00 00 46 44 4d 4c 01 00 01 04 03 02 01 40 00 f0 00 e8 03 00 00 00 00 00 00 00 \
-00 00 00 00 00 00 00 00 00 00 00 00 07 46 44 4d 31 36 30 30 a1 ee 45 a8"
+hello="7e 13 01 00 00 46 44 4d 4c 01 00 04 03 02 01 00 00 00 00 00 00 00 00 00 0d ed 38 0c"
+reply="7e 2e 81 00 00 46 44 4d 4c 01 00 01 04 03 02 01 40 00 f0 00 e8 03 00 00 00 00 00 00 00 \
+00 00 00 00 00 00 00 00 00 00 00 00 07 46 44 4d 31 36 30 30 00 00 ce cd 64 62"
 data="7e 25 02 00 00 01 07 02 00 8c 0a 01 03 fe 01 7f 00 04 f4 01 60 09 02 d0 0f a0 1f a0 1f 00 \
 05 dc 05 8f 4e e0 b0 0f 06 fa 01 07 93 9f 32 55"
 
@@ -62,8 +62,8 @@ contains "not a link recording"
 # A recording: HELLO at 0, HELLO_REPLY 1.5 ms later, DATA 1.5 ms after that.
 {
   printf 'FDMLREC1'
-  hex 00 00 1b $hello
-  hex 01 dc 0b 35 $reply
+  hex 00 00 1c $hello
+  hex 01 dc 0b 37 $reply
   hex 00 dc 0b 2e $data
 } > "$tmp/session.rec"
 expect 0 "decode a recording" -- "$fdmctl" link decode "$tmp/session.rec"

@@ -48,10 +48,10 @@ std::vector<uint8_t> ProgramPayload() {
 }
 
 const char* kHello =
-    "7e 12 01 00 00 46 44 4d 4c 01 00 04 03 02 01 00 00 00 00 00 00 00 00 2d 21 b4 96";
+    "7e 13 01 00 00 46 44 4d 4c 01 00 04 03 02 01 00 00 00 00 00 00 00 00 00 0d ed 38 0c";
 const char* kHelloReply =
-    "7e 2c 81 00 00 46 44 4d 4c 01 00 01 04 03 02 01 40 00 f0 00 e8 03 00 00 00 00 00 00 00 "
-    "00 00 00 00 00 00 00 00 00 00 00 00 07 46 44 4d 31 36 30 30 a1 ee 45 a8";
+    "7e 2e 81 00 00 46 44 4d 4c 01 00 01 04 03 02 01 40 00 f0 00 e8 03 00 00 00 00 00 00 00 "
+    "00 00 00 00 00 00 00 00 00 00 00 00 07 46 44 4d 31 36 30 30 00 00 ce cd 64 62";
 const char* kData =
     "7e 25 02 00 00 01 07 02 00 8c 0a 01 03 fe 01 7f 00 04 f4 01 60 09 02 d0 0f a0 1f a0 1f 00 "
     "05 dc 05 8f 4e e0 b0 0f 06 fa 01 07 93 9f 32 55";
@@ -59,10 +59,10 @@ const char* kAck = "7e 05 82 07 00 03 00 3c 00 01 7a bb f1 65";
 const char* kNak = "7e 05 83 07 00 03 00 3c 00 01 e4 bb 5b a9";
 const char* kPing = "7e 00 04 7d 5e 00 b8 23 f1 97";
 const char* kPong = "7e 07 85 7d 5e 00 07 00 03 00 3c 00 01 51 16 80 a2";
-const char* kUrgent = "7e 01 03 00 00 03 f9 20 fe 70";
+const char* kUrgent = "7e 09 03 00 00 03 03 00 00 00 00 00 00 00 bc a5 7d 5d 48";
 const char* kUrgentAck =
-    "7e 19 84 00 00 03 00 00 03 00 00 00 00 00 00 00 03 00 00 00 00 00 00 00 40 00 87 0a bc 02 "
-    "39 91 a5 38";
+    "7e 21 84 00 00 03 00 00 03 00 00 00 00 00 00 00 03 00 00 00 00 00 00 00 40 00 87 0a bc 02 "
+    "01 00 00 00 00 00 00 00 8a d1 d7 d8";
 const char* kFault = "7e 0a 86 01 00 01 03 00 00 00 00 00 00 00 54 ef d7 ef 22";
 const char* kDataEscaped = "7e 02 02 7d 5d 00 06 7d 5e 34 d0 78 fe";
 
@@ -115,7 +115,7 @@ TEST(ProtocolVectors, AckNakPingPong) {
 }
 
 TEST(ProtocolVectors, UrgentAndFault) {
-  EXPECT_EQ(Frame(FrameType::kUrgent, 0, EncodePayload(UrgentRequest{UrgentOp::kAbort})),
+  EXPECT_EQ(Frame(FrameType::kUrgent, 0, EncodePayload(UrgentRequest{UrgentOp::kAbort, 3})),
             FromHex(kUrgent));
   UrgentAck a;
   a.op = UrgentOp::kAbort;
@@ -123,6 +123,7 @@ TEST(ProtocolVectors, UrgentAndFault) {
   a.free = 64;
   a.liquefier_decidegrees = 2695;
   a.chamber_decidegrees = 700;
+  a.retired_from = 1;
   EXPECT_EQ(Frame(FrameType::kUrgentAck, 0, EncodePayload(a)), FromHex(kUrgentAck));
   FaultReport f{FaultCode::kOverTemperature, 3, "T"};
   EXPECT_EQ(Frame(FrameType::kFault, 1, EncodePayload(f)), FromHex(kFault));

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -130,6 +131,7 @@ class Machine {
       Execute(now);
       Flush(now);
       MaybeUnplug(now);
+      CheckSession(now);
     }
   }
 
@@ -162,6 +164,12 @@ class Machine {
     if (n <= 0) return;  // the host side is between opens
     std::vector<uint8_t> bytes = to_machine.Apply(std::span(buf, static_cast<size_t>(n)));
     session_.OnBytes(bytes, Clock::now());
+  }
+
+  // Records the first broken machine invariant as the run's error.
+  void CheckSession(TimePoint now) {
+    Status s = session_.CheckInvariants();
+    if (!s.ok() && error_.empty()) error_ = s.ToString() + "\n" + session_.DumpDiagnostics(now);
   }
 
   void Execute(TimePoint now) {
@@ -233,6 +241,8 @@ TEST(PtyIntegration, HundredThousandCommandsThroughNoiseDropsAndUnplugsExactlyOn
   HostSession host(NoisyLineHostConfig());
   std::atomic<uint64_t> host_exec{0};
   std::atomic<uint64_t> link_losses{0};
+  std::mutex invariant_mutex;
+  std::string host_invariant_error;  // the first broken host invariant, with diagnostics
   SerialOptions options;
   options.device = link.string();
   options.baud = 250000;
@@ -240,8 +250,12 @@ TEST(PtyIntegration, HundredThousandCommandsThroughNoiseDropsAndUnplugsExactlyOn
   options.reconnect_max = 50ms;
   auto transport = SerialTransport::Start(options, host, [&](TimePoint now) {
     Status s = host.CheckInvariants();
-    if (!s.ok())
-      std::fprintf(stderr, "%s\n%s\n", s.ToString().c_str(), host.DumpDiagnostics(now).c_str());
+    if (!s.ok()) {
+      std::lock_guard<std::mutex> lock(invariant_mutex);
+      if (host_invariant_error.empty()) {
+        host_invariant_error = s.ToString() + "\n" + host.DumpDiagnostics(now);
+      }
+    }
     host_exec = host.exec_next();
     link_losses = host.stats().link_losses;
   });
@@ -276,8 +290,14 @@ TEST(PtyIntegration, HundredThousandCommandsThroughNoiseDropsAndUnplugsExactlyOn
   EXPECT_GT(machine.to_machine.flips, 0u);
   EXPECT_GT(machine.to_machine.drops, 0u);
   EXPECT_TRUE(host.CheckInvariants().ok());
+  {
+    std::lock_guard<std::mutex> lock(invariant_mutex);
+    EXPECT_TRUE(host_invariant_error.empty()) << host_invariant_error;
+  }
+  EXPECT_TRUE(machine.session().CheckInvariants().ok());
   LinkStats hs = host.stats();
   LinkStats ms = machine.session().stats();
+  EXPECT_EQ(ms.overflow_drops, 0u) << "the machine dropped commands for lack of buffer space";
   std::printf(
       "pty run: %zu commands in %.1f s; host->machine %llu bytes (%llu bits flipped, %llu "
       "dropped), machine->host %llu bytes (%llu flipped, %llu dropped); %d unplugs; machine "

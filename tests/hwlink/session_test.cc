@@ -588,6 +588,50 @@ TEST(Session, RestartedHostSkipsWhatTheMachineAlreadyHas) {
   EXPECT_GE(exec, 100u);
 }
 
+TEST(Session, PowerCycledMachineFailsTheSessionInsteadOfResuming) {
+  Link link(TestHostConfig(), TestMachineConfig(64));
+  link.Connect();
+  link.Submit(Program(100));
+  link.RunUntilExecuted(40);
+  link.Run(20ms);
+  ASSERT_GT(link.host.exec_next(), 0u);
+  link.host.TakeEvents();
+  // The machine loses power: it comes back idle at index 0 with nothing of the program.
+  link.host.OnTransportDown(link.now);
+  link.machine = MachineSession(TestMachineConfig(64));
+  const size_t executed = link.executed.size();
+  link.host.OnTransportUp(link.now);
+  link.Run(200ms, 10ms);
+  EXPECT_EQ(link.host.state(), HostState::kFailed);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFailed);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_NE(ev[0].message.find("restarted"), std::string::npos) << ev[0].message;
+  EXPECT_EQ(link.executed.size(), executed);  // nothing runs again
+  EXPECT_EQ(link.machine.exec_next(), 0u);
+}
+
+TEST(Session, RestartedHostThatHandshakesBeforeSubmittingDropsWhatWasExecuted) {
+  std::vector<Command> program = Program(200);
+  Link link(TestHostConfig(), TestMachineConfig(64));
+  link.Connect();
+  link.Submit(program);
+  link.RunUntilExecuted(120);
+  link.auto_execute = false;
+  link.Run(20ms);
+  ASSERT_GT(link.machine.exec_next(), 100u);
+  HostConfig hc = TestHostConfig();
+  hc.start_index = 100;
+  hc.nonce = 2;
+  link.host = HostSession(hc);
+  link.Connect();  // the handshake comes before the checkpoint's commands
+  link.Submit(std::vector<Command>(program.begin() + 100, program.end()));
+  Status s = link.host.CheckInvariants();
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  link.auto_execute = true;
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
 TEST(Session, UrgentPauseOvertakesQueuedData) {
   Link link(TestHostConfig(), TestMachineConfig(8));
   link.auto_execute = false;
@@ -616,13 +660,18 @@ TEST(Session, UrgentPauseOvertakesQueuedData) {
   EXPECT_EQ(link.executed.size(), 100u);
 }
 
-TEST(Session, AbortDiscardsTheQueueAndRenumbersFromTheExecutedIndex) {
+TEST(Session, AbortRetiresTheDiscardedIndicesSoALateFrameIsNeverExecuted) {
   Link link(TestHostConfig(), TestMachineConfig(16));
   link.auto_execute = false;
   link.Connect();
   std::vector<Command> program = Program(100);
   link.Submit(program);
   link.Pump();
+  ASSERT_EQ(link.machine.recv_next(), 16u);
+  auto data = std::find_if(link.frames_to_machine.begin(), link.frames_to_machine.end(),
+                           [](const Frame& f) { return TypeOf(f) == FrameType::kData; });
+  ASSERT_NE(data, link.frames_to_machine.end());
+  const Frame stale = *data;  // holds commands 0.. from before the abort
   for (int i = 0; i < 5; ++i) {
     link.executed.push_back({link.machine.exec_next(), link.machine.Front()});
     link.machine.PopExecuted(link.now);
@@ -632,19 +681,77 @@ TEST(Session, AbortDiscardsTheQueueAndRenumbersFromTheExecutedIndex) {
   link.Pump();
   std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kAborted);
   ASSERT_EQ(ev.size(), 1u);
-  EXPECT_EQ(ev[0].exec_next, 5u);
+  EXPECT_EQ(ev[0].exec_next, 5u);   // first discarded
+  EXPECT_EQ(ev[0].recv_next, 16u);  // one past the highest index ever sent
+  EXPECT_EQ(ev[0].urgent.retired_from, 5u);
   EXPECT_EQ(link.machine.queued(), 0u);
-  EXPECT_EQ(link.host.next_index(), 5u);
-  // A new program continues at index 5; none of the aborted commands ever runs.
+  EXPECT_EQ(link.machine.exec_next(), 16u);
+  EXPECT_EQ(link.host.next_index(), 16u);
+  EXPECT_EQ(link.host.exec_next(), 16u);
+  // A late duplicate of a frame from before the abort: its indices are retired.
+  link.machine.OnBytes(stale, link.now);
+  EXPECT_EQ(link.machine.queued(), 0u);
+  // The new program continues at index 16; none of the aborted commands ever runs.
   std::vector<Command> next = Program(30, 99);
   link.Submit(next);
   link.auto_execute = true;
   link.RunUntilExecuted(35);
   ASSERT_EQ(link.executed.size(), 35u);
   for (size_t i = 0; i < 30; ++i) {
-    EXPECT_EQ(link.executed[5 + i].first, 5 + i);
+    EXPECT_EQ(link.executed[5 + i].first, 16 + i);
     EXPECT_EQ(link.executed[5 + i].second, next[i]);
   }
+  EXPECT_EQ(link.host.exec_next(), 46u);
+}
+
+TEST(Session, UrgentAckLostAtAnUnplugIsNotCarriedOutAgain) {
+  Link link;
+  link.Connect();
+  link.machine.RaiseFault(FaultCode::kAxisLimit, "x limit", link.now);
+  link.Pump();
+  bool drop_acks = true;
+  link.to_host = [&](Frame f) -> std::vector<Frame> {
+    if (drop_acks && TypeOf(f) == FrameType::kUrgentAck) return {};
+    return {f};
+  };
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
+  link.Pump();
+  ASSERT_NE(link.machine.state(), MachineState::kFault);  // done; its URGENT_ACK lost
+  link.host.OnTransportDown(link.now);
+  link.machine.OnTransportDown(link.now);
+  link.machine.RaiseFault(FaultCode::kFilamentOut, "filament out", link.now);
+  drop_acks = false;
+  link.host.OnTransportUp(link.now);
+  link.machine.OnTransportUp(link.now);
+  link.Run(300ms, 10ms);
+  EXPECT_EQ(link.host.state(), HostState::kConnected);
+  EXPECT_EQ(link.machine.state(), MachineState::kFault);  // the new fault is not cleared
+  EXPECT_EQ(link.HostEvents(HostEvent::Kind::kUrgentDone).size(), 1u);
+  std::vector<MachineEvent> ev = link.machine.TakeEvents();
+  EXPECT_EQ(
+      std::count_if(ev.begin(), ev.end(),
+                    [](const MachineEvent& e) { return e.kind == MachineEvent::Kind::kUrgent; }),
+      1);
+  // The next operation takes the next number and is carried out.
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
+  link.Run(50ms, 10ms);
+  EXPECT_NE(link.machine.state(), MachineState::kFault);
+}
+
+TEST(Session, NewHostContinuesTheMachinesUrgentNumbering) {
+  Link link;
+  link.Connect();
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kPause).ok());
+  link.Pump();
+  ASSERT_TRUE(link.machine.paused());
+  HostConfig hc = TestHostConfig();
+  hc.nonce = 2;
+  link.host = HostSession(hc);
+  link.Connect();
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
+  link.Run(50ms, 10ms);
+  EXPECT_FALSE(link.machine.paused());
+  EXPECT_EQ(link.HostEvents(HostEvent::Kind::kUrgentDone).size(), 1u);
 }
 
 TEST(Session, LostUrgentAckIsRetriedButTheOperationRunsOnce) {
@@ -699,6 +806,33 @@ TEST(Session, UndecodableCommandRaisesAFault) {
   ASSERT_EQ(ev.size(), 1u);
   EXPECT_EQ(ev[0].fault.code, FaultCode::kInvalidCommand);
   EXPECT_NE(ev[0].message.find("0x42"), std::string::npos) << ev[0].message;
+}
+
+TEST(Session, DataBeyondTheCreditsRaisesAProtocolViolation) {
+  MachineSession machine(TestMachineConfig(2));
+  const TimePoint now{};
+  std::vector<uint8_t> hello, data, cmds;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 0, 9, 0}));
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(EncodeCommand(Dwell{10}, cmds).ok());
+  AppendFrame(data, FrameType::kData, 0, cmds);
+  machine.OnBytes(hello, now);
+  machine.OnBytes(data, now);
+  EXPECT_EQ(machine.queued(), 2u);
+  EXPECT_EQ(machine.stats().overflow_drops, 1u);
+  EXPECT_EQ(machine.state(), MachineState::kFault);
+  EXPECT_TRUE(machine.CheckInvariants().ok());
+  std::vector<uint8_t> out;
+  machine.TakeOutbox(now, out);
+  FrameDecoder d;
+  d.Feed(out);
+  bool fault = false;
+  while (auto f = d.Next()) {
+    FaultReport r;
+    if (f->type == FrameType::kFault && DecodePayload(f->payload, r)) {
+      fault = r.code == FaultCode::kProtocolViolation;
+    }
+  }
+  EXPECT_TRUE(fault);
 }
 
 TEST(Session, RttIsMeasuredAndTheTimeoutStaysInBounds) {

@@ -28,6 +28,7 @@ struct LinkStats {
   uint64_t unknown_frames = 0;  // CRC-valid frames of a type this side does not take
   uint64_t duplicates = 0;      // DATA frames received again
   uint64_t out_of_order = 0;    // DATA frames after a gap
+  uint64_t overflow_drops = 0;  // commands a machine dropped for lack of buffer space
   uint64_t link_losses = 0, handshakes = 0;
   uint64_t urgent_tx = 0, urgent_rx = 0;
   Duration srtt{0}, rttvar{0}, rto{0};

@@ -64,7 +64,9 @@ struct HostEvent {
     kLinkLost,    // silence longer than the link timeout, or the device vanished
     kFault,       // the machine reported a fault
     kUrgentDone,  // an urgent operation was acknowledged (urgent has the status)
-    kAborted,     // abort done: commands from exec_next on were discarded
+    kAborted,     // abort done: every command submitted from exec_next on was discarded,
+                  // unexecuted; the indices below recv_next are retired and the next command
+                  // submitted takes recv_next (unsent indices are given out again)
   };
   Kind kind;
   uint64_t exec_next = 0;
@@ -129,6 +131,7 @@ class HostSession final : public LinkEndpoint {
   void AdvanceExec(uint64_t exec);
   void HandleUrgentAck(const FrameView& f);
   void FinishAbort(const UrgentAck& ack);
+  void ResumeUrgent(uint16_t machine_next);
   void HandleFault(const FrameView& f);
   void HandlePong(const FrameView& f, TimePoint now);
   void Rewind(TimePoint now, bool timeout);
@@ -170,6 +173,7 @@ class HostSession final : public LinkEndpoint {
   uint64_t acked_;
   uint64_t sent_next_;
   uint64_t sent_high_;     // highest index sent since the handshake (for Karn's rule)
+  uint64_t sent_max_;      // one past the highest index ever sent (an abort retires below it)
   uint64_t credit_limit_;  // the machine can hold every command below this index
 
   // ---- Frames in flight. Invariants: contiguous, frames_.front().first <= acked_ <
@@ -207,6 +211,7 @@ class HostSession final : public LinkEndpoint {
   std::deque<UrgentOp> urgent_queue_;
   uint16_t urgent_seq_ = 0;
   bool urgent_inflight_ = false;
+  bool urgent_sent_ = false;  // the front operation went out under urgent_seq_
   bool urgent_due_ = false;
   TimePoint urgent_deadline_ = kNever;
   bool abort_pending_ = false;

@@ -49,7 +49,7 @@ struct MachineEvent {
     kRefused,    // a host of another major version was refused (message names both)
     kLinkLost,   // no frame from the host for the link timeout
     kUrgent,     // an urgent operation was carried out (op)
-    kRebased,    // idle and the host starts later: the indices jumped to `index`
+    kRebased,    // idle and a new program starts later: the indices jumped to `index`
   };
   Kind kind;
   UrgentOp op = UrgentOp::kStatus;
@@ -101,10 +101,11 @@ class MachineSession final : public LinkEndpoint {
   void HandleFrame(const FrameView& f, TimePoint now);
   void HandleHello(const FrameView& f);
   void HandleData(const FrameView& f, TimePoint now);
-  void AcceptCommands(std::vector<Command>& commands, uint64_t first);
+  void AcceptCommands(std::vector<Command>& commands, uint64_t first, TimePoint now);
   void HandleGap(TimePoint now);
   void HandleUrgent(const FrameView& f);
-  void ApplyUrgent(UrgentOp op);
+  void ApplyUrgent(const UrgentRequest& req);
+  void RetireQueue(uint64_t host_next);
   UrgentAck MakeUrgentAck(UrgentOp op) const;
   CreditReport MakeCreditReport() const;
   void AppendCredit(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq);
@@ -149,7 +150,8 @@ class MachineSession final : public LinkEndpoint {
   std::optional<uint16_t> pong_due_;
   bool fault_due_ = false;
   bool urgent_ack_due_ = false;
-  uint16_t urgent_expected_ = 0;
+  uint16_t urgent_expected_ = 0;              // kept across handshakes (reported in HELLO_REPLY)
+  uint64_t retired_from_ = 0;                 // exec_next_ before the last urgent operation
   std::optional<UrgentAck> last_urgent_ack_;  // for a duplicate URGENT
   uint16_t last_urgent_seq_ = 0;
 

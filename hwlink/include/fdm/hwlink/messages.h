@@ -17,6 +17,7 @@ struct Hello {
   uint8_t minor = kProtocolMinor;
   uint32_t nonce = 0;
   uint64_t base = 0;
+  bool new_program = false;  // this host's first handshake: an idle machine may adopt `base`
   friend bool operator==(const Hello&, const Hello&) = default;
 };
 
@@ -33,7 +34,8 @@ struct HelloReply {
   uint64_t exec_next = 0;         // every command below this index has been executed
   uint64_t recv_next = 0;         // every command below this index has been received
   MachineState state = MachineState::kIdle;
-  std::string machine_id;  // at most 64 bytes
+  std::string machine_id;    // at most 64 bytes
+  uint16_t urgent_next = 0;  // the urgent sequence the machine carries out next
   friend bool operator==(const HelloReply&, const HelloReply&) = default;
 };
 
@@ -50,6 +52,7 @@ struct CreditReport {
 // URGENT (host to machine).
 struct UrgentRequest {
   UrgentOp op = UrgentOp::kStatus;
+  uint64_t next_index = 0;  // ABORT only: one past the highest index the host ever sent
   friend bool operator==(const UrgentRequest&, const UrgentRequest&) = default;
 };
 
@@ -63,6 +66,8 @@ struct UrgentAck {
   uint16_t free = 0;
   int16_t liquefier_decidegrees = 0;
   int16_t chamber_decidegrees = 0;
+  // ABORT: [retired_from, exec_next) were discarded unexecuted; other ops: exec_next.
+  uint64_t retired_from = 0;
   friend bool operator==(const UrgentAck&, const UrgentAck&) = default;
 };
 
@@ -85,7 +90,8 @@ std::vector<uint8_t> EncodeAckPayload(const CreditReport& m);
 std::vector<uint8_t> EncodePongPayload(const CreditReport& m);
 
 // Decoders: false when the payload is too short or a field is out of range. Extra trailing
-// bytes are allowed (a later minor version may append fields).
+// bytes are allowed (a later minor version may append fields), except in FAULT, whose message
+// runs to the end of the payload.
 bool DecodePayload(std::span<const uint8_t> p, Hello& m);
 bool DecodePayload(std::span<const uint8_t> p, HelloReply& m);
 bool DecodePayload(std::span<const uint8_t> p, UrgentRequest& m);
