@@ -5,28 +5,8 @@ fdmctl=$1
 models=${2:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-failures=0
-passes=0
 
-# expect CODE DESCRIPTION -- COMMAND...: runs COMMAND, checks its exit code; output in $out.
-expect() {
-  local want=$1 what=$2
-  shift 3
-  out=$("$@" 2>&1)
-  local got=$?
-  if [[ $got -ne $want ]]; then
-    echo "FAIL: $what: exit $got, wanted $want"; echo "$out" | head -20; failures=$((failures + 1))
-  else
-    passes=$((passes + 1))
-  fi
-}
-contains() {
-  if [[ "$out" != *"$1"* ]]; then
-    echo "FAIL: output lacks '$1':"; echo "$out" | head -30; failures=$((failures + 1))
-  else
-    passes=$((passes + 1))
-  fi
-}
+source "$(dirname "$0")/cli_test_lib.sh"
 
 expect 0 "top-level help" -- "$fdmctl" --help
 contains "info PART.stl"
