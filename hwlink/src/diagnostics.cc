@@ -87,4 +87,11 @@ std::string Diagnostics::Dump(TimePoint now, const std::string& title) const {
   return out;
 }
 
+LinkStats WithDecoderCounters(LinkStats stats, const DecoderCounters& decoder) {
+  stats.crc_errors = decoder.crc_errors;
+  stats.resyncs = decoder.resyncs;
+  stats.bytes_skipped = decoder.bytes_skipped;
+  return stats;
+}
+
 }  // namespace fdm::hwlink

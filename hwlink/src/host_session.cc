@@ -522,12 +522,7 @@ std::vector<HostEvent> HostSession::TakeEvents() {
 }
 
 LinkStats HostSession::stats() const {
-  LinkStats s = diag_.stats;
-  const DecoderCounters& d = decoder_.counters();
-  s.crc_errors = d.crc_errors;
-  s.resyncs = d.resyncs;
-  s.bytes_skipped = d.bytes_skipped;
-  return s;
+  return WithDecoderCounters(diag_.stats, decoder_.counters());
 }
 
 std::string HostSession::DumpDiagnostics(TimePoint now) const {

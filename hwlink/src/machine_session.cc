@@ -321,12 +321,7 @@ std::vector<MachineEvent> MachineSession::TakeEvents() {
 }
 
 LinkStats MachineSession::stats() const {
-  LinkStats s = diag_.stats;
-  const DecoderCounters& d = decoder_.counters();
-  s.crc_errors = d.crc_errors;
-  s.resyncs = d.resyncs;
-  s.bytes_skipped = d.bytes_skipped;
-  return s;
+  return WithDecoderCounters(diag_.stats, decoder_.counters());
 }
 
 std::string MachineSession::DumpDiagnostics(TimePoint now) const {

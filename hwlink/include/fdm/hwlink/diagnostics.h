@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "fdm/hwlink/frame_codec.h"
 #include "fdm/hwlink/wire.h"
 
 namespace fdm::hwlink {
@@ -69,5 +70,9 @@ class Diagnostics {
   LinkStats stats;
   FrameLog sent, received;
 };
+
+// `stats` with the receive-side counters of `decoder` (CRC errors, resyncs, bytes skipped)
+// filled in: what a session reports as its own statistics.
+LinkStats WithDecoderCounters(LinkStats stats, const DecoderCounters& decoder);
 
 }  // namespace fdm::hwlink
