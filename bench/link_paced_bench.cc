@@ -128,6 +128,16 @@ struct Executor {
   TimePoint Next() const { return busy ? done : kNever; }
 };
 
+// Fills in the rates and shares of a finished run of `n` commands carrying `payload` bytes.
+void Conclude(Measure& m, const Executor& ex, size_t n, uint64_t payload, const VirtualWire& h2m,
+              const VirtualWire& m2h) {
+  m.seconds = duration<double>(ex.last - ex.first).count();
+  m.commands_per_s = static_cast<double>(n) / std::max(m.seconds, 1e-9);
+  m.host_bytes = h2m.bytes_sent();
+  m.machine_bytes = m2h.bytes_sent();
+  m.payload_share = static_cast<double>(payload) / static_cast<double>(m.host_bytes);
+}
+
 // Picks the earliest of the candidate times that lie after `now`.
 TimePoint Earliest(TimePoint now, std::initializer_list<TimePoint> times) {
   TimePoint t = kNever;
@@ -194,11 +204,7 @@ Measure RunBinary(const std::vector<Command>& program, uint32_t baud, Duration l
                        machine.NextDeadline(), ex.Next(), h2m.busy_until(), m2h.busy_until()});
     now = next == kNever ? now + std::chrono::microseconds(10) : next;
   }
-  m.seconds = duration<double>(ex.last - ex.first).count();
-  m.commands_per_s = static_cast<double>(n) / std::max(m.seconds, 1e-9);
-  m.host_bytes = h2m.bytes_sent();
-  m.machine_bytes = m2h.bytes_sent();
-  m.payload_share = static_cast<double>(payload) / static_cast<double>(m.host_bytes);
+  Conclude(m, ex, n, payload, h2m, m2h);
   return m;
 }
 
@@ -273,11 +279,7 @@ Measure RunAscii(const std::vector<Command>& program, uint32_t baud, Duration la
         now, {h2m.NextArrival(), m2h.NextArrival(), ex.Next(), h2m.busy_until(), m2h.busy_until()});
     now = next == kNever ? now + std::chrono::microseconds(10) : next;
   }
-  m.seconds = duration<double>(ex.last - ex.first).count();
-  m.commands_per_s = static_cast<double>(n) / std::max(m.seconds, 1e-9);
-  m.host_bytes = h2m.bytes_sent();
-  m.machine_bytes = m2h.bytes_sent();
-  m.payload_share = static_cast<double>(payload) / static_cast<double>(m.host_bytes);
+  Conclude(m, ex, n, payload, h2m, m2h);
   return m;
 }
 
