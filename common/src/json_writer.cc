@@ -1,12 +1,23 @@
 #include "fdm/common/json_writer.h"
 
+#include <fmt/format.h>
+
 #include <cassert>
 #include <cmath>
-#include <cstdio>
+
+#include "fdm/common/utf8.h"
 
 namespace fdm {
 
-void AppendJsonString(std::string& out, std::string_view value) {
+void AppendJsonString(std::string& out, std::string_view raw) {
+  // JSON text is UTF-8: ill-formed bytes (a file name in Latin-1) become U+FFFD, so one odd
+  // name never makes a whole document unreadable.
+  std::string valid;
+  std::string_view value = raw;
+  if (!IsValidUtf8(raw)) {
+    AppendValidUtf8(valid, raw);
+    value = valid;
+  }
   out += '"';
   for (char c : value) {
     auto u = static_cast<unsigned char>(c);
@@ -28,9 +39,7 @@ void AppendJsonString(std::string& out, std::string_view value) {
         break;
       default:
         if (u < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", u);
-          out += buf;
+          fmt::format_to(std::back_inserter(out), "\\u{:04x}", u);
         } else {
           out += c;
         }
@@ -114,9 +123,7 @@ JsonWriter& JsonWriter::Number(double value) {
     out_ += "null";
     return *this;
   }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", value);
-  out_ += buf;
+  fmt::format_to(std::back_inserter(out_), "{:.10g}", value);
   return *this;
 }
 

@@ -1,5 +1,7 @@
 #include "fdm/common/units.h"
 
+#include <fmt/format.h>
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -43,10 +45,8 @@ Result<Length> ParseLength(std::string_view text) {
 }
 
 std::string FormatLength(Length length, LengthUnit unit, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f%s", decimals, length.In(unit),
-                unit == LengthUnit::kInch ? "in" : "mm");
-  return buf;
+  return fmt::format("{:.{}f}{}", length.In(unit), decimals,
+                     unit == LengthUnit::kInch ? "in" : "mm");
 }
 
 }  // namespace fdm

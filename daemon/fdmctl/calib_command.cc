@@ -23,7 +23,7 @@
 #include "fdm/calibdb/thickness_steps.h"
 #include "fdm/common/atomic_file.h"
 #include "fdm/common/json_writer.h"
-#include "fdm/common/mapped_file.h"
+#include "fdm/common/input_file.h"
 
 namespace fdm::cli {
 namespace {
@@ -596,7 +596,7 @@ int Export(Context& ctx) {
 int Import(Context& ctx) {
   if (ctx.args.positional().size() != 1) return Usage(ctx, "name one file to import");
   const std::string file = ctx.args.positional().front();
-  Result<MappedFile> bytes = MappedFile::Open(file);
+  Result<InputFile> bytes = InputFile::Read(file, kTableInputLimitBytes);
   if (!bytes) return Fail(ctx, bytes.error());
   Result<calibdb::ExchangeDocument> doc = Status::Internal("unset");
   if (auto f = ctx.args.Get("format")) {

@@ -7,7 +7,7 @@
 #include "args.h"
 #include "commands.h"
 #include "fdm/common/json_writer.h"
-#include "fdm/common/mapped_file.h"
+#include "fdm/common/input_file.h"
 #include "fdm/hwlink/recorder.h"
 #include "fdm/hwlink/stream_decoder.h"
 
@@ -29,7 +29,7 @@ constexpr const char* kHelp =
     "\n";
 
 int Decode(const std::string& path, bool json, bool raw) {
-  Result<MappedFile> file = MappedFile::Open(path);
+  Result<InputFile> file = InputFile::Read(path, kStreamInputLimitBytes);
   if (!file) {
     std::fprintf(stderr, "fdmctl link decode: %s\n", file.error().message().c_str());
     return kExitNoInput;

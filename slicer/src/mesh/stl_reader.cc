@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "fdm/common/mapped_file.h"
+#include "fdm/common/input_file.h"
 
 namespace fdm::mesh {
 namespace {
@@ -361,7 +361,7 @@ Result<StlReadInfo> ReadStlBytes(std::string_view bytes, std::string_view name,
 
 Result<StlReadInfo> ReadStlFile(const std::string& path, const StlReadOptions& options,
                                 FacetSink& sink) {
-  Result<MappedFile> mapped = MappedFile::Open(path);
+  Result<InputFile> mapped = InputFile::Read(path, kMeshInputLimitBytes);
   if (!mapped) return mapped.error();
   return ReadStlBytes(mapped->bytes(), path, options, sink);
 }
@@ -377,7 +377,7 @@ Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
 }
 
 Result<StlFile> ReadStlFile(const std::string& path, const StlReadOptions& options) {
-  Result<MappedFile> mapped = MappedFile::Open(path);
+  Result<InputFile> mapped = InputFile::Read(path, kMeshInputLimitBytes);
   if (!mapped) return mapped.error();
   return ReadStlBytes(mapped->bytes(), path, options);
 }

@@ -56,9 +56,32 @@ class [[nodiscard]] Result {
 
 }  // namespace fdm
 
-// Evaluates a Status expression and returns it from the enclosing function if it failed.
-#define FDM_RETURN_IF_ERROR(expr)              \
-  do {                                         \
-    ::fdm::Status fdm_status_ = (expr);        \
-    if (!fdm_status_.ok()) return fdm_status_; \
+namespace fdm::result_internal {
+inline const Status& StatusOf(const Status& s) { return s; }
+template <typename T>
+const Status& StatusOf(const Result<T>& r) {
+  return r.error();
+}
+}  // namespace fdm::result_internal
+
+// Evaluates a Status or Result expression and returns its Status from the enclosing function if
+// it failed.
+#define FDM_RETURN_IF_ERROR(expr)                             \
+  do {                                                        \
+    const auto& fdm_checked_ = (expr);                        \
+    if (!::fdm::result_internal::StatusOf(fdm_checked_).ok()) \
+      return ::fdm::result_internal::StatusOf(fdm_checked_);  \
   } while (false)
+
+// Evaluates a Result<T> expression; on failure returns its Status from the enclosing function,
+// otherwise moves the value into `lhs`, which may declare a variable:
+//   FDM_ASSIGN_OR_RETURN(Mesh mesh, LoadMesh(path));
+//   FDM_ASSIGN_OR_RETURN(existing, db.Find(id));
+#define FDM_ASSIGN_OR_RETURN(lhs, expr) \
+  FDM_ASSIGN_OR_RETURN_IMPL_(FDM_RESULT_CONCAT_(fdm_result_, __LINE__), lhs, expr)
+#define FDM_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, expr) \
+  auto tmp = (expr);                               \
+  if (!tmp.has_value()) return tmp.error();        \
+  lhs = std::move(*tmp)
+#define FDM_RESULT_CONCAT_(a, b) FDM_RESULT_CONCAT_INNER_(a, b)
+#define FDM_RESULT_CONCAT_INNER_(a, b) a##b
