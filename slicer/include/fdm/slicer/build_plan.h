@@ -1,5 +1,5 @@
 // The build plan: every region (a sub-slab) with its thickness and thin layers, and the machine's
-// z steps, for one slicing method (domain.md, section 3).
+// z steps, for one slicing method (docs/METHOD.md, section 6).
 //
 // Each region lays alpha equal layers between its slab's planes. Uniform slicing gives every
 // region the uniform thickness; conventional adaptive gives every region of a slab the thinnest

@@ -1,4 +1,4 @@
-// Thick slabs and their sub-slabs (domain.md, section 2.2).
+// Thick slabs and their sub-slabs (docs/METHOD.md, sections 3 to 5).
 //
 // The build is cut by planes L_max apart from its lowest point. In each slab, the contours just
 // above the lower plane (C_L) are tested against those just below the upper plane (C_U) with the

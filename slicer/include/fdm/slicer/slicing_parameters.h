@@ -12,7 +12,7 @@
 
 namespace fdm::slicer {
 
-// How layer thicknesses are chosen (domain.md, section 1).
+// How layer thicknesses are chosen (docs/METHOD.md, section 1).
 enum class SlicingMethod {
   kUniform,       // one thickness for the whole build
   kConventional,  // one thickness per slab for the whole build: the thinnest any sub-slab needs
