@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/value_or_fail.h"
 #include "fdm/mesh/mesh.h"
 #include "fdm/mesh/mesh_loader.h"
 #include "fdm/mesh/triangle_soup.h"
@@ -31,9 +32,7 @@ inline TriangleSoup SoupOf(const Mesh& m) {
 }
 
 inline PreparedMesh Prepare(const Mesh& m, const MeshLoadOptions& options = {}) {
-  Result<PreparedMesh> part = PrepareMesh(m, "generated", options);
-  if (!part) std::abort();
-  return std::move(*part);
+  return fdm::test_support::ValueOrFail(PrepareMesh(m, "generated", options), "preparing a mesh");
 }
 
 // Volume by the divergence theorem with the field (0, 0, z): a different formula from the

@@ -14,6 +14,7 @@ using testing::Decompose;
 using testing::kIn;
 using testing::Plan;
 using testing::Prepare;
+using testing::ValueOrFail;
 
 // A sphere and a block side by side, as the thesis' build 3 (parts A and B together).
 struct SphereAndBlock {
@@ -21,9 +22,7 @@ struct SphereAndBlock {
     std::vector<PartPlacement> parts;
     parts.push_back({"sphere", Prepare(mesh::MakeSphere({0, 0, 0}, 0.5 * kIn, 20000)), {}});
     parts.push_back({"block", Prepare(mesh::MakeBlock({0, 0, 0}, {kIn, kIn, kIn})), {}});
-    Result<Build> b = LayOutBuild(std::move(parts));
-    if (!b) std::abort();
-    build = std::move(*b);
+    build = ValueOrFail(LayOutBuild(std::move(parts)), "laying out the build");
     slabs = Decompose(build.mesh);
   }
   Build build;

@@ -46,9 +46,17 @@ TEST(SlabDecomposition, BlockWithVerticalWallsGetsAlphaTwoEverywhere) {
 TEST(SlabDecomposition, FortyFiveDegreeConeGetsAlphaSix) {
   mesh::PreparedMesh p = Prepare(mesh::MakeCone({0, 0, 0}, kIn, kIn, 256));
   SlabDecomposition d = Decompose(p);
+  // A 1 in tall cone fills ceil(1 / 0.030) = 34 slabs, each with the cone's one sub-slab.
+  ASSERT_EQ(d.slabs.size(), 34u);
+  size_t checked = 0;
   for (const Slab& slab : d.slabs) {
-    for (const SubSlab& s : slab.sub_slabs) EXPECT_EQ(s.alpha, 6) << slab.z_lo_mm;
+    EXPECT_EQ(slab.sub_slabs.size(), 1u) << slab.z_lo_mm;
+    for (const SubSlab& s : slab.sub_slabs) {
+      EXPECT_EQ(s.alpha, 6) << slab.z_lo_mm;
+      ++checked;
+    }
   }
+  EXPECT_EQ(checked, d.slabs.size());
 }
 
 TEST(SlabDecomposition, SphereAlphaByLatitudeFollowsTheFormula) {

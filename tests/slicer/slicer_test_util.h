@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 #include <string>
 
-#include <cstdlib>
-
+#include "../support/value_or_fail.h"
+#include "fdm/common/units.h"
 #include "fdm/mesh/mesh_generators.h"
 #include "fdm/mesh/mesh_loader.h"
 #include "fdm/slicer/build_layout.h"
@@ -16,31 +16,27 @@
 
 namespace fdm::slicer::testing {
 
+using fdm::test_support::ValueOrFail;
+
 // A path in the test temporary directory that no other test process uses at the same time.
 inline std::string UniqueTempPath(const std::string& name) {
   return ::testing::TempDir() + name + "." + std::to_string(::getpid());
 }
 
 inline mesh::PreparedMesh Prepare(const mesh::Mesh& m) {
-  Result<mesh::PreparedMesh> p = mesh::PrepareMesh(m, "generated");
-  if (!p) std::abort();
-  return std::move(*p);
+  return ValueOrFail(mesh::PrepareMesh(m, "generated"), "preparing a mesh");
 }
 
 inline SlabDecomposition Decompose(const mesh::PreparedMesh& p,
                                    const SlicingParameters& params = {}) {
-  Result<SlabDecomposition> d = DecomposeIntoSlabs(p, params);
-  if (!d) std::abort();
-  return std::move(*d);
+  return ValueOrFail(DecomposeIntoSlabs(p, params), "decomposing into slabs");
 }
 
 inline BuildPlan Plan(const mesh::PreparedMesh& p, const SlabDecomposition& d, SlicingMethod m,
                       const std::vector<uint32_t>& shell_part = {}) {
-  Result<BuildPlan> plan = PlanLayers(p, d, m, shell_part);
-  if (!plan) std::abort();
-  return std::move(*plan);
+  return ValueOrFail(PlanLayers(p, d, m, shell_part), "planning layers");
 }
 
-inline constexpr double kIn = 25.4;
+inline constexpr double kIn = kMillimetresPerInch;
 
 }  // namespace fdm::slicer::testing

@@ -1,5 +1,6 @@
 #include "fdm/mesh/weld.h"
 #include "fdm/common/large_vector.h"
+#include "fdm/common/union_find.h"
 
 #include <algorithm>
 #include <bit>
@@ -36,20 +37,11 @@ uint64_t HashPoint(const Vec3& p) {
 
 bool SamePoint(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 
-uint32_t Find(std::vector<uint32_t>& parent, uint32_t v) {
-  while (parent[v] != v) {
-    parent[v] = parent[parent[v]];
-    v = parent[v];
-  }
-  return v;
-}
-
 // Merges vertices within `tol` of each other (union-find over a grid of cells of size `tol`).
 // Returns, for every vertex, the vertex it merges into (the lowest index of its group).
 std::vector<uint32_t> MergeWithinTolerance(const LargeVector<Vec3>& vertices, double tol) {
   const uint32_t n = static_cast<uint32_t>(vertices.size());
-  std::vector<uint32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0u);
+  UnionFind groups(n);
   using Cell = std::tuple<int64_t, int64_t, int64_t>;
   auto cell_of = [tol](const Vec3& p) {
     return Cell{static_cast<int64_t>(std::floor(p.x / tol)),
@@ -72,15 +64,13 @@ std::vector<uint32_t> MergeWithinTolerance(const LargeVector<Vec3>& vertices, do
             if (w <= v) continue;
             Vec3 d = vertices[w] - vertices[v];
             if (Dot(d, d) > tol2) continue;
-            uint32_t a = Find(parent, v), b = Find(parent, w);
-            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+            groups.Union(v, w);
           }
         }
       }
     }
   }
-  for (uint32_t v = 0; v < n; ++v) parent[v] = Find(parent, v);
-  return parent;
+  return std::move(groups).Representatives();
 }
 
 bool ZeroArea(const Mesh& mesh, const Facet& f) {

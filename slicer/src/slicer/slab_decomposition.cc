@@ -7,28 +7,13 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "fdm/common/union_find.h"
+
 namespace fdm::slicer {
 namespace {
 
 constexpr double kHorizontal = 1.0 - 1e-6;  // |n_z| above this: a horizontal facet
 constexpr double kClipperScale = 1e6;       // Clipper works in integers: nanometres
-
-class UnionFind {
- public:
-  explicit UnionFind(size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  uint32_t Find(uint32_t a) {
-    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
-    return a;
-  }
-  void Union(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<uint32_t> parent_;
-};
 
 ClipperLib::Path ToClipper(const Contour& c) {
   ClipperLib::Path path;
