@@ -22,7 +22,9 @@ pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
 add_library(fdm_slicer
   src/slicer/geometry2d.cc
   src/slicer/slicing_parameters.cc
+  src/slicer/height_grid.cc
   src/slicer/plane_slicer.cc
+  src/slicer/contour_union.cc
   src/slicer/slab_decomposition.cc
   src/slicer/build_plan.cc
   src/slicer/build_layout.cc

@@ -30,7 +30,8 @@ add_executable(slicer_test
   slicer/slab_decomposition_test.cc
   slicer/build_plan_test.cc
   slicer/plan_writers_test.cc
-  slicer/build_layout_test.cc)
+  slicer/build_layout_test.cc
+  slicer/key_heights_test.cc)
 target_link_libraries(slicer_test PRIVATE fdm_slicer fdm_meshgen fdm_warnings GTest::gtest_main)
 gtest_discover_tests(slicer_test)
 

@@ -1,9 +1,10 @@
 // Fuzz target: the bytes choose a build of generated solids (kind, size, place) and the
 // slicing parameters; the build is decomposed and planned by local adaptive slicing, and the
 // slicer's invariants are checked: every contour is closed and simple, every facet inside a slab
-// belongs to exactly one sub-slab (no feature lost, none sliced twice), every region's thickness
-// is calibrated, the predicted cusp stays within C_max wherever that is reachable, and machine
-// steps are in order.
+// belongs to exactly one sub-slab (no feature lost, none sliced twice), every layer's thickness
+// is calibrated, the predicted cusp stays within C_max wherever that is reachable, machine
+// steps are in order, no point is covered twice at one step (the solids are shells of one part,
+// often overlapping), and a single solid's deposited volume is near its mesh volume.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "fdm/mesh/mesh_generators.h"
 #include "fdm/mesh/mesh_loader.h"
 #include "fdm/slicer/build_plan.h"
+#include "fdm/slicer/contour_union.h"
 #include "fdm/slicer/slab_decomposition.h"
 
 namespace {
@@ -106,8 +108,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   auto plan = slicer::PlanLayers(*part, *slabs, slicer::SlicingMethod::kLocal);
   CHECK(plan.has_value());
   const double reachable = params.c_max / params.l_min;
+  auto calibrated = [&](double t) {
+    for (Length c : params.thicknesses) {
+      if (std::abs(c.mm() - t) < 1e-9) return true;
+    }
+    return false;
+  };
   for (const slicer::Region& r : plan->regions) {
-    CHECK(r.alpha == 2 || r.alpha == 4 || r.alpha == 6);
+    for (const slicer::Layer& l : r.layers) CHECK(calibrated(l.thickness_mm));
     for (uint32_t f : slabs->slabs[r.slab].sub_slabs[r.sub_slab].facets) {
       const double nz = std::abs(mesh::FacetNormal(part->mesh, f).z);
       // Horizontal faces have no stair step; the rest must meet C_max wherever L_min can.
@@ -119,5 +127,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   for (size_t i = 1; i < plan->steps.size(); ++i)
     CHECK(plan->steps[i].tick > plan->steps[i - 1].tick);
+  for (const slicer::MachineStep& step : plan->steps) {
+    std::vector<slicer::Contour> all;
+    double summed = 0.0;
+    for (const slicer::LayerRef& ref : step.layers) {
+      const slicer::Layer& l = plan->regions[ref.region].layers[ref.layer];
+      summed += l.area_mm2;
+      all.insert(all.end(), l.contours.begin(), l.contours.end());
+    }
+    if (!part->watertight()) continue;
+    double united = 0.0;
+    for (const slicer::Contour& c : slicer::UniteContours(all)) united += c.area_mm2;
+    CHECK(summed - united <= 1e-6 * summed + 1e-3);  // Clipper rounds to 1 nm
+  }
+  if (solids == 1 && part->watertight()) {
+    const slicer::PartSummary& p = plan->summary.parts.at(0);
+    CHECK(std::abs(p.deposited_volume_mm3 - p.mesh_volume_mm3) < 0.15 * p.mesh_volume_mm3);
+  }
   return 0;
 }

@@ -254,10 +254,10 @@ TEST(StlReader, MissingFileIsNotFound) {
   EXPECT_CONTAINS(r.error().message(), "/nonexistent/part.stl");
 }
 
-TEST(StlReader, DirectoryIsAnIoError) {
+TEST(StlReader, DirectoryIsNotAnInput) {
   Result<StlFile> r = ReadStlFile("/");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code(), StatusCode::kIoError);
+  EXPECT_EQ(r.error().code(), StatusCode::kNotFound);  // an input that cannot be read: exit 66
 }
 
 TEST(StlReader, ReadsFilesFromDisk) {

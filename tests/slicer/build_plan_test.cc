@@ -23,7 +23,7 @@ struct SphereAndBlock {
     parts.push_back({"sphere", Prepare(mesh::MakeSphere({0, 0, 0}, 0.5 * kIn, 20000)), {}});
     parts.push_back({"block", Prepare(mesh::MakeBlock({0, 0, 0}, {kIn, kIn, kIn})), {}});
     build = ValueOrFail(LayOutBuild(std::move(parts)), "laying out the build");
-    slabs = Decompose(build.mesh);
+    slabs = Decompose(build.mesh, {}, build.shell_part);
   }
   Build build;
   SlabDecomposition slabs;
@@ -64,7 +64,9 @@ TEST(BuildPlan, MethodsOrderAsTheThesisFound) {
   EXPECT_GT(u.summary.area_passes_mm2, c.summary.area_passes_mm2);
   EXPECT_GT(c.summary.area_passes_mm2, l.summary.area_passes_mm2);
   EXPECT_GE(u.summary.machine_steps, c.summary.machine_steps);
-  for (const Region& r : u.regions) EXPECT_EQ(r.alpha, 6);
+  for (const Region& r : u.regions) {
+    for (const Layer& layer : r.layers) EXPECT_NEAR(layer.thickness_mm, 0.005 * kIn, 1e-9);
+  }
 }
 
 TEST(BuildPlan, MachineStepsAreTheUnionOfLayerTops) {
@@ -73,10 +75,15 @@ TEST(BuildPlan, MachineStepsAreTheUnionOfLayerTops) {
   std::set<int64_t> tops;
   uint64_t deposits = 0;
   for (const Region& r : plan.regions) {
+    double bottom = r.z_lo_mm;  // each layer of a region's stack lies on the one below it
+    int index = 0;
     for (const Layer& l : r.layers) {
       tops.insert(l.tick);
-      EXPECT_NEAR(l.z_top_mm - l.thickness_mm, r.z_lo_mm + (l.index - 1) * r.thickness_mm, 1e-9);
+      for (; index + 1 < l.index; ++index) bottom += r.thickness_mm;  // a layer with no material
+      EXPECT_NEAR(l.z_top_mm - l.thickness_mm, bottom, 1e-9);
       EXPECT_LE(l.z_top_mm, r.z_hi_mm + 1e-9);
+      bottom = l.z_top_mm;
+      index = l.index;
     }
     deposits += r.layers.size();
   }

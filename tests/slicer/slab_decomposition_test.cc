@@ -29,7 +29,7 @@ TEST(Alpha, FollowsTheFormulaClampedAndCalibrated) {
 TEST(SlabDecomposition, BlockWithVerticalWallsGetsAlphaTwoEverywhere) {
   mesh::PreparedMesh p = Prepare(mesh::MakeBlock({0, 0, 0}, {kIn, kIn, kIn}));
   SlabDecomposition d = Decompose(p);
-  ASSERT_EQ(d.slabs.size(), 34u);  // 1 in / 0.030 in, the last slab partly empty
+  ASSERT_EQ(d.slabs.size(), 34u);  // 33 full slabs of 0.030 in, then 0.010 in up to the top
   for (const Slab& slab : d.slabs) {
     ASSERT_EQ(slab.sub_slabs.size(), 1u);
     EXPECT_EQ(slab.sub_slabs[0].alpha, 2);
@@ -39,8 +39,11 @@ TEST(SlabDecomposition, BlockWithVerticalWallsGetsAlphaTwoEverywhere) {
   EXPECT_EQ(d.slabs[0].sub_slabs[0].kind, SubSlabKind::kThrough);
   EXPECT_EQ(d.slabs[0].pairs.at(0).decided_by, MatchTest::kDirect);
   EXPECT_EQ(d.slabs[0].pairs.at(0).outcome, MatchOutcome::kCertain);
-  // The top face at 1.000 in lies inside the last slab (0.990 .. 1.020 in): a feature top.
-  EXPECT_EQ(d.slabs.back().sub_slabs[0].kind, SubSlabKind::kFeatureTop);
+  // The top face at 1.000 in is a key height: the last slab ends there, cut through the walls.
+  EXPECT_EQ(d.slabs.back().z_lo_mm, d.slabs[32].z_hi_mm);
+  EXPECT_NEAR(d.slabs.back().z_lo_mm, 0.990 * kIn, 1e-9);
+  EXPECT_EQ(d.slabs.back().z_hi_mm, kIn);
+  EXPECT_EQ(d.slabs.back().sub_slabs[0].kind, SubSlabKind::kThrough);
 }
 
 TEST(SlabDecomposition, FortyFiveDegreeConeGetsAlphaSix) {
@@ -128,8 +131,11 @@ TEST(SlabDecomposition, HollowBoxHoleMatchesItsOuter) {
 }
 
 TEST(SlabDecomposition, TouchingBlocksAreKeptApartByTheMultiplePartTest) {
+  // Two blocks sharing a face, as two input files: the multiple-part test separates them.
   mesh::PreparedMesh p = Prepare(mesh::MakeTouchingBlocks({0, 0, 0}, 0.5 * kIn));
-  SlabDecomposition d = Decompose(p);
+  ASSERT_EQ(p.shells.shells.size(), 2u);
+  SlabDecomposition d = Decompose(p, {}, {0, 1});
+  int multiple_part = 0;
   for (const Slab& slab : d.slabs) {
     ASSERT_EQ(slab.sub_slabs.size(), 2u);
     EXPECT_NE(slab.sub_slabs[0].shell, slab.sub_slabs[1].shell);
@@ -137,9 +143,50 @@ TEST(SlabDecomposition, TouchingBlocksAreKeptApartByTheMultiplePartTest) {
       if (slab.lower[pr.lower].shell != slab.upper[pr.upper].shell) {
         EXPECT_EQ(pr.decided_by, MatchTest::kMultiplePart);
         EXPECT_EQ(pr.outcome, MatchOutcome::kImpossible);
+        ++multiple_part;
       }
     }
   }
+  EXPECT_EQ(multiple_part, 2 * static_cast<int>(d.slabs.size()));
+}
+
+TEST(SlabDecomposition, TouchingShellsOfOneFileAreOneSolidButNotOneRegion) {
+  // The same blocks as shells of one file: one part, so the multiple-part test does not apply;
+  // their footprints only touch, so they stay two sub-slabs (nothing overlaps to lay twice).
+  mesh::PreparedMesh p = Prepare(mesh::MakeTouchingBlocks({0, 0, 0}, 0.5 * kIn));
+  SlabDecomposition d = Decompose(p);
+  for (const Slab& slab : d.slabs) {
+    ASSERT_EQ(slab.sub_slabs.size(), 2u);
+    for (const ContourPair& pr : slab.pairs) {
+      EXPECT_NE(pr.decided_by, MatchTest::kMultiplePart);
+      if (slab.lower[pr.lower].shell != slab.upper[pr.upper].shell) {
+        EXPECT_EQ(pr.outcome, MatchOutcome::kImpossible);
+      }
+    }
+  }
+}
+
+TEST(SlabDecomposition, OverlappingShellsOfOneFileAreOneSubSlab) {
+  // Two blocks of one file overlapping by half: one sub-slab per slab, and every layer is their
+  // union (15 x 10 mm), never the two 10 x 10 mm sections laid over each other.
+  mesh::Mesh m = mesh::MakeBlock({0, 0, 0}, {10, 10, 3.048});
+  mesh::AppendMesh(m, mesh::MakeBlock({5, 0, 0}, {15, 10, 3.048}));
+  mesh::PreparedMesh p = Prepare(m);
+  ASSERT_EQ(p.shells.shells.size(), 2u);
+  SlabDecomposition d = Decompose(p);
+  for (const Slab& slab : d.slabs) EXPECT_EQ(slab.sub_slabs.size(), 1u);
+  BuildPlan plan = testing::Plan(p, d, SlicingMethod::kLocal);
+  int layers = 0;
+  for (const Region& r : plan.regions) {
+    for (const Layer& l : r.layers) {
+      EXPECT_NEAR(l.area_mm2, 150.0, 1e-6);
+      ++layers;
+    }
+  }
+  EXPECT_EQ(layers, 8);  // 3.048 mm = 4 slabs of two 0.381 mm layers
+  // As two files they stay apart (and the build would be refused as overlapping parts).
+  SlabDecomposition apart = Decompose(p, {}, {0, 1});
+  for (const Slab& slab : apart.slabs) EXPECT_EQ(slab.sub_slabs.size(), 2u);
 }
 
 TEST(SlabDecomposition, TorusRimAndHoleShareASubSlab) {
@@ -154,18 +201,31 @@ TEST(SlabDecomposition, TorusRimAndHoleShareASubSlab) {
   }
 }
 
+// The slab of `d` whose lower plane is at `z_lo_mm`.
+const Slab* SlabFrom(const SlabDecomposition& d, double z_lo_mm) {
+  for (const Slab& slab : d.slabs) {
+    if (std::abs(slab.z_lo_mm - z_lo_mm) < 1e-9) return &slab;
+  }
+  ADD_FAILURE() << "no slab starts at " << z_lo_mm << " mm";
+  return nullptr;
+}
+
 TEST(SlabDecomposition, FeatureInsideOneSlabIsNotLost) {
-  // Plates floating between the planes of one 0.762 mm slab: no contour on either plane. The
-  // thinner one also falls between both mid-layer sections of its region's two layers.
-  for (double bottom : {0.9, 1.0}) {
-    mesh::Mesh m = mesh::MakeBlock({0, 0, 0}, {20, 20, 0.8});
-    mesh::AppendMesh(m, mesh::MakeBlock({5, 5, bottom}, {8, 8, 1.3}));
+  // Lenses with no horizontal face (a rhombus extruded along y, 3 mm wide) floating between the
+  // planes of one 0.762 mm slab: no contour on either plane and no key height. The thinner one
+  // also falls between the mid-layer sections of its region's 0.127 mm layers.
+  for (auto [lo, hi] : {std::pair{0.85, 1.15}, std::pair{0.96, 1.06}}) {
+    const double mid = 0.5 * (lo + hi);
+    mesh::Mesh m = mesh::MakeBlock({0, 0, 0}, {20, 20, 0.762});
+    mesh::AppendMesh(m, mesh::MakeExtrusionXZ({{5, mid}, {6.5, lo}, {8, mid}, {6.5, hi}}, 5, 8));
+    mesh::AppendMesh(m, mesh::MakeBlock({15, 15, 0.762}, {20, 20, 3}));  // keeps the top above
     mesh::PreparedMesh p = Prepare(m);
     SlabDecomposition d = Decompose(p);
-    ASSERT_GE(d.slabs.size(), 2u);
-    const Slab& slab = d.slabs[1];  // 0.762 .. 1.524 mm
+    const Slab* slab = SlabFrom(d, 0.762);
+    ASSERT_NE(slab, nullptr);
+    ASSERT_NEAR(slab->z_hi_mm, 1.524, 1e-9);
     int inside = 0;
-    for (const SubSlab& s : slab.sub_slabs) {
+    for (const SubSlab& s : slab->sub_slabs) {
       if (s.kind != SubSlabKind::kInside) continue;
       ++inside;
       EXPECT_EQ(s.shell, 1u);
@@ -175,57 +235,75 @@ TEST(SlabDecomposition, FeatureInsideOneSlabIsNotLost) {
     EXPECT_EQ(inside, 1);
     BuildPlan plan = testing::Plan(p, d, SlicingMethod::kLocal);
     double area = 0;
+    int layers = 0;
     for (const Region& r : plan.regions) {
-      if (r.slab != 1 || r.kind != SubSlabKind::kInside) continue;
-      ASSERT_FALSE(r.layers.empty()) << "plate from " << bottom << " mm lost";
-      area = r.layers[0].area_mm2;
+      if (r.z_lo_mm != slab->z_lo_mm || r.kind != SubSlabKind::kInside) continue;
+      ASSERT_FALSE(r.layers.empty()) << "lens from " << lo << " mm lost";
+      area = std::max(area, r.layers[0].area_mm2);
+      layers += static_cast<int>(r.layers.size());
     }
-    EXPECT_NEAR(area, 9.0, 1e-9) << bottom;
+    EXPECT_GT(area, 0.0) << lo;
+    if (lo == 0.96) {
+      EXPECT_EQ(layers, 1);
+      EXPECT_NEAR(area, 9.0, 1e-6);  // sectioned at the middle of its material: 3 x 3 mm
+    }
   }
 }
 
 TEST(SlabDecomposition, CavityInsideOneSlabIsAHoleOfItsPart) {
-  // A 4 x 4 x 0.4 mm closed cavity between the planes of slab 2 (1.524 .. 2.286 mm).
+  // A closed spherical cavity of 0.4 mm diameter between the planes of the slab 1.524 .. 2.286 mm
+  // (it has no horizontal face, so it makes no key height).
   mesh::Mesh m = mesh::MakeBlock({0, 0, 0}, {10, 10, 5});
-  mesh::AppendMesh(m, mesh::MakeBlock({3, 3, 1.7}, {7, 7, 2.1}));  // OrientShells turns it inward
+  mesh::AppendMesh(m, mesh::MakeSphere({5, 5, 1.9}, 0.2, 2000));  // OrientShells turns it inward
   mesh::PreparedMesh p = Prepare(m);
   ASSERT_TRUE(p.shells.shells[1].is_void());
   SlabDecomposition d = Decompose(p);
-  const Slab& slab = d.slabs[2];
-  ASSERT_EQ(slab.sub_slabs.size(), 1u);  // the cavity joins the block's sub-slab
+  const Slab* slab = SlabFrom(d, 1.524);
+  ASSERT_NE(slab, nullptr);
+  ASSERT_EQ(slab->sub_slabs.size(), 1u);  // the cavity joins the block's sub-slab
   BuildPlan plan = testing::Plan(p, d, SlicingMethod::kLocal);
-  int checked = 0;
+  int holes = 0;
   for (const Region& r : plan.regions) {
-    if (r.slab != 2) continue;
+    if (r.z_lo_mm != slab->z_lo_mm) continue;
     for (const Layer& l : r.layers) {
-      EXPECT_NEAR(l.area_mm2, 100.0 - 16.0, 1e-9);  // both mid-layer sections cut the cavity
-      ++checked;
+      const double z = l.z_top_mm - 0.5 * l.thickness_mm;
+      if (z > 1.7 && z < 2.1) {
+        EXPECT_LT(l.area_mm2, 100.0 - 0.001) << z;  // the section has the cavity as a hole
+        EXPECT_GT(l.area_mm2, 100.0 - 0.2) << z;
+        ++holes;
+      } else {
+        EXPECT_NEAR(l.area_mm2, 100.0, 1e-9) << z;
+      }
     }
   }
-  EXPECT_EQ(checked, 2);
+  EXPECT_GE(holes, 2);
 }
 
 TEST(SlabDecomposition, VirtualTestJoinsContoursTheSurfaceDoesNotConnectInsideTheSlab) {
   // A hook profile (one shell): a lower arm and an upper arm over it, joined through a spine at
-  // the side by bars below the slab's lower plane and above its upper plane. In slab 1
-  // (0.762 .. 1.524 mm) the arms' contours overlap in xy, but no surface inside the slab joins
-  // them: only the virtual test can, and only probably.
+  // the side by bars below the slab's lower plane and above its upper plane. In the slab
+  // 0.762 .. 1.524 mm the arms' contours overlap in xy, but no surface inside the slab joins
+  // them: only the virtual test can, and only probably. The arms' end faces slope slightly, so
+  // they are not key heights that would cut the slab.
   mesh::PreparedMesh p = Prepare(mesh::MakeExtrusionXZ({{0, 0},
                                                         {13, 0},
                                                         {13, 2.3},
                                                         {0, 2.3},
                                                         {0, 1.3},
-                                                        {10, 1.3},
+                                                        {10, 1.25},
                                                         {10, 2.0},
                                                         {12, 2.0},
                                                         {12, 0.3},
                                                         {10, 0.3},
                                                         {10, 1.0},
-                                                        {0, 1.0}},
+                                                        {0, 1.05}},
                                                        0, 10));
   ASSERT_EQ(p.shells.shells.size(), 1u);
   SlabDecomposition d = Decompose(p);
-  const Slab& slab = d.slabs.at(1);
+  const Slab* found = SlabFrom(d, 0.762);
+  ASSERT_NE(found, nullptr);
+  const Slab& slab = *found;
+  ASSERT_NEAR(slab.z_hi_mm, 1.524, 1e-9);
   ASSERT_EQ(slab.lower.size(), 2u);
   ASSERT_EQ(slab.upper.size(), 2u);
   auto arm = [](const std::vector<Contour>& cs) {

@@ -28,8 +28,9 @@ inline mesh::PreparedMesh Prepare(const mesh::Mesh& m) {
 }
 
 inline SlabDecomposition Decompose(const mesh::PreparedMesh& p,
-                                   const SlicingParameters& params = {}) {
-  return ValueOrFail(DecomposeIntoSlabs(p, params), "decomposing into slabs");
+                                   const SlicingParameters& params = {},
+                                   const std::vector<uint32_t>& shell_part = {}) {
+  return ValueOrFail(DecomposeIntoSlabs(p, params, shell_part), "decomposing into slabs");
 }
 
 inline BuildPlan Plan(const mesh::PreparedMesh& p, const SlabDecomposition& d, SlicingMethod m,

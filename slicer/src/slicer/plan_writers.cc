@@ -46,8 +46,9 @@ std::map<std::pair<int64_t, int64_t>, std::vector<const Layer*>> ByZAndThickness
     const BuildPlan& plan) {
   std::map<std::pair<int64_t, int64_t>, std::vector<const Layer*>> records;
   for (const Region& r : plan.regions) {
-    const int64_t thickness_ticks = std::llround(r.thickness_mm / plan.tick_mm);
-    for (const Layer& l : r.layers) records[{l.tick, thickness_ticks}].push_back(&l);
+    for (const Layer& l : r.layers) {
+      records[{l.tick, std::llround(l.thickness_mm / plan.tick_mm)}].push_back(&l);
+    }
   }
   return records;
 }
@@ -104,13 +105,15 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
   // One label per (part, thickness): under a label, a layer's thickness is the difference to
   // that label's previous layer, as CLI readers expect.
   std::map<std::pair<uint32_t, int64_t>, int32_t> labels;
-  std::vector<int32_t> label_of_region(plan.regions.size());
+  auto label_key = [&](const Region& r, const Layer& l) {
+    return std::make_pair(r.part, std::llround(l.thickness_mm / plan.tick_mm));
+  };
   for (const Region& r : plan.regions) {
-    const auto key = std::make_pair(r.part, std::llround(r.thickness_mm / plan.tick_mm));
-    auto [it, added] = labels.emplace(key, static_cast<int32_t>(labels.size() + 1));
-    label_of_region[r.id] = it->second;
-    if (added) {
-      Appendf(out, "$$LABEL/%d,part %u %.4fmm layers\n", it->second, r.part, r.thickness_mm);
+    for (const Layer& l : r.layers) {
+      auto [it, added] = labels.emplace(label_key(r, l), static_cast<int32_t>(labels.size() + 1));
+      if (added) {
+        Appendf(out, "$$LABEL/%d,part %u %.4fmm layers\n", it->second, r.part, l.thickness_mm);
+      }
     }
   }
   out += "$$HEADEREND";
@@ -126,8 +129,9 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
     }
     for (const LayerRef& ref : step.layers) {
       const Region& r = plan.regions[ref.region];
-      for (const Contour& c : r.layers[ref.layer].contours) {
-        const int32_t id = label_of_region[r.id];
+      const Layer& layer = r.layers[ref.layer];
+      const int32_t id = labels.at(label_key(r, layer));
+      for (const Contour& c : layer.contours) {
         const int32_t dir = !c.closed ? 2 : c.is_outer() ? 1 : 0;
         // CLI closes a polyline by repeating its first point.
         const int32_t n = static_cast<int32_t>(c.points.size() + (c.closed ? 1 : 0));
@@ -176,7 +180,7 @@ std::string LayerSvg(const BuildPlan& plan, size_t step_index) {
           step.z_mm / kMmPerInch, step.layers.size());
   for (const LayerRef& ref : step.layers) {
     const Region& r = plan.regions[ref.region];
-    const std::string colour = ThicknessColour(r.thickness_mm, plan.params);
+    const std::string colour = ThicknessColour(r.layers[ref.layer].thickness_mm, plan.params);
     out += "<path fill-rule=\"evenodd\" fill=\"" + colour + "\" fill-opacity=\"0.6\" stroke=\"" +
            colour + "\" stroke-width=\"0.05\" d=\"";
     for (const Contour& c : r.layers[ref.layer].contours) {

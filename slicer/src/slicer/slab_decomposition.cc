@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <unordered_map>
 
@@ -14,6 +15,8 @@ namespace {
 
 constexpr double kHorizontal = 1.0 - 1e-6;  // |n_z| above this: a horizontal facet
 constexpr double kClipperScale = 1e6;       // Clipper works in integers: nanometres
+constexpr double kOnGridMm = 1e-6;          // a drawn height this close to a grid tick is on it
+constexpr double kOverlapAreaMm2 = 1e-4;    // shells of one part sharing more area overlap
 
 ClipperLib::Path ToClipper(const Contour& c) {
   ClipperLib::Path path;
@@ -46,8 +49,9 @@ bool ProjectionsOverlap(const Contour& a, const Contour& b, double tolerance_mm)
 // Works through the slabs of one part; keeps per-facet scratch arrays between slabs.
 class Decomposer {
  public:
-  Decomposer(const mesh::PreparedMesh& part, const SlicingParameters& params)
-      : part_(part), params_(params), slicer_(part) {
+  Decomposer(const mesh::PreparedMesh& part, const SlicingParameters& params,
+             const std::vector<uint32_t>& shell_part)
+      : part_(part), params_(params), shell_part_(shell_part), slicer_(part) {
     const size_t nf = part.mesh.facets.size();
     local_.assign(nf, 0);
     mark_.assign(nf, 0);
@@ -58,42 +62,99 @@ class Decomposer {
     SlabDecomposition out;
     out.params = params_;
     const mesh::Box3 box = mesh::Bounds(part_.mesh);
-    const double l = params_.l_max.mm();
     out.z0_mm = box.min.z;
-    const double height = box.max.z - box.min.z;
-    const size_t n = std::max<size_t>(1, static_cast<size_t>(std::ceil(height / l - 1e-9)));
-    BucketFacets(out.z0_mm, l, n);
+    FDM_ASSIGN_OR_RETURN(out.grid, HeightGrid::For(params_, box.min.z));
+    PlacePlanes(out.grid, box.max.z);
+    const size_t n = plane_ticks_.size() - 1;
+    BucketFacets(n);
     out.slabs.resize(n);
     for (size_t s = 0; s < n; ++s) {
       Slab& slab = out.slabs[s];
-      slab.z_lo_mm = out.z0_mm + static_cast<double>(s) * l;
-      slab.z_hi_mm = out.z0_mm + static_cast<double>(s + 1) * l;
+      slab.tick_lo = plane_ticks_[s];
+      slab.tick_hi = plane_ticks_[s + 1];
+      slab.z_lo_mm = plane_z_[s];
+      slab.z_hi_mm = plane_z_[s + 1];
+      slab.z_hi_target_mm = plane_target_[s + 1];
       DecomposeSlab(slab, Bucket(s));
       for (const Contour& c : slab.lower) out.open_contours += !c.closed;
       for (const Contour& c : slab.upper) out.open_contours += !c.closed;
     }
+    out.key_heights_mm = key_heights_;
     return out;
   }
 
  private:
+  // The part's input part (file), for the multiple-part test and the merging of overlaps.
+  uint32_t PartOf(uint32_t shell) const {
+    if (shell_part_.empty()) return 0;
+    return shell < shell_part_.size() ? shell_part_[shell] : UINT32_MAX;
+  }
+
+  // The slab planes: every L_max from the lowest point, the key heights (horizontal faces) and
+  // the build's top, all on the height grid. A plane of the L_max spacing closer than the
+  // thinnest layer to a key height gives way to it, so no slab is thinner than that layer
+  // unless two key heights are.
+  void PlacePlanes(const HeightGrid& grid, double z_top_mm) {
+    const int64_t top = std::max<int64_t>(1, grid.TickAt(z_top_mm));
+    int64_t thinnest = grid.ticks_per_slab;
+    for (Length t : params_.thicknesses) thinnest = std::min(thinnest, grid.Ticks(t));
+    // Key heights, with the drawn height of each (exact where it lies on the grid).
+    std::map<int64_t, double> keys;
+    for (uint32_t f = 0; f < part_.mesh.facets.size(); ++f) {
+      if (slicer_.abs_nz(f) < kHorizontal) continue;
+      const double z = 0.5 * (slicer_.z_min(f) + slicer_.z_max(f));
+      const int64_t k = grid.TickAt(z);
+      if (k <= 0 || k >= top) continue;
+      keys.emplace(k, z);
+    }
+    keys.emplace(top, z_top_mm);
+    // Each plane: its height (the drawn one where that lies on the grid) and the drawn height
+    // the layers below it aim for.
+    auto on_grid = [&](int64_t k, double drawn) {
+      return std::abs(grid.Z(k) - drawn) < kOnGridMm ? drawn : grid.Z(k);
+    };
+    std::map<int64_t, std::pair<double, double>> planes;
+    for (const auto& [k, drawn] : keys) planes.emplace(k, std::pair{on_grid(k, drawn), drawn});
+    planes.emplace(0, std::pair{grid.z0_mm, grid.z0_mm});
+    for (int64_t k = grid.ticks_per_slab; k < top; k += grid.ticks_per_slab) {
+      auto next = keys.lower_bound(k);  // the top is a key too
+      bool near_key = next != keys.end() && next->first != k && next->first - k < thinnest;
+      if (next != keys.begin()) near_key |= k - std::prev(next)->first < thinnest;
+      if (next != keys.end() && next->first == k) near_key = false;
+      if (!near_key) planes.emplace(k, std::pair{grid.Z(k), grid.Z(k)});
+    }
+    plane_ticks_.clear();
+    plane_z_.clear();
+    plane_target_.clear();
+    for (const auto& [tick, z] : planes) {
+      plane_ticks_.push_back(tick);
+      plane_z_.push_back(z.first);
+      plane_target_.push_back(z.second);
+    }
+    key_heights_.clear();
+    for (const auto& [tick, z] : keys) {
+      if (tick != top) key_heights_.push_back(z);
+    }
+  }
+
   std::span<const uint32_t> Bucket(size_t s) const {
     return {bucket_facets_.data() + bucket_start_[s], bucket_start_[s + 1] - bucket_start_[s]};
   }
 
   // Lists, for every slab, the facets that reach into its open interval (z_lo, z_hi).
-  void BucketFacets(double z0, double l, size_t n) {
+  void BucketFacets(size_t n) {
     const uint32_t nf = static_cast<uint32_t>(part_.mesh.facets.size());
+    auto slab_of = [&](double z) {
+      auto it = std::upper_bound(plane_z_.begin(), plane_z_.end(), z);
+      const auto s = static_cast<ptrdiff_t>(it - plane_z_.begin()) - 1;
+      return static_cast<size_t>(std::clamp<ptrdiff_t>(s, 0, static_cast<ptrdiff_t>(n - 1)));
+    };
     auto range = [&](uint32_t f, size_t& lo, size_t& hi) {
-      auto slab_of = [&](double z) {
-        double s = std::floor((z - z0) / l);
-        return static_cast<size_t>(std::clamp(s, 0.0, static_cast<double>(n - 1)));
-      };
       lo = slab_of(slicer_.z_min(f));
       hi = slab_of(slicer_.z_max(f));
     };
     auto inside = [&](uint32_t f, size_t s) {
-      double lo = z0 + static_cast<double>(s) * l, hi = z0 + static_cast<double>(s + 1) * l;
-      return slicer_.z_max(f) > lo && slicer_.z_min(f) < hi;
+      return slicer_.z_max(f) > plane_z_[s] && slicer_.z_min(f) < plane_z_[s + 1];
     };
     bucket_start_.assign(n + 1, 0);
     for (uint32_t f = 0; f < nf; ++f) {
@@ -178,7 +239,9 @@ class Decomposer {
     if (lo.is_outer() != up.is_outer()) {
       return verdict(MatchTest::kOrientation, MatchOutcome::kImpossible);
     }
-    if (lo.shell != up.shell) return verdict(MatchTest::kMultiplePart, MatchOutcome::kImpossible);
+    if (PartOf(lo.shell) != PartOf(up.shell)) {
+      return verdict(MatchTest::kMultiplePart, MatchOutcome::kImpossible);
+    }
     if (lo.bounds.DistanceTo(up.bounds) > params_.proximity.mm()) {
       return verdict(MatchTest::kProximity, MatchOutcome::kImpossible);
     }
@@ -232,7 +295,84 @@ class Decomposer {
         }
       }
     }
+    JoinOverlapsOfOnePart(slab, facets, pieces, groups);
     AssembleSubSlabs(slab, facets, pieces, groups, probable_node);
+  }
+
+  // Shells of one part (one input file) that overlap or interpenetrate are one solid: groups of
+  // one part whose footprints overlap become one sub-slab, so their material is laid once, at
+  // one thickness (the layers then union the shells' sections). A footprint is the group's
+  // outer contours on both planes, or the xy box of its facets when it has none; holes are left
+  // out, which can only join more.
+  void JoinOverlapsOfOnePart(const Slab& slab, std::span<const uint32_t> facets, uint32_t pieces,
+                             UnionFind& groups) {
+    const uint32_t nl = static_cast<uint32_t>(slab.lower.size());
+    const uint32_t nu = static_cast<uint32_t>(slab.upper.size());
+    struct Footprint {
+      uint32_t root = 0;
+      uint32_t part = UINT32_MAX;
+      Box2 bounds;
+      ClipperLib::Paths paths;
+      Box2 facet_box;  // for groups without contours
+    };
+    std::unordered_map<uint32_t, size_t> index;
+    std::vector<Footprint> prints;
+    auto print_of = [&](uint32_t node) -> Footprint& {
+      const uint32_t root = groups.Find(node);
+      auto [it, added] = index.emplace(root, prints.size());
+      if (added) prints.push_back({root, UINT32_MAX, {}, {}, {}});
+      return prints[it->second];
+    };
+    auto add_contour = [&](uint32_t node, const Contour& c) {
+      Footprint& fp = print_of(node);
+      if (fp.part == UINT32_MAX) fp.part = PartOf(c.shell);
+      if (!c.closed || !c.is_outer()) return;
+      fp.bounds.Add(c.bounds);
+      fp.paths.push_back(ToClipper(c));
+    };
+    for (uint32_t i = 0; i < nl; ++i) add_contour(pieces + i, slab.lower[i]);
+    for (uint32_t j = 0; j < nu; ++j) add_contour(pieces + nl + j, slab.upper[j]);
+    for (uint32_t f : facets) {
+      Footprint& fp = print_of(local_[f]);
+      const uint32_t shell = part_.shells.facet_shell[f];
+      if (fp.part == UINT32_MAX) fp.part = PartOf(shell);
+      const auto& m = part_.mesh;
+      for (int k = 0; k < 3; ++k) fp.facet_box.Add(Point2{m.corner(f, k).x, m.corner(f, k).y});
+    }
+    if (prints.size() < 2) return;
+    for (Footprint& fp : prints) {
+      if (!fp.paths.empty() || fp.facet_box.empty()) continue;
+      fp.bounds = fp.facet_box;
+      auto at = [](double x, double y) {
+        return ClipperLib::IntPoint{std::llround(x * kClipperScale),
+                                    std::llround(y * kClipperScale)};
+      };
+      fp.paths.push_back(
+          {at(fp.bounds.min.x, fp.bounds.min.y), at(fp.bounds.max.x, fp.bounds.min.y),
+           at(fp.bounds.max.x, fp.bounds.max.y), at(fp.bounds.min.x, fp.bounds.max.y)});
+    }
+    for (size_t a = 0; a < prints.size(); ++a) {
+      for (size_t b = a + 1; b < prints.size(); ++b) {
+        const Footprint& pa = prints[a];
+        const Footprint& pb = prints[b];
+        if (pa.part != pb.part || pa.paths.empty() || pb.paths.empty()) continue;
+        if (groups.Find(pa.root) == groups.Find(pb.root)) continue;
+        if (pa.bounds.min.x >= pb.bounds.max.x || pb.bounds.min.x >= pa.bounds.max.x ||
+            pa.bounds.min.y >= pb.bounds.max.y || pb.bounds.min.y >= pa.bounds.max.y) {
+          continue;
+        }
+        ClipperLib::Clipper clipper;
+        clipper.AddPaths(pa.paths, ClipperLib::ptSubject, true);
+        clipper.AddPaths(pb.paths, ClipperLib::ptClip, true);
+        ClipperLib::Paths overlap;
+        clipper.Execute(ClipperLib::ctIntersection, overlap, ClipperLib::pftNonZero,
+                        ClipperLib::pftNonZero);
+        double area = 0.0;
+        for (const auto& path : overlap) area += std::abs(ClipperLib::Area(path));
+        if (area / (kClipperScale * kClipperScale) > kOverlapAreaMm2)
+          groups.Union(pa.root, pb.root);
+      }
+    }
   }
 
   // A void (a shell inside a part) that no plane of the slab cuts is a cavity wholly inside the
@@ -304,7 +444,12 @@ class Decomposer {
 
   const mesh::PreparedMesh& part_;
   const SlicingParameters& params_;
+  const std::vector<uint32_t>& shell_part_;
   PlaneSlicer slicer_;
+  std::vector<int64_t> plane_ticks_;  // the slab planes on the height grid, bottom up
+  std::vector<double> plane_z_;       // the same in millimetres
+  std::vector<double> plane_target_;  // the drawn height of a key height, else the plane's
+  std::vector<double> key_heights_;
   std::vector<size_t> bucket_start_;
   LargeVector<uint32_t> bucket_facets_;
   LargeVector<uint32_t> local_;     // per facet: its index, then its piece, in the current slab
@@ -408,12 +553,13 @@ std::vector<int> NestContours(const std::vector<Contour>& contours) {
 }
 
 Result<SlabDecomposition> DecomposeIntoSlabs(const mesh::PreparedMesh& part,
-                                             const SlicingParameters& params) {
+                                             const SlicingParameters& params,
+                                             const std::vector<uint32_t>& shell_part) {
   FDM_RETURN_IF_ERROR(Validate(params));
   if (part.mesh.facets.empty()) {
     return Status::FailedPrecondition("the build has no facets to slice");
   }
-  return Decomposer(part, params).Run();
+  return Decomposer(part, params, shell_part).Run();
 }
 
 }  // namespace fdm::slicer

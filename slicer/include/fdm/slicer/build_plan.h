@@ -1,17 +1,19 @@
-// The build plan: every region (a sub-slab) with its thickness and thin layers, and the machine's
-// z steps, for one slicing method (docs/METHOD.md, section 6).
+// The build plan: every region (a sub-slab) with its thin layers, and the machine's z steps, for
+// one slicing method (docs/METHOD.md, section 6).
 //
-// Each region lays alpha equal layers between its slab's planes. Uniform slicing gives every
-// region the uniform thickness; conventional adaptive gives every region of a slab the thinnest
-// thickness any sub-slab of that slab needs; local adaptive gives each region its own. A layer's
-// contours are the section at its mid-height, so the error of a layer is symmetric about the
-// surface, and they are found by marching from the facets of the region's own surface (no global
-// search for starting facets).
+// Each region fills its slab, from plane to plane, with a stack of calibrated layers
+// (height_grid.h, FillSpan): under local adaptive slicing no thicker than its own slope-driven
+// thickness L_max / alpha, under conventional adaptive no thicker than the thinnest such in its
+// slab, under uniform slicing only the uniform thickness. A full slab takes alpha equal layers; a
+// slab cut short by a key height (a flat face) takes the stack that ends on it exactly, or as
+// near as calibrated thicknesses reach (at most half a tick off). A layer's contours are the
+// section at its mid-height, so the error of a layer is symmetric about the surface, and they are
+// found by marching from the facets of the region's own surface (no global search for starting
+// facets). Where a region holds overlapping shells of one part, each layer is their union.
 //
 // The machine's z steps are the union of all layer tops. At each step only the regions whose
-// layer ends there are deposited, each at its own thickness. Heights are kept as integer ticks
-// of L_max / (least common multiple of the layer counts), so layer tops of different regions
-// that meet are exactly equal.
+// layer ends there are deposited, each at its own thickness. Heights are integer ticks of the
+// height grid, so layer tops of different regions that meet are exactly equal.
 #pragma once
 
 #include <cstdint>
@@ -41,8 +43,8 @@ struct Region {
   uint32_t part = 0;      // the part (input file) its shell belongs to
   double z_lo_mm = 0.0;
   double z_hi_mm = 0.0;
-  int alpha = 1;
-  double thickness_mm = 0.0;
+  int alpha = 1;              // the layers of its stack
+  double thickness_mm = 0.0;  // its thickest layer (each Layer carries its own thickness)
   double max_abs_nz = 0.0;
   SubSlabKind kind = SubSlabKind::kThrough;
   SliceDirection direction = SliceDirection::kUp;
@@ -64,6 +66,16 @@ struct MachineStep {
   std::vector<LayerRef> layers;  // what is deposited with the nozzle at this height
 };
 
+// What one part (input file) was drawn as and what its layers deposit.
+struct PartSummary {
+  uint32_t part = 0;
+  double mesh_volume_mm3 = 0.0;       // its closed shells' volumes (voids subtract)
+  double deposited_volume_mm3 = 0.0;  // sum over its layers of area times thickness
+  double mesh_z_min_mm = 0.0;         // its drawn extent in z
+  double mesh_z_max_mm = 0.0;
+  double built_top_mm = 0.0;  // the top of its highest layer
+};
+
 // The figures that compare methods.
 struct PlanSummary {
   uint64_t machine_steps = 0;
@@ -72,6 +84,7 @@ struct PlanSummary {
   double perimeter_mm = 0.0;     // sum over layers of contour length
   double worst_cusp_mm = 0.0;
   double worst_cusp_reachable_mm = 0.0;  // where |n_z| <= C_max / L_min (C_max is achievable)
+  std::vector<PartSummary> parts;        // indexed by part
 };
 
 struct BuildPlan {

@@ -1,9 +1,16 @@
 // Thick slabs and their sub-slabs (docs/METHOD.md, sections 3 to 5).
 //
-// The build is cut by planes L_max apart from its lowest point. In each slab, the contours just
+// The build is cut by planes L_max apart from its lowest point, and also at its key heights: the
+// heights of horizontal faces (flat tops, bottoms, steps, ledges) and the build's top, so that a
+// flat face is a layer boundary and a part ends at its drawn height. Every plane lies on the
+// height grid (height_grid.h); a plane of the L_max spacing closer than the thinnest layer to a
+// key height gives way to it, so slabs are between one thinnest layer and L_max plus one thinnest
+// layer tall (shorter only between two key heights that close). In each slab, the contours just
 // above the lower plane (C_L) are tested against those just below the upper plane (C_U) with the
 // thesis' six tests in order: direct, orientation, multiple-part, proximity, indirect, virtual.
-// Every pair records the test that decided it and how (certain, probable, impossible).
+// Every pair records the test that decided it and how (certain, probable, impossible). The
+// multiple-part test separates parts (input files), not shells: the shells of one file are one
+// solid, and groups of one part whose footprints overlap in a slab are one sub-slab.
 //
 // Sub-slabs are the connected groups of: contours, the pieces of surface inside the slab that
 // they cut (a contour belongs to the piece its facets lie on), each hole joined to the smallest
@@ -28,6 +35,7 @@
 
 #include "fdm/common/result.h"
 #include "fdm/mesh/mesh_loader.h"
+#include "fdm/slicer/height_grid.h"
 #include "fdm/slicer/plane_slicer.h"
 #include "fdm/slicer/slicing_parameters.h"
 
@@ -75,8 +83,13 @@ struct SubSlab {
 };
 
 struct Slab {
+  int64_t tick_lo = 0;  // its planes on the height grid
+  int64_t tick_hi = 0;
   double z_lo_mm = 0.0;
   double z_hi_mm = 0.0;
+  // The height the layers of the slab aim to end at: the drawn height of the key height its
+  // upper plane stands for (which the grid may have rounded), else z_hi_mm.
+  double z_hi_target_mm = 0.0;
   std::vector<Contour> lower;     // the section just above z_lo
   std::vector<Contour> upper;     // the section just below z_hi
   std::vector<int> lower_parent;  // for a hole: the enclosing outer in `lower`; else -1
@@ -87,7 +100,9 @@ struct Slab {
 
 struct SlabDecomposition {
   SlicingParameters params;
-  double z0_mm = 0.0;  // the build's lowest point: the first plane
+  double z0_mm = 0.0;                  // the build's lowest point: the first plane
+  HeightGrid grid;                     // every plane lies on it
+  std::vector<double> key_heights_mm;  // the horizontal faces' heights that are planes
   std::vector<Slab> slabs;
   uint64_t open_contours = 0;  // open polylines met (from holes in the mesh)
 };
@@ -96,10 +111,12 @@ struct SlabDecomposition {
 // [1, L_max / L_min], then rounded up to the nearest calibrated thickness (or the thinnest one).
 int AlphaFor(double max_abs_nz, const SlicingParameters& params);
 
-// Cuts `part` into slabs and sub-slabs. InvalidArgument for invalid parameters, FailedPrecondition
-// for an empty mesh.
+// Cuts `part` into slabs and sub-slabs. `shell_part` maps each shell to its input part (file);
+// empty: every shell belongs to one part. InvalidArgument for invalid parameters,
+// FailedPrecondition for an empty mesh.
 Result<SlabDecomposition> DecomposeIntoSlabs(const mesh::PreparedMesh& part,
-                                             const SlicingParameters& params);
+                                             const SlicingParameters& params,
+                                             const std::vector<uint32_t>& shell_part = {});
 
 // For each contour, the index of the smallest outer contour that encloses it, or -1 (outer
 // contours, and holes that no outer encloses).
