@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "fdm/common/union_find.h"
+
 namespace fdm::slicer {
 namespace {
 
@@ -20,7 +22,7 @@ Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions&
   mesh::Mesh& joined = build.mesh.mesh;
   for (PartPlacement& p : parts) {
     const mesh::Mesh& m = p.part.mesh;
-    if (m.facets.empty()) return Status::InvalidArgument(p.name + ": the part has no facets");
+    if (m.facets.empty()) return Status::DataError(p.name + ": the part has no facets");
     const mesh::Box3 box = mesh::Bounds(m);
     mesh::Vec3 offset;
     if (p.corner_mm) {
@@ -43,10 +45,15 @@ Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions&
                            : a == 1 ? options.envelope_mm.y
                                     : options.envelope_mm.z;
       if (lo < -1e-9 || hi > limit + 1e-9) {
-        return Status::InvalidArgument(p.name + ": placed part spans " + axis_names[a] + " " +
-                                       Mm(lo) + " .. " + Mm(hi) + ", outside the envelope 0 .. " +
-                                       Mm(limit));
+        return Status::DataError(p.name + ": placed part spans " + axis_names[a] + " " + Mm(lo) +
+                                 " .. " + Mm(hi) + ", outside the envelope 0 .. " + Mm(limit));
       }
+    }
+    if (placed.bounds_mm.min.z > 1e-9) {
+      return Status::DataError(p.name + ": placed with its lowest point " +
+                               Mm(placed.bounds_mm.min.z) +
+                               " above the platform, it would be built on nothing; place it at "
+                               "z 0 (or leave z out)");
     }
     const uint32_t base = static_cast<uint32_t>(joined.vertices.size());
     for (const mesh::Vec3& v : m.vertices) joined.vertices.push_back(v + offset);
@@ -66,6 +73,37 @@ Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions&
     build.shell_part[s] = part;
   }
   return build;
+}
+
+Status OverlapError(const Build& build, const std::vector<PartOverlap>& overlaps) {
+  if (overlaps.empty()) return Status::Ok();
+  const PartOverlap& o = overlaps.front();
+  auto name = [&](uint32_t part) {
+    return part < build.parts.size() ? build.parts[part].name : "part " + std::to_string(part);
+  };
+  std::string m = "parts '" + name(o.part_a) + "' and '" + name(o.part_b) +
+                  "' overlap: their solids share x " + Mm(o.bounds.min.x) + " .. " +
+                  Mm(o.bounds.max.x) + ", y " + Mm(o.bounds.min.y) + " .. " + Mm(o.bounds.max.y) +
+                  ", z " + Mm(o.bounds.min.z) + " .. " + Mm(o.bounds.max.z);
+  if (overlaps.size() > 1) {
+    m += " (and " + std::to_string(overlaps.size() - 1) + " more pair" +
+         (overlaps.size() > 2 ? "s" : "") + ")";
+  }
+  m += "; place them apart, or allow the overlap to build their union";
+  return Status::DataError(std::move(m));
+}
+
+std::vector<uint32_t> UniteOverlappingParts(const Build& build,
+                                            const std::vector<PartOverlap>& overlaps) {
+  UnionFind parts(build.parts.size());
+  for (const PartOverlap& o : overlaps) {
+    if (o.part_a < parts.size() && o.part_b < parts.size()) parts.Union(o.part_a, o.part_b);
+  }
+  std::vector<uint32_t> shell_part = build.shell_part;
+  for (uint32_t& p : shell_part) {
+    if (p < parts.size()) p = parts.Find(p);
+  }
+  return shell_part;
 }
 
 }  // namespace fdm::slicer

@@ -80,6 +80,7 @@ class Decomposer {
       for (const Contour& c : slab.upper) out.open_contours += !c.closed;
     }
     out.key_heights_mm = key_heights_;
+    for (auto& [pair, overlap] : overlaps_) out.part_overlaps.push_back(overlap);
     return out;
   }
 
@@ -297,6 +298,52 @@ class Decomposer {
     }
     JoinOverlapsOfOnePart(slab, facets, pieces, groups);
     AssembleSubSlabs(slab, facets, pieces, groups, probable_node);
+    if (!shell_part_.empty()) {
+      FindPartOverlaps(slab.lower, slab.z_lo_mm);
+      FindPartOverlaps(slab.upper, slab.z_hi_mm);
+    }
+  }
+
+  // Records where the solids of different parts (input files) overlap on one plane.
+  void FindPartOverlaps(const std::vector<Contour>& plane, double z_mm) {
+    std::map<uint32_t, std::pair<Box2, ClipperLib::Paths>> by_part;
+    for (const Contour& c : plane) {
+      if (!c.closed) continue;
+      auto& [bounds, paths] = by_part[PartOf(c.shell)];
+      if (c.is_outer()) bounds.Add(c.bounds);
+      paths.push_back(ToClipper(c));
+    }
+    for (auto a = by_part.begin(); a != by_part.end(); ++a) {
+      for (auto b = std::next(a); b != by_part.end(); ++b) {
+        const Box2& ba = a->second.first;
+        const Box2& bb = b->second.first;
+        if (ba.empty() || bb.empty() || ba.min.x >= bb.max.x || bb.min.x >= ba.max.x ||
+            ba.min.y >= bb.max.y || bb.min.y >= ba.max.y) {
+          continue;
+        }
+        ClipperLib::Clipper clipper;
+        clipper.AddPaths(a->second.second, ClipperLib::ptSubject, true);
+        clipper.AddPaths(b->second.second, ClipperLib::ptClip, true);
+        ClipperLib::Paths overlap;
+        clipper.Execute(ClipperLib::ctIntersection, overlap, ClipperLib::pftPositive,
+                        ClipperLib::pftPositive);
+        double area = 0.0;
+        mesh::Box3 box;
+        for (const auto& path : overlap) {
+          area += std::abs(ClipperLib::Area(path));
+          for (const ClipperLib::IntPoint& p : path) {
+            box.Add(mesh::Vec3{static_cast<double>(p.X) / kClipperScale,
+                               static_cast<double>(p.Y) / kClipperScale, z_mm});
+          }
+        }
+        if (area / (kClipperScale * kClipperScale) <= kOverlapAreaMm2) continue;
+        PartOverlap& o = overlaps_[{a->first, b->first}];
+        o.part_a = a->first;
+        o.part_b = b->first;
+        o.bounds.Add(box.min);
+        o.bounds.Add(box.max);
+      }
+    }
   }
 
   // Shells of one part (one input file) that overlap or interpenetrate are one solid: groups of
@@ -450,6 +497,7 @@ class Decomposer {
   std::vector<double> plane_z_;       // the same in millimetres
   std::vector<double> plane_target_;  // the drawn height of a key height, else the plane's
   std::vector<double> key_heights_;
+  std::map<std::pair<uint32_t, uint32_t>, PartOverlap> overlaps_;
   std::vector<size_t> bucket_start_;
   LargeVector<uint32_t> bucket_facets_;
   LargeVector<uint32_t> local_;     // per facet: its index, then its piece, in the current slab

@@ -6,7 +6,12 @@
 // Placement is explicit (where each part's bounding-box minimum corner goes) or automatic: parts
 // stand on z = 0 in a row along +x, `gap` apart, starting at x = y = 0. Either way the
 // build must fit the envelope (the FDM 1600's is 10 x 10 x 10 in); if it does not, the error
-// names the part and the axis.
+// names the part and the axis. A part placed above the platform (its lowest point over z = 0)
+// would be built on nothing and is refused, with the height named.
+//
+// Parts placed into each other are found by the slab decomposition (PartOverlap);
+// OverlapError refuses such a build, naming both parts and where they overlap, and
+// UniteOverlappingParts makes them one solid for a user who asks for their union.
 #pragma once
 
 #include <optional>
@@ -16,6 +21,7 @@
 #include "fdm/common/result.h"
 #include "fdm/common/units.h"
 #include "fdm/mesh/mesh_loader.h"
+#include "fdm/slicer/slab_decomposition.h"
 
 namespace fdm::slicer {
 
@@ -45,8 +51,16 @@ struct Build {
   std::vector<uint32_t> shell_part;  // for every shell of `mesh`, its part
 };
 
-// Places the parts and joins them. InvalidArgument for no parts, a part with no facets, or a
-// build that leaves the envelope.
+// Places the parts and joins them. InvalidArgument for no parts; DataError for a part with no
+// facets, a build that leaves the envelope, or a part placed above the platform.
 Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions& options = {});
+
+// DataError naming the first pair of overlapping parts and the overlap's extent (and how many
+// other pairs overlap), or Ok when `overlaps` is empty.
+Status OverlapError(const Build& build, const std::vector<PartOverlap>& overlaps);
+
+// `build.shell_part` with every group of overlapping parts made one part (the lowest index).
+std::vector<uint32_t> UniteOverlappingParts(const Build& build,
+                                            const std::vector<PartOverlap>& overlaps);
 
 }  // namespace fdm::slicer

@@ -98,13 +98,21 @@ struct Slab {
   std::vector<SubSlab> sub_slabs;
 };
 
+// Two parts (input files) whose solids overlap: where, over the slab planes that cut both.
+struct PartOverlap {
+  uint32_t part_a = 0;
+  uint32_t part_b = 0;
+  mesh::Box3 bounds;  // of the overlap's sections, millimetres
+};
+
 struct SlabDecomposition {
   SlicingParameters params;
   double z0_mm = 0.0;                  // the build's lowest point: the first plane
   HeightGrid grid;                     // every plane lies on it
   std::vector<double> key_heights_mm;  // the horizontal faces' heights that are planes
   std::vector<Slab> slabs;
-  uint64_t open_contours = 0;  // open polylines met (from holes in the mesh)
+  uint64_t open_contours = 0;              // open polylines met (from holes in the mesh)
+  std::vector<PartOverlap> part_overlaps;  // parts placed into each other (needs shell_part)
 };
 
 // The alpha of a sub-slab from its steepness: ceil((L_max / C_max) * |n_z|), clamped to
