@@ -31,8 +31,10 @@ add_executable(slicer_test
   slicer/build_plan_test.cc
   slicer/plan_writers_test.cc
   slicer/build_layout_test.cc
-  slicer/key_heights_test.cc)
+  slicer/key_heights_test.cc
+  slicer/shared_models_slicing_test.cc)
 target_link_libraries(slicer_test PRIVATE fdm_slicer fdm_meshgen fdm_warnings GTest::gtest_main)
+target_compile_definitions(slicer_test PRIVATE FDM_SHARED_MODELS="${FDM_SHARED_MODELS}")
 gtest_discover_tests(slicer_test)
 
 add_subdirectory(fuzz)
