@@ -10,7 +10,17 @@
 namespace fdm {
 
 std::string_view LengthUnitSymbol(LengthUnit unit) {
-  return unit == LengthUnit::kInch ? "in" : "mm";
+  switch (unit) {
+    case LengthUnit::kInch:
+      return "in";
+    case LengthUnit::kCentimetre:
+      return "cm";
+    case LengthUnit::kMetre:
+      return "m";
+    case LengthUnit::kMillimetre:
+      break;
+  }
+  return "mm";
 }
 
 Result<LengthUnit> ParseLengthUnit(std::string_view text) {
@@ -19,7 +29,15 @@ Result<LengthUnit> ParseLengthUnit(std::string_view text) {
     return LengthUnit::kMillimetre;
   }
   if (text == "in" || text == "inch" || text == "inches") return LengthUnit::kInch;
-  return Status::InvalidArgument("unknown length unit '" + std::string(text) + "' (use mm or in)");
+  if (text == "cm" || text == "centimetre" || text == "centimetres" || text == "centimeter" ||
+      text == "centimeters") {
+    return LengthUnit::kCentimetre;
+  }
+  if (text == "m" || text == "metre" || text == "metres" || text == "meter" || text == "meters") {
+    return LengthUnit::kMetre;
+  }
+  return Status::InvalidArgument("unknown length unit '" + std::string(text) +
+                                 "' (use mm, cm, m or in)");
 }
 
 Result<Length> ParseLength(std::string_view text) {
@@ -45,8 +63,7 @@ Result<Length> ParseLength(std::string_view text) {
 }
 
 std::string FormatLength(Length length, LengthUnit unit, int decimals) {
-  return fmt::format("{:.{}f}{}", length.In(unit), decimals,
-                     unit == LengthUnit::kInch ? "in" : "mm");
+  return fmt::format("{:.{}f}{}", length.In(unit), decimals, LengthUnitSymbol(unit));
 }
 
 }  // namespace fdm

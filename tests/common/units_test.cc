@@ -24,9 +24,18 @@ TEST(Units, RefusesUnknownUnitsAndNonNumbers) {
   EXPECT_FALSE(ParseLength("mm"));
   EXPECT_FALSE(ParseLength("nanmm"));
   EXPECT_FALSE(ParseLength("infin"));
-  EXPECT_FALSE(ParseLengthUnit("cm"));
+  EXPECT_FALSE(ParseLengthUnit("km"));
   EXPECT_EQ(*ParseLengthUnit("in"), LengthUnit::kInch);
   EXPECT_EQ(*ParseLengthUnit("mm"), LengthUnit::kMillimetre);
+}
+
+TEST(Units, MetresAndCentimetresForScannedMeshes) {
+  EXPECT_EQ(*ParseLengthUnit("m"), LengthUnit::kMetre);
+  EXPECT_EQ(*ParseLengthUnit("cm"), LengthUnit::kCentimetre);
+  EXPECT_DOUBLE_EQ(ParseLength("0.1m")->mm(), 100.0);
+  EXPECT_DOUBLE_EQ(ParseLength("2.5cm")->mm(), 25.0);
+  EXPECT_EQ(FormatLength(Length::Mm(1500), LengthUnit::kMetre, 3), "1.500m");
+  EXPECT_EQ(FormatLength(Length::Mm(15), LengthUnit::kCentimetre, 1), "1.5cm");
 }
 
 TEST(Units, FormatsWithTheUnitWritten) {

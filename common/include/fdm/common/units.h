@@ -10,20 +10,32 @@
 
 namespace fdm {
 
-// A unit of length that a file or a flag may be expressed in.
-enum class LengthUnit { kMillimetre, kInch };
+// A unit of length that a file or a flag may be expressed in. Scanned meshes often come in metres,
+// some CAD exports in centimetres.
+enum class LengthUnit { kMillimetre, kInch, kCentimetre, kMetre };
 
 inline constexpr double kMillimetresPerInch = 25.4;
 
 // Millimetres in one `unit`.
 constexpr double MillimetresPer(LengthUnit unit) {
-  return unit == LengthUnit::kInch ? kMillimetresPerInch : 1.0;
+  switch (unit) {
+    case LengthUnit::kInch:
+      return kMillimetresPerInch;
+    case LengthUnit::kCentimetre:
+      return 10.0;
+    case LengthUnit::kMetre:
+      return 1000.0;
+    case LengthUnit::kMillimetre:
+      break;
+  }
+  return 1.0;
 }
 
-// "mm" or "in".
+// "mm", "in", "cm" or "m".
 std::string_view LengthUnitSymbol(LengthUnit unit);
 
-// Parses "mm" or "in" (also "millimetre(s)", "inch(es)"); anything else is an invalid argument.
+// Parses "mm", "in", "cm" or "m" (also "millimetre(s)", "inch(es)", "centimetre(s)",
+// "metre(s)" and the -er spellings); anything else is an invalid argument.
 Result<LengthUnit> ParseLengthUnit(std::string_view text);
 
 // A length, stored in millimetres. Construct with Mm() or In() so the unit is always visible.
