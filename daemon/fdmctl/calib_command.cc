@@ -22,8 +22,8 @@
 #include "fdm/calibdb/stored_flow_model.h"
 #include "fdm/calibdb/thickness_steps.h"
 #include "fdm/common/atomic_file.h"
-#include "fdm/common/json_writer.h"
 #include "fdm/common/input_file.h"
+#include "fdm/common/json_writer.h"
 
 namespace fdm::cli {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "args.h"
 #include "commands.h"
-#include "fdm/common/json_writer.h"
 #include "fdm/common/input_file.h"
+#include "fdm/common/json_writer.h"
 #include "fdm/hwlink/recorder.h"
 #include "fdm/hwlink/stream_decoder.h"
 
