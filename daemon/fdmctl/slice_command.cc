@@ -245,7 +245,8 @@ int RunSlice(const std::vector<std::string>& argv) {
   }
   Result<slicer::Build> build = slicer::LayOutBuild(std::move(parts), layout);
   if (!build) return Fail(build.error());
-  Result<slicer::SlabDecomposition> slabs = slicer::DecomposeIntoSlabs(build->mesh, *params, build->shell_part);
+  Result<slicer::SlabDecomposition> slabs =
+      slicer::DecomposeIntoSlabs(build->mesh, *params, build->shell_part);
   if (!slabs) return Fail(slabs.error());
   if (args->Has("explain")) PrintExplain(*slabs);
 
