@@ -7,9 +7,13 @@ get_filename_component(FDM_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models
                        ABSOLUTE)
 
 add_executable(common_test
+  common/status_test.cc
   common/units_test.cc
-  common/json_writer_test.cc)
-target_link_libraries(common_test PRIVATE fdm_common fdm_warnings GTest::gtest_main)
+  common/json_writer_test.cc
+  common/input_file_test.cc
+  common/utf8_test.cc
+  common/atomic_file_test.cc)
+target_link_libraries(common_test PRIVATE fdm_common fdm_warnings GTest::gtest_main Threads::Threads)
 gtest_discover_tests(common_test)
 
 add_executable(mesh_test

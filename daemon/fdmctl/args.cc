@@ -74,20 +74,27 @@ std::string FormatFlags(const std::vector<FlagSpec>& flags) {
 }
 
 int ExitCodeFor(const Status& status) {
+  // The one table from status codes to exit codes. Code that reports a wrong flag or flag value
+  // returns InvalidArgument; code that reports malformed or out-of-range input data returns
+  // DataError or OutOfRange.
   switch (status.code()) {
     case StatusCode::kOk:
       return kExitOk;
     case StatusCode::kInvalidArgument:
       return kExitUsage;
     case StatusCode::kDataError:
+    case StatusCode::kOutOfRange:
       return kExitDataErr;
     case StatusCode::kNotFound:
       return kExitNoInput;
     case StatusCode::kIoError:
       return kExitIoErr;
-    default:
+    case StatusCode::kFailedPrecondition:
+    case StatusCode::kUnavailable:
+    case StatusCode::kInternal:
       return kExitFailure;
   }
+  return kExitFailure;
 }
 
 }  // namespace fdm::cli

@@ -87,8 +87,7 @@ int RunInfo(const std::vector<std::string>& argv) {
     Result<mesh::PreparedMesh> part = mesh::LoadMesh(path, options);
     if (!part) {
       std::fprintf(stderr, "fdmctl info: %s\n", part.error().message().c_str());
-      int code =
-          part.error().code() == StatusCode::kIoError ? kExitNoInput : ExitCodeFor(part.error());
+      const int code = ExitCodeFor(part.error());
       if (exit_code == kExitOk) exit_code = code;
       if (json) {
         out.BeginObject().Member("source", path).Member("error", part.error().message());

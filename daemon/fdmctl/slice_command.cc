@@ -230,10 +230,7 @@ int RunSlice(const std::vector<std::string>& argv) {
   std::vector<slicer::PartPlacement> parts;
   for (size_t i = 0; i < files.size(); ++i) {
     Result<mesh::PreparedMesh> part = mesh::LoadMesh(files[i], load);
-    if (!part) {
-      Status st = part.error();
-      return st.code() == StatusCode::kIoError ? (Fail(st), kExitNoInput) : Fail(st);
-    }
+    if (!part) return Fail(part.error());
     if (!part->watertight()) {
       std::fprintf(stderr, "fdmctl slice: warning: %s is not watertight (%llu open edges)%s\n",
                    files[i].c_str(), static_cast<unsigned long long>(part->report.open_edges),

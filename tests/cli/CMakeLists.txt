@@ -2,3 +2,6 @@
 add_test(NAME fdmctl_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_cli_test.sh $<TARGET_FILE:fdmctl>
                  ${FDM_SHARED_MODELS})
+# Bad, endless, changing and oddly named input, and exit codes by meaning.
+add_test(NAME fdmctl_bad_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_bad_input_test.sh $<TARGET_FILE:fdmctl>)

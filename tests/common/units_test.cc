@@ -34,12 +34,5 @@ TEST(Units, FormatsWithTheUnitWritten) {
   EXPECT_EQ(FormatLength(Length::In(1), LengthUnit::kMillimetre, 2), "25.40mm");
 }
 
-TEST(Status, CarriesContext) {
-  Status s = Status::DataError("bad facet").WithContext("part.stl");
-  EXPECT_EQ(s.message(), "part.stl: bad facet");
-  EXPECT_EQ(s.ToString(), "data error: part.stl: bad facet");
-  EXPECT_TRUE(Status::Ok().WithContext("x").ok());
-}
-
 }  // namespace
 }  // namespace fdm

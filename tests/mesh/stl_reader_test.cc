@@ -254,10 +254,11 @@ TEST(StlReader, MissingFileIsNotFound) {
   EXPECT_CONTAINS(r.error().message(), "/nonexistent/part.stl");
 }
 
-TEST(StlReader, DirectoryIsAnIoError) {
+TEST(StlReader, ADirectoryIsNotFound) {
   Result<StlFile> r = ReadStlFile("/");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code(), StatusCode::kIoError);
+  EXPECT_EQ(r.error().code(), StatusCode::kNotFound);
+  EXPECT_CONTAINS(r.error().message(), "/: is a directory");
 }
 
 TEST(StlReader, ReadsFilesFromDisk) {
@@ -267,6 +268,13 @@ TEST(StlReader, ReadsFilesFromDisk) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->soup.facet_count(), 4u);
   EXPECT_EQ(r->info.file_bytes, std::strlen(kTetra));
+}
+
+TEST(StlReader, AnEndlessDeviceIsRefusedAfterItsHeader) {
+  Result<StlFile> r = ReadStlFile("/dev/zero");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
+  EXPECT_CONTAINS(r.error().message(), "/dev/zero: binary STL header declares 0 facets");
 }
 
 }  // namespace

@@ -5,8 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <optional>
+#include <span>
 
 #include "fdm/common/input_file.h"
+#include "fdm/common/utf8.h"
 
 namespace fdm::mesh {
 namespace {
@@ -297,6 +300,74 @@ class AsciiParser {
   int line_ = 1;
 };
 
+// The bytes of one STL input: a regular file read whole, or a pipe or device read in pieces.
+struct StlInput {
+  std::optional<InputFile> file;
+  std::string streamed;
+  std::string_view bytes() const { return file ? file->bytes() : std::string_view(streamed); }
+};
+
+// Reads from `in` until `bytes` holds `want` bytes or the input ends.
+Status ReadUpTo(InputStream& in, std::string& bytes, uint64_t want) {
+  constexpr size_t kPiece = size_t{1} << 20;
+  while (bytes.size() < want) {
+    const size_t old = bytes.size();
+    bytes.resize(old + static_cast<size_t>(std::min<uint64_t>(kPiece, want - old)));
+    Result<size_t> n = in.Read(std::span<char>(bytes.data() + old, bytes.size() - old));
+    if (!n) {
+      bytes.resize(old);
+      return n.error();
+    }
+    bytes.resize(old + *n);
+    if (*n == 0) break;
+  }
+  return Status::Ok();
+}
+
+// A pipe or a device has no size to check a binary header against, and may never end
+// (/dev/zero): its first bytes decide. Text that starts with "solid" is read to its end (within
+// the limit); anything else must be a binary header whose facet count fits the limit, and
+// exactly that many facets are read, so an endless input is refused after its first 85 bytes.
+Result<std::string> ReadStlStream(InputStream& in) {
+  std::string bytes;
+  FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kBinaryPreambleBytes));
+  if (bytes.size() < kBinaryPreambleBytes ||
+      (StartsWithSolid(SkipUtf8Bom(bytes)) && !HasControlBytes(bytes))) {
+    FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kMeshInputLimitBytes + 1));
+    return bytes;
+  }
+  uint32_t count = 0;
+  std::memcpy(&count, bytes.data() + kBinaryHeaderBytes, sizeof count);
+  const uint64_t expected = kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes;
+  const std::string declared = in.path() + ": binary STL header declares " + std::to_string(count) +
+                               " facets (" + std::to_string(expected) + " bytes)";
+  if (expected > kMeshInputLimitBytes) {
+    return Status::OutOfRange(declared + ", more than the limit of " +
+                              DescribeByteCount(kMeshInputLimitBytes) + " for a mesh");
+  }
+  bytes.reserve(static_cast<size_t>(expected));
+  FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, expected + 1));
+  if (bytes.size() > expected) {
+    return Status::DataError(declared +
+                             ", but the input goes on past them: it is not an STL file, or its "
+                             "facet count is wrong");
+  }
+  return bytes;  // a short input is reported as truncated by ReadBinary
+}
+
+Result<StlInput> ReadStlInput(const std::string& path) {
+  StlInput input;
+  {
+    FDM_ASSIGN_OR_RETURN(InputStream in, InputStream::Open(path, kMeshInputLimitBytes));
+    if (!in.regular_file()) {
+      FDM_ASSIGN_OR_RETURN(input.streamed, ReadStlStream(in));
+      return input;
+    }
+  }
+  FDM_ASSIGN_OR_RETURN(input.file, InputFile::Read(path, kMeshInputLimitBytes));
+  return input;
+}
+
 // Collects facets into a soup.
 class SoupSink : public FacetSink {
  public:
@@ -361,25 +432,21 @@ Result<StlReadInfo> ReadStlBytes(std::string_view bytes, std::string_view name,
 
 Result<StlReadInfo> ReadStlFile(const std::string& path, const StlReadOptions& options,
                                 FacetSink& sink) {
-  Result<InputFile> mapped = InputFile::Read(path, kMeshInputLimitBytes);
-  if (!mapped) return mapped.error();
-  return ReadStlBytes(mapped->bytes(), path, options, sink);
+  FDM_ASSIGN_OR_RETURN(StlInput input, ReadStlInput(path));
+  return ReadStlBytes(input.bytes(), path, options, sink);
 }
 
 Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
                              const StlReadOptions& options) {
   StlFile file;
   SoupSink sink(file.soup);
-  Result<StlReadInfo> info = ReadStlBytes(bytes, name, options, sink);
-  if (!info) return info.error();
-  file.info = std::move(*info);
+  FDM_ASSIGN_OR_RETURN(file.info, ReadStlBytes(bytes, name, options, sink));
   return file;
 }
 
 Result<StlFile> ReadStlFile(const std::string& path, const StlReadOptions& options) {
-  Result<InputFile> mapped = InputFile::Read(path, kMeshInputLimitBytes);
-  if (!mapped) return mapped.error();
-  return ReadStlBytes(mapped->bytes(), path, options);
+  FDM_ASSIGN_OR_RETURN(StlInput input, ReadStlInput(path));
+  return ReadStlBytes(input.bytes(), path, options);
 }
 
 }  // namespace fdm::mesh

@@ -73,6 +73,8 @@ class InputStream {
   // Bytes returned so far.
   uint64_t offset() const { return offset_; }
   const std::string& path() const { return path_; }
+  // True for a regular file (its size is known at open), false for a pipe or a device.
+  bool regular_file() const { return regular_; }
 
  private:
   InputStream() = default;

@@ -6,9 +6,13 @@
 // keywords and numbers in scientific notation. Stated facet normals are only checked against the
 // winding (and counted when they disagree); the winding is what counts.
 //
-// Errors are Status::DataError (or IoError / NotFound for the file itself) with a message that
-// names the file and the line (ASCII) or facet and byte offset (binary) and what is wrong.
-// Regular files are memory-mapped, not copied, so a large file is in memory once.
+// Errors are Status::DataError with a message that names the file and the line (ASCII) or facet
+// and byte offset (binary) and what is wrong; NotFound when the file cannot be opened or read,
+// OutOfRange when it is larger than kMeshInputLimitBytes (fdm/common/input_file.h).
+// Files are read through InputFile (copied into memory, never mapped), so a file truncated or
+// rewritten while it is read gives an error or a consistent read, never a signal. A pipe or a
+// device is read in pieces: text starting with "solid" to its end, anything else only as far as
+// its binary header's facet count says, so an endless input (/dev/zero) is refused at once.
 //
 // Thread-safety: the functions are reentrant.
 #pragma once

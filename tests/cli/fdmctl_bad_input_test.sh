@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# fdmctl given bad, endless, changing or oddly named input: it ends promptly with the exit code of
+# the table in args.h and a message naming the problem, and never dies of a signal.
+# Usage: fdmctl_bad_input_test.sh FDMCTL
+set -u
+fdmctl=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+source "$(dirname "$0")/cli_test_lib.sh"
+
+# Endless input: refused after its first bytes, not after reading the 4 GiB limit.
+expect 65 "info /dev/zero ends promptly" -- timeout 10 "$fdmctl" info /dev/zero
+contains "/dev/zero: binary STL header declares 0 facets"
+contains "goes on past them"
+expect 65 "slice /dev/zero ends promptly" -- timeout 10 "$fdmctl" slice /dev/zero
+contains "/dev/zero: binary STL header declares 0 facets"
+expect 65 "a piped header declaring more facets than the limit" -- timeout 10 bash -c \
+  "{ head -c 80 /dev/zero; printf '\\xff\\xff\\xff\\xff'; cat /dev/zero; } | '$fdmctl' info /dev/stdin"
+contains "declares 4294967295 facets (214748364834 bytes), more than the limit of 4 GiB"
+# Piped STL, binary and ASCII, reads like the file itself.
+expect 0 "generate sphere" -- "$fdmctl" generate sphere --facets 2000 --out "$tmp/s.stl"
+expect 0 "generate ASCII block" -- "$fdmctl" generate block --ascii --out "$tmp/b.stl"
+expect 0 "piped binary STL" -- bash -c "cat '$tmp/s.stl' | '$fdmctl' info /dev/stdin"
+contains "binary STL"
+contains "watertight yes"
+expect 0 "piped ASCII STL" -- bash -c "cat '$tmp/b.stl' | '$fdmctl' info /dev/stdin"
+contains "ascii STL"
+contains "12 read"
+head -c 1000 "$tmp/s.stl" > "$tmp/short.stl"
+expect 65 "piped truncated binary STL" -- bash -c "cat '$tmp/short.stl' | '$fdmctl' info /dev/stdin"
+contains "truncated"
+
+echo "fdmctl bad input: $passes passed, $failures failed"
+[[ $failures -eq 0 ]]
