@@ -31,5 +31,30 @@ head -c 1000 "$tmp/s.stl" > "$tmp/short.stl"
 expect 65 "piped truncated binary STL" -- bash -c "cat '$tmp/short.stl' | '$fdmctl' info /dev/stdin"
 contains "truncated"
 
+# A file truncated or overwritten while it is read: an error naming the problem (65) or a
+# consistent read (0), never a signal (a mapped file that shrinks raises SIGBUS).
+expect 0 "generate a large sphere" -- "$fdmctl" generate sphere --size 50mm --facets 2000000 \
+  --out "$tmp/large.stl"
+for change in "truncate -s 1000" "dd if=/dev/zero bs=1M count=8 conv=notrunc status=none of="; do
+  for delay in 0 0.02 0.05 0.1 0.2 0.4; do
+    cp "$tmp/large.stl" "$tmp/changing.stl"
+    "$fdmctl" info "$tmp/changing.stl" > "$tmp/changing.out" 2>&1 &
+    reader=$!
+    sleep "$delay"
+    if [[ $change == truncate* ]]; then $change "$tmp/changing.stl"; else ${change}"$tmp/changing.stl"; fi
+    wait "$reader"
+    code=$?
+    out=$(cat "$tmp/changing.out")
+    if [[ $code -eq 0 ]]; then
+      contains "2002224 facets"
+    elif [[ $code -eq 65 ]]; then
+      contains "$tmp/changing.stl: "
+    else
+      echo "FAIL: '$change' after ${delay}s while info reads: exit $code (wanted 0 or 65)"
+      echo "$out" | head -5; failures=$((failures + 1))
+    fi
+  done
+done
+
 echo "fdmctl bad input: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]

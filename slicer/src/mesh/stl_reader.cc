@@ -5,7 +5,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <optional>
 #include <span>
 
 #include "fdm/common/input_file.h"
@@ -93,39 +92,73 @@ Vec3 LoadVec3(const char* p, double scale) {
   return Vec3{LoadFloat(p) * scale, LoadFloat(p + 4) * scale, LoadFloat(p + 8) * scale};
 }
 
+uint32_t DeclaredFacets(std::string_view preamble) {
+  uint32_t count = 0;
+  std::memcpy(&count, preamble.data() + kBinaryHeaderBytes, sizeof count);
+  return count;
+}
+
+uint64_t BinaryBytesFor(uint32_t count) {
+  return kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes;
+}
+
+Status BinarySizeMismatch(std::string_view name, uint32_t count, uint64_t size) {
+  const uint64_t room =
+      size > kBinaryPreambleBytes ? (size - kBinaryPreambleBytes) / kBinaryFacetBytes : 0;
+  return Status::DataError(std::string(name) + ": binary STL header declares " +
+                           std::to_string(count) + " facets, which need " +
+                           std::to_string(BinaryBytesFor(count)) + " bytes, but the file has " +
+                           std::to_string(size) + " bytes (room for " + std::to_string(room) +
+                           " whole facets): the file is truncated or its facet count is wrong");
+}
+
+// Decodes the facets of a binary STL whose preamble was checked, in as many pieces as the caller
+// has them.
+class BinaryDecoder {
+ public:
+  BinaryDecoder(std::string_view preamble, std::string_view name, double scale, StlReadInfo& info,
+                FacetSink& sink)
+      : name_(name), scale_(scale), info_(info), sink_(sink) {
+    info.format = StlFormat::kBinary;
+    std::string header = HeaderText(preamble.substr(0, kBinaryHeaderBytes));
+    if (!header.empty()) info.solid_names.push_back(header);
+    sink.Reserve(DeclaredFacets(preamble));
+  }
+
+  // Decodes the `count` whole facets at `p`, the next ones of the file.
+  Status Decode(const char* p, size_t count) {
+    for (size_t k = 0; k < count; ++k, ++index_, p += kBinaryFacetBytes) {
+      Vec3 normal = LoadVec3(p, 1.0);
+      Vec3 a = LoadVec3(p + 12, scale_);
+      Vec3 b = LoadVec3(p + 24, scale_);
+      Vec3 c = LoadVec3(p + 36, scale_);
+      if (!IsFinite(a) || !IsFinite(b) || !IsFinite(c)) {
+        return Status::DataError(std::string(name_) + ": facet " + std::to_string(index_ + 1) +
+                                 " (byte " + std::to_string(BinaryBytesFor(index_)) +
+                                 ") has a vertex coordinate that is not a finite number");
+      }
+      CheckStatedNormal(normal, a, b, c, info_, [&] {
+        return std::string(name_) + ": facet " + std::to_string(index_ + 1);
+      });
+      sink_.AddFacet(a, b, c);
+    }
+    return Status::Ok();
+  }
+
+ private:
+  std::string_view name_;
+  double scale_;
+  StlReadInfo& info_;
+  FacetSink& sink_;
+  uint32_t index_ = 0;
+};
+
 Status ReadBinary(std::string_view bytes, std::string_view name, double scale, StlReadInfo& info,
                   FacetSink& sink) {
-  uint32_t count = 0;
-  std::memcpy(&count, bytes.data() + kBinaryHeaderBytes, sizeof count);
-  uint64_t expected = kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes;
-  if (expected != bytes.size()) {
-    uint64_t room = (bytes.size() - kBinaryPreambleBytes) / kBinaryFacetBytes;
-    return Status::DataError(
-        std::string(name) + ": binary STL header declares " + std::to_string(count) +
-        " facets, which need " + std::to_string(expected) + " bytes, but the file has " +
-        std::to_string(bytes.size()) + " bytes (room for " + std::to_string(room) +
-        " whole facets): the file is truncated or its facet count is wrong");
-  }
-  info.format = StlFormat::kBinary;
-  std::string header = HeaderText(bytes.substr(0, kBinaryHeaderBytes));
-  if (!header.empty()) info.solid_names.push_back(header);
-  sink.Reserve(count);
-  const char* p = bytes.data() + kBinaryPreambleBytes;
-  for (uint32_t i = 0; i < count; ++i, p += kBinaryFacetBytes) {
-    Vec3 normal = LoadVec3(p, 1.0);
-    Vec3 a = LoadVec3(p + 12, scale);
-    Vec3 b = LoadVec3(p + 24, scale);
-    Vec3 c = LoadVec3(p + 36, scale);
-    if (!IsFinite(a) || !IsFinite(b) || !IsFinite(c)) {
-      return Status::DataError(std::string(name) + ": facet " + std::to_string(i + 1) + " (byte " +
-                               std::to_string(p - bytes.data()) +
-                               ") has a vertex coordinate that is not a finite number");
-    }
-    CheckStatedNormal(normal, a, b, c, info,
-                      [&] { return std::string(name) + ": facet " + std::to_string(i + 1); });
-    sink.AddFacet(a, b, c);
-  }
-  return Status::Ok();
+  const uint32_t count = DeclaredFacets(bytes);
+  if (BinaryBytesFor(count) != bytes.size()) return BinarySizeMismatch(name, count, bytes.size());
+  return BinaryDecoder(bytes, name, scale, info, sink)
+      .Decode(bytes.data() + kBinaryPreambleBytes, count);
 }
 
 // A hand-written tokenizer for ASCII STL: whitespace-separated words, with line numbers.
@@ -300,12 +333,13 @@ class AsciiParser {
   int line_ = 1;
 };
 
-// The bytes of one STL input: a regular file read whole, or a pipe or device read in pieces.
-struct StlInput {
-  std::optional<InputFile> file;
-  std::string streamed;
-  std::string_view bytes() const { return file ? file->bytes() : std::string_view(streamed); }
-};
+// How much of an input decides its format: HasControlBytes looks at this many bytes.
+constexpr size_t kDetectionBytes = 4096;
+
+// Text that starts with "solid" (after a byte-order mark), without control bytes.
+bool LooksLikeAsciiStl(std::string_view head) {
+  return StartsWithSolid(SkipUtf8Bom(head)) && !HasControlBytes(head);
+}
 
 // Reads from `in` until `bytes` holds `want` bytes or the input ends.
 Status ReadUpTo(InputStream& in, std::string& bytes, uint64_t want) {
@@ -314,58 +348,49 @@ Status ReadUpTo(InputStream& in, std::string& bytes, uint64_t want) {
     const size_t old = bytes.size();
     bytes.resize(old + static_cast<size_t>(std::min<uint64_t>(kPiece, want - old)));
     Result<size_t> n = in.Read(std::span<char>(bytes.data() + old, bytes.size() - old));
-    if (!n) {
-      bytes.resize(old);
-      return n.error();
-    }
-    bytes.resize(old + *n);
+    bytes.resize(old + (n ? *n : 0));
+    FDM_RETURN_IF_ERROR(n);
     if (*n == 0) break;
   }
   return Status::Ok();
 }
 
-// A pipe or a device has no size to check a binary header against, and may never end
-// (/dev/zero): its first bytes decide. Text that starts with "solid" is read to its end (within
-// the limit); anything else must be a binary header whose facet count fits the limit, and
-// exactly that many facets are read, so an endless input is refused after its first 85 bytes.
-Result<std::string> ReadStlStream(InputStream& in) {
-  std::string bytes;
-  FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kBinaryPreambleBytes));
-  if (bytes.size() < kBinaryPreambleBytes ||
-      (StartsWithSolid(SkipUtf8Bom(bytes)) && !HasControlBytes(bytes))) {
-    FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kMeshInputLimitBytes + 1));
-    return bytes;
-  }
-  uint32_t count = 0;
-  std::memcpy(&count, bytes.data() + kBinaryHeaderBytes, sizeof count);
-  const uint64_t expected = kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes;
-  const std::string declared = in.path() + ": binary STL header declares " + std::to_string(count) +
-                               " facets (" + std::to_string(expected) + " bytes)";
-  if (expected > kMeshInputLimitBytes) {
-    return Status::OutOfRange(declared + ", more than the limit of " +
-                              DescribeByteCount(kMeshInputLimitBytes) + " for a mesh");
-  }
-  bytes.reserve(static_cast<size_t>(expected));
-  FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, expected + 1));
-  if (bytes.size() > expected) {
-    return Status::DataError(declared +
-                             ", but the input goes on past them: it is not an STL file, or its "
-                             "facet count is wrong");
-  }
-  return bytes;  // a short input is reported as truncated by ReadBinary
-}
-
-Result<StlInput> ReadStlInput(const std::string& path) {
-  StlInput input;
-  {
-    FDM_ASSIGN_OR_RETURN(InputStream in, InputStream::Open(path, kMeshInputLimitBytes));
-    if (!in.regular_file()) {
-      FDM_ASSIGN_OR_RETURN(input.streamed, ReadStlStream(in));
-      return input;
+// Feeds the `count` facets of a binary STL to `decoder` as they are read: `buffer` holds what
+// was read so far (the preamble first). Then the input must end: a regular file that changed is
+// refused by InputStream, a stream with more bytes than declared here.
+Status StreamBinaryFacets(InputStream& in, std::string buffer, uint32_t count,
+                          BinaryDecoder& decoder) {
+  constexpr size_t kPieceFacets = 20000;  // about 1 MiB
+  const uint64_t expected = BinaryBytesFor(count);
+  size_t begin = kBinaryPreambleBytes;  // the first byte in `buffer` not decoded yet
+  uint64_t decoded = 0;
+  buffer.reserve(kBinaryPreambleBytes + kPieceFacets * kBinaryFacetBytes + 1);
+  for (;;) {
+    const size_t whole =
+        std::min<uint64_t>((buffer.size() - begin) / kBinaryFacetBytes, count - decoded);
+    FDM_RETURN_IF_ERROR(decoder.Decode(buffer.data() + begin, whole));
+    decoded += whole;
+    begin += whole * kBinaryFacetBytes;
+    buffer.erase(0, begin);
+    begin = 0;
+    const uint64_t read = in.offset() - buffer.size();  // bytes decoded, with the preamble
+    if (decoded == count && !buffer.empty()) break;     // more than the header declares
+    const size_t room = static_cast<size_t>(
+        std::min<uint64_t>(kPieceFacets * kBinaryFacetBytes, expected - read - buffer.size() + 1));
+    const size_t old = buffer.size();
+    buffer.resize(old + room);
+    Result<size_t> n = in.Read(std::span<char>(buffer.data() + old, room));
+    buffer.resize(old + (n ? *n : 0));
+    FDM_RETURN_IF_ERROR(n);
+    if (*n == 0) {
+      if (decoded == count) return Status::Ok();
+      return BinarySizeMismatch(in.path(), count, in.offset());
     }
   }
-  FDM_ASSIGN_OR_RETURN(input.file, InputFile::Read(path, kMeshInputLimitBytes));
-  return input;
+  return Status::DataError(in.path() + ": binary STL header declares " + std::to_string(count) +
+                           " facets (" + std::to_string(expected) +
+                           " bytes), but the input goes on past them: it is not an STL file, "
+                           "or its facet count is wrong");
 }
 
 // Collects facets into a soup.
@@ -432,8 +457,39 @@ Result<StlReadInfo> ReadStlBytes(std::string_view bytes, std::string_view name,
 
 Result<StlReadInfo> ReadStlFile(const std::string& path, const StlReadOptions& options,
                                 FacetSink& sink) {
-  FDM_ASSIGN_OR_RETURN(StlInput input, ReadStlInput(path));
-  return ReadStlBytes(input.bytes(), path, options, sink);
+  FDM_ASSIGN_OR_RETURN(InputStream in, InputStream::Open(path, kMeshInputLimitBytes));
+  const bool sized = in.regular_file();  // a pipe or a device has no size
+  const uint64_t size = in.size_at_open();
+  std::string bytes;
+  if (sized) bytes.reserve(static_cast<size_t>(std::min<uint64_t>(size, kDetectionBytes)));
+  FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kDetectionBytes));
+  const bool whole = bytes.size() < kDetectionBytes;  // the input ended within its first bytes
+  if (!whole && !LooksLikeAsciiStl(bytes)) {
+    // Binary: its facets are decoded as they are read, a piece at a time, so the file is never
+    // in memory whole. A pipe or device has no size to check the count against: exactly the
+    // declared facets are read, and an input that goes on past them (/dev/zero) is refused.
+    const uint32_t count = DeclaredFacets(bytes);
+    const uint64_t expected = BinaryBytesFor(count);
+    if (sized && size != expected) return BinarySizeMismatch(path, count, size);
+    if (expected > kMeshInputLimitBytes) {
+      return Status::OutOfRange(path + ": binary STL header declares " + std::to_string(count) +
+                                " facets (" + std::to_string(expected) +
+                                " bytes), more than the limit of " +
+                                DescribeByteCount(kMeshInputLimitBytes) + " for a mesh");
+    }
+    StlReadInfo info;
+    info.units = options.units;
+    info.file_bytes = expected;
+    BinaryDecoder decoder(bytes, path, MillimetresPer(options.units), info, sink);
+    FDM_RETURN_IF_ERROR(StreamBinaryFacets(in, std::move(bytes), count, decoder));
+    return info;
+  }
+  // Text (or a short input): the parser wants it whole.
+  if (!whole) {
+    if (sized) bytes.reserve(static_cast<size_t>(size) + 1);
+    FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kMeshInputLimitBytes + 1));
+  }
+  return ReadStlBytes(bytes, path, options, sink);
 }
 
 Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
@@ -445,8 +501,10 @@ Result<StlFile> ReadStlBytes(std::string_view bytes, std::string_view name,
 }
 
 Result<StlFile> ReadStlFile(const std::string& path, const StlReadOptions& options) {
-  FDM_ASSIGN_OR_RETURN(StlInput input, ReadStlInput(path));
-  return ReadStlBytes(input.bytes(), path, options);
+  StlFile file;
+  SoupSink sink(file.soup);
+  FDM_ASSIGN_OR_RETURN(file.info, ReadStlFile(path, options, sink));
+  return file;
 }
 
 }  // namespace fdm::mesh

@@ -75,6 +75,8 @@ class InputStream {
   const std::string& path() const { return path_; }
   // True for a regular file (its size is known at open), false for a pipe or a device.
   bool regular_file() const { return regular_; }
+  // A regular file's size when it was opened (0 for a pipe or a device).
+  uint64_t size_at_open() const { return static_cast<uint64_t>(size_at_open_); }
 
  private:
   InputStream() = default;
