@@ -31,6 +31,12 @@ head -c 1000 "$tmp/s.stl" > "$tmp/short.stl"
 expect 65 "piped truncated binary STL" -- bash -c "cat '$tmp/short.stl' | '$fdmctl' info /dev/stdin"
 contains "truncated"
 
+# A UTF-8 byte-order mark before 'solid' and a DOS ^Z after 'endsolid' are accepted.
+{ printf '\xef\xbb\xbf'; cat "$tmp/b.stl"; printf '\x1a'; } > "$tmp/bom.stl"
+expect 0 "ASCII STL with a byte-order mark and a final ^Z" -- "$fdmctl" info "$tmp/bom.stl"
+contains "ascii STL"
+contains "12 read"
+
 # A file truncated or overwritten while it is read: an error naming the problem (65) or a
 # consistent read (0), never a signal (a mapped file that shrinks raises SIGBUS).
 expect 0 "generate a large sphere" -- "$fdmctl" generate sphere --size 50mm --facets 2000000 \

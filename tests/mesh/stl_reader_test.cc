@@ -277,5 +277,80 @@ TEST(StlReader, AnEndlessDeviceIsRefusedAfterItsHeader) {
   EXPECT_CONTAINS(r.error().message(), "/dev/zero: binary STL header declares 0 facets");
 }
 
+TEST(StlReader, AsciiAfterAByteOrderMarkIsAscii) {
+  Result<StlFile> r = ReadStlBytes(std::string("\xEF\xBB\xBF") + kTetra, "bom.stl");
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->info.format, StlFormat::kAscii);
+  EXPECT_EQ(r->soup.facet_count(), 4u);
+  ASSERT_EQ(r->info.solid_names.size(), 1u);
+  EXPECT_EQ(r->info.solid_names[0], "tetra");
+}
+
+TEST(StlReader, AByteOrderMarkKeepsLineNumbers) {
+  std::string m = ErrorOf(std::string("\xEF\xBB\xBF") + Replace(kTetra, "0.577 0.577", "x y"));
+  EXPECT_CONTAINS(m, "part.stl:23: expected a number for the facet normal, found 'x'");
+}
+
+TEST(StlReader, AsciiEndingInControlZIsAccepted) {
+  for (std::string end : {"\x1A", "\r\n\x1A", "\x1A\x1A", "\x1A\n"}) {
+    Result<StlFile> r = ReadStlBytes(kTetra + end, "dos.stl");
+    ASSERT_TRUE(r) << r.error().message();
+    EXPECT_EQ(r->info.format, StlFormat::kAscii);
+    EXPECT_EQ(r->soup.facet_count(), 4u);
+    EXPECT_TRUE(r->info.warnings.empty());
+  }
+}
+
+TEST(StlReader, ControlZInsideTheTextIsStillAnError) {
+  std::string text = Replace(kTetra, "endloop\nendfacet\nfacet normal -1",
+                             "endloop\nendfacet\n\x1A"
+                             "facet normal -1");
+  EXPECT_FALSE(ReadStlBytes(text, "part.stl"));
+}
+
+class StlFileOnDisk : public ::testing::Test {
+ protected:
+  void TearDown() override { std::remove(path_.c_str()); }
+  const std::string& Write(const std::string& bytes) {
+    std::ofstream(path_, std::ios::binary) << bytes;
+    return path_;
+  }
+  std::string path_ = testing::UniqueTempPath("reader_on_disk.stl");
+};
+
+// Large files take the reader's streaming path; they read as the same bytes in memory do.
+TEST_F(StlFileOnDisk, LargeFilesReadAsTheirBytesDo) {
+  Mesh sphere = MakeSphere({0, 0, 0}, 8, 60'000);
+  std::string ascii = "\xEF\xBB\xBF" + StlBytes(sphere, {StlFormat::kAscii}) + "\x1A";
+  for (const std::string& bytes : {StlBytes(sphere), ascii}) {
+    Result<StlFile> from_disk = ReadStlFile(Write(bytes));
+    Result<StlFile> from_memory = ReadStlBytes(bytes, path_);
+    ASSERT_TRUE(from_disk) << from_disk.error().message();
+    ASSERT_TRUE(from_memory) << from_memory.error().message();
+    EXPECT_EQ(from_disk->info.format, from_memory->info.format);
+    EXPECT_EQ(from_disk->info.file_bytes, bytes.size());
+    EXPECT_EQ(from_disk->soup.corners, from_memory->soup.corners);
+  }
+}
+
+TEST_F(StlFileOnDisk, NonFiniteCoordinateFarIntoALargeFileNamesItsFacet) {
+  std::string bytes = StlBytes(MakeSphere({0, 0, 0}, 8, 60'000));
+  float inf = INFINITY;
+  std::memcpy(bytes.data() + 84 + 50 * 45'000 + 24, &inf, 4);
+  Result<StlFile> r = ReadStlFile(Write(bytes));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
+  EXPECT_CONTAINS(r.error().message(), "facet 45001 (byte 2250084)");
+}
+
+TEST_F(StlFileOnDisk, LargeFileWhoseCountDisagreesWithItsSize) {
+  std::string bytes = StlBytes(MakeSphere({0, 0, 0}, 8, 60'000));
+  bytes += "trailing";
+  Result<StlFile> r = ReadStlFile(Write(bytes));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
+  EXPECT_CONTAINS(r.error().message(), "but the file has " + std::to_string(bytes.size()));
+}
+
 }  // namespace
 }  // namespace fdm::mesh

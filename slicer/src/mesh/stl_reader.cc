@@ -53,13 +53,30 @@ void CheckStatedNormal(Vec3 stated, Vec3 a, Vec3 b, Vec3 c, StlReadInfo& info, W
   }
 }
 
+// Control bytes other than white space in the first 4096 bytes: binary data. ^Z (0x1A) does not
+// count: DOS tools end text files with it.
 bool HasControlBytes(std::string_view bytes) {
   size_t n = std::min<size_t>(bytes.size(), 4096);
   for (size_t i = 0; i < n; ++i) {
     auto c = static_cast<unsigned char>(bytes[i]);
+    if (c == 0x1a) continue;
     if (c < 0x09 || (c > 0x0d && c < 0x20) || c == 0x7f) return true;
   }
   return false;
+}
+
+// The text an ASCII parser reads: without a leading UTF-8 byte-order mark, and without the ^Z
+// (and the white space around it) that DOS tools append, as other STL readers accept them.
+std::string_view AsciiText(std::string_view bytes) {
+  std::string_view text = SkipUtf8Bom(bytes);
+  size_t end = text.size();
+  bool control_z = false;
+  while (end > 0 &&
+         (text[end - 1] == '\x1a' || std::isspace(static_cast<unsigned char>(text[end - 1])))) {
+    control_z = control_z || text[end - 1] == '\x1a';
+    --end;
+  }
+  return control_z ? text.substr(0, end) : text;
 }
 
 bool StartsWithSolid(std::string_view bytes) {
@@ -424,10 +441,10 @@ Result<StlReadInfo> ReadStlBytes(std::string_view bytes, std::string_view name,
     std::memcpy(&count, bytes.data() + kBinaryHeaderBytes, sizeof count);
     count_matches = kBinaryPreambleBytes + uint64_t{count} * kBinaryFacetBytes == bytes.size();
   }
-  const bool text_solid = StartsWithSolid(bytes) && !HasControlBytes(bytes);
+  const bool text_solid = LooksLikeAsciiStl(bytes);
   if (text_solid && !count_matches) {
     info.format = StlFormat::kAscii;
-    FDM_RETURN_IF_ERROR(AsciiParser(bytes, name, scale, info, sink).Parse());
+    FDM_RETURN_IF_ERROR(AsciiParser(AsciiText(bytes), name, scale, info, sink).Parse());
     return info;
   }
   if (bytes.size() < kBinaryPreambleBytes) {
@@ -443,7 +460,7 @@ Result<StlReadInfo> ReadStlBytes(std::string_view bytes, std::string_view name,
     StlReadInfo ascii_info = info;
     ascii_info.format = StlFormat::kAscii;
     SoupSink scratch(ascii.soup);
-    if (AsciiParser(bytes, name, scale, ascii_info, scratch).Parse().ok()) {
+    if (AsciiParser(AsciiText(bytes), name, scale, ascii_info, scratch).Parse().ok()) {
       sink.Reserve(ascii.soup.facet_count());
       for (size_t i = 0; i < ascii.soup.corners.size(); i += 3) {
         sink.AddFacet(ascii.soup.corners[i], ascii.soup.corners[i + 1], ascii.soup.corners[i + 2]);
