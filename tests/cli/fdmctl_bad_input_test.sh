@@ -37,6 +37,17 @@ expect 0 "ASCII STL with a byte-order mark and a final ^Z" -- "$fdmctl" info "$t
 contains "ascii STL"
 contains "12 read"
 
+# --json is valid UTF-8 whatever the bytes of a file name or a solid name: ill-formed sequences
+# become U+FFFD.
+odd=$tmp/part$'\xfc'.stl
+sed $'s/^solid block/solid bl\xfcck/' "$tmp/b.stl" > "$odd"
+expect_stdout 0 "info --json of an oddly named file" -- "$fdmctl" info --json "$odd"
+json_ok "d['parts'][0]['source'].endswith('part\ufffd.stl') and d['parts'][0]['solid_names'] == ['bl\ufffdck']"
+expect_stdout 66 "info --json of a missing oddly named file" -- "$fdmctl" info --json "$tmp/none"$'\xfc'.stl
+json_ok "d['parts'][0]['source'].endswith('none\ufffd.stl') and 'No such file' in d['parts'][0]['error']"
+expect_stdout 0 "slice --json of an oddly named file" -- "$fdmctl" slice --json --method local "$odd"
+json_ok "d['parts'][0]['name'].endswith('part\ufffd.stl')"
+
 # A file truncated or overwritten while it is read: an error naming the problem (65) or a
 # consistent read (0), never a signal (a mapped file that shrinks raises SIGBUS).
 expect 0 "generate a large sphere" -- "$fdmctl" generate sphere --size 50mm --facets 2000000 \
