@@ -231,7 +231,7 @@ int RunSlice(const std::vector<std::string>& argv) {
   for (size_t i = 0; i < files.size(); ++i) {
     Result<mesh::PreparedMesh> part = mesh::LoadMesh(files[i], load);
     if (!part) return Fail(part.error());
-    if (!part->watertight()) {
+    if (!part->watertight() && !part->mesh.facets.empty()) {
       std::fprintf(stderr, "fdmctl slice: warning: %s is not watertight (%llu open edges)%s\n",
                    files[i].c_str(), static_cast<unsigned long long>(part->report.open_edges),
                    load.repair ? "" : "; --repair closes simple holes");

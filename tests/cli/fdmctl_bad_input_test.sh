@@ -31,6 +31,32 @@ head -c 1000 "$tmp/s.stl" > "$tmp/short.stl"
 expect 65 "piped truncated binary STL" -- bash -c "cat '$tmp/short.stl' | '$fdmctl' info /dev/stdin"
 contains "truncated"
 
+# Exit codes by meaning (args.h): 64 a wrong flag or value, 65 malformed input data, 66 an input
+# that does not exist or cannot be read, 74 an output that cannot be written.
+printf 'solid e\nendsolid e\n' > "$tmp/empty-solid.stl"
+expect 0 "info of a facet-less file warns" -- "$fdmctl" info "$tmp/empty-solid.stl"
+contains "warning: the mesh has no facets"
+expect 65 "slice of a facet-less file is a data error" -- "$fdmctl" slice "$tmp/empty-solid.stl"
+contains "empty-solid.stl: the part has no facets"
+printf 'solid d\nfacet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 0 0 0\nvertex 1 1 1\nendloop\nendfacet\nendsolid d\n' > "$tmp/degenerate.stl"
+expect 65 "slice of a part whose facets are all degenerate" -- "$fdmctl" slice "$tmp/degenerate.stl"
+contains "degenerate.stl: the part has no facets"
+expect 65 "slice of a part outside the envelope" -- "$fdmctl" slice "$tmp/s.stl" --place 250mm,0mm
+contains "outside the envelope 0 .. 254.000mm"
+expect 65 "info of a binary STL with a wrong count" -- "$fdmctl" info "$tmp/short.stl"
+contains "truncated"
+expect 64 "a length flag without its unit" -- "$fdmctl" slice "$tmp/s.stl" --gap 1
+contains "--gap: length '1' has no unit"
+expect 64 "an unknown flag" -- "$fdmctl" slice "$tmp/s.stl" --frobnicate
+expect 66 "info of a directory" -- "$fdmctl" info "$tmp"
+contains "$tmp: is a directory, not a file"
+expect 66 "slice of a missing file" -- "$fdmctl" slice "$tmp/missing.stl"
+contains "$tmp/missing.stl: cannot open: No such file"
+expect 74 "slice --out below a regular file" -- "$fdmctl" slice "$tmp/s.stl" --out "$tmp/s.stl/out"
+contains "$tmp/s.stl/out"
+expect 74 "generate --out in a missing directory" -- "$fdmctl" generate block --out "$tmp/no/such/b.stl"
+contains "$tmp/no/such/b.stl"
+
 # A UTF-8 byte-order mark before 'solid' and a DOS ^Z after 'endsolid' are accepted.
 { printf '\xef\xbb\xbf'; cat "$tmp/b.stl"; printf '\x1a'; } > "$tmp/bom.stl"
 expect 0 "ASCII STL with a byte-order mark and a final ^Z" -- "$fdmctl" info "$tmp/bom.stl"

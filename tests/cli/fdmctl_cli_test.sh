@@ -96,7 +96,7 @@ if echo "$out" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert abs
 else
   echo "FAIL: --place offsets not applied"; failures=$((failures + 1))
 fi
-expect 64 "slice outside envelope" -- "$fdmctl" slice "$tmp/blk.stl" --place 9.5in,0in
+expect 65 "slice outside envelope" -- "$fdmctl" slice "$tmp/blk.stl" --place 9.5in,0in
 contains "outside the envelope"
 expect 65 "slice malformed" -- "$fdmctl" slice "$tmp/truncated.stl"
 expect 66 "slice missing" -- "$fdmctl" slice "$tmp/none.stl"

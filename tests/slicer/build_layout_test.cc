@@ -55,6 +55,7 @@ TEST(BuildLayout, RefusesPartsOutsideTheEnvelope) {
   parts.push_back({"big.stl", Prepare(mesh::MakeBlock({0, 0, 0}, {300, 10, 10})), {}});
   Result<Build> b = LayOutBuild(std::move(parts));
   ASSERT_FALSE(b);
+  EXPECT_EQ(b.error().code(), StatusCode::kDataError);
   EXPECT_NE(b.error().message().find("big.stl"), std::string::npos);
   EXPECT_NE(b.error().message().find("outside the envelope"), std::string::npos);
   EXPECT_FALSE(LayOutBuild({}));

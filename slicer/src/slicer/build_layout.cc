@@ -1,17 +1,8 @@
 #include "fdm/slicer/build_layout.h"
 
-#include <cstdio>
+#include <fmt/format.h>
 
 namespace fdm::slicer {
-namespace {
-
-std::string Mm(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3fmm", v);
-  return buf;
-}
-
-}  // namespace
 
 Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions& options) {
   if (parts.empty()) return Status::InvalidArgument("a build needs at least one part");
@@ -20,7 +11,7 @@ Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions&
   mesh::Mesh& joined = build.mesh.mesh;
   for (PartPlacement& p : parts) {
     const mesh::Mesh& m = p.part.mesh;
-    if (m.facets.empty()) return Status::InvalidArgument(p.name + ": the part has no facets");
+    if (m.facets.empty()) return Status::DataError(p.name + ": the part has no facets");
     const mesh::Box3 box = mesh::Bounds(m);
     mesh::Vec3 offset;
     if (p.corner_mm) {
@@ -43,9 +34,10 @@ Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions&
                            : a == 1 ? options.envelope_mm.y
                                     : options.envelope_mm.z;
       if (lo < -1e-9 || hi > limit + 1e-9) {
-        return Status::InvalidArgument(p.name + ": placed part spans " + axis_names[a] + " " +
-                                       Mm(lo) + " .. " + Mm(hi) + ", outside the envelope 0 .. " +
-                                       Mm(limit));
+        return Status::DataError(
+            fmt::format("{}: placed part spans {} {:.3f}mm .. {:.3f}mm, outside the envelope 0 "
+                        ".. {:.3f}mm",
+                        p.name, axis_names[a], lo, hi, limit));
       }
     }
     const uint32_t base = static_cast<uint32_t>(joined.vertices.size());

@@ -45,8 +45,8 @@ struct Build {
   std::vector<uint32_t> shell_part;  // for every shell of `mesh`, its part
 };
 
-// Places the parts and joins them. InvalidArgument for no parts, a part with no facets, or a
-// build that leaves the envelope.
+// Places the parts and joins them. InvalidArgument for no parts; DataError for a part with no
+// facets or a build that leaves the envelope.
 Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions& options = {});
 
 }  // namespace fdm::slicer
