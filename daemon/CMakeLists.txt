@@ -1,12 +1,17 @@
+# fdmctl's command-line parser and output folders, a library of their own so their unit tests
+# (tests/cli) link them without the commands.
+add_library(fdmctl_core STATIC fdmctl/args.cc fdmctl/output_folder.cc)
+target_include_directories(fdmctl_core PUBLIC fdmctl)
+target_link_libraries(fdmctl_core PUBLIC fdm_common PRIVATE fdm_warnings)
+
 # fdmctl: the command-line client (offline part tools now; the daemon's client later).
 add_executable(fdmctl
   fdmctl/main.cc
-  fdmctl/args.cc
   fdmctl/info_command.cc
   fdmctl/generate_command.cc
   fdmctl/slice_command.cc)
 target_compile_definitions(fdmctl PRIVATE FDM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(fdmctl PRIVATE fdm_mesh fdm_meshgen fdm_slicer fdm_warnings)
+target_link_libraries(fdmctl PRIVATE fdmctl_core fdm_mesh fdm_meshgen fdm_slicer fdm_warnings)
 
 # fdmctl calib: the calibration database. Without it (FDM_CALIBDB=OFF) the command says so.
 if(TARGET fdm_calibdb)

@@ -1,8 +1,34 @@
 #include "args.h"
 
-namespace fdm::cli {
+#include <fmt/format.h>
 
-Result<Args> Args::Parse(const std::vector<std::string>& argv, const std::vector<FlagSpec>& flags) {
+#include <cstdlib>
+#include <iterator>
+
+namespace fdm::cli {
+namespace {
+
+const FlagSpec* FindFlag(const std::vector<FlagSpec>& flags, const std::string& name) {
+  for (const FlagSpec& f : flags) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+std::string Placeholder(const FlagSpec& f) {
+  return "--" + f.name + (f.takes_value ? " " + f.value_name : "");
+}
+
+}  // namespace
+
+std::optional<std::string> SystemEnv(const std::string& name) {
+  const char* value = std::getenv(name.c_str());
+  if (!value || !*value) return std::nullopt;
+  return std::string(value);
+}
+
+Result<Args> Args::Parse(const std::vector<std::string>& argv, const std::vector<FlagSpec>& flags,
+                         const EnvLookup& env) {
   Args args;
   bool only_positional = false;
   for (size_t i = 0; i < argv.size(); ++i) {
@@ -26,10 +52,7 @@ Result<Args> Args::Parse(const std::vector<std::string>& argv, const std::vector
       inline_value = name.substr(eq + 1);
       name.resize(eq);
     }
-    const FlagSpec* spec = nullptr;
-    for (const FlagSpec& f : flags) {
-      if (f.name == name) spec = &f;
-    }
+    const FlagSpec* spec = FindFlag(flags, name);
     if (!spec) return Status::InvalidArgument("unknown option '--" + name + "'");
     if (!spec->takes_value) {
       if (inline_value) return Status::InvalidArgument("option '--" + name + "' takes no value");
@@ -45,13 +68,29 @@ Result<Args> Args::Parse(const std::vector<std::string>& argv, const std::vector
                                      ")");
     }
   }
+  for (const FlagSpec& f : flags) {
+    if (args.values_.count(f.name)) continue;
+    if (!f.env.empty()) {
+      if (std::optional<std::string> v = env(f.env)) {
+        args.values_[f.name].push_back(f.takes_value ? *v : "");
+        args.from_env_[f.name] = f.env;
+        continue;
+      }
+    }
+    if (!f.default_value.empty()) args.defaults_[f.name] = f.default_value;
+    if (f.required && !args.help_) {
+      return Status::InvalidArgument(
+          "option " + Placeholder(f) + " is required" +
+          (f.env.empty() ? "" : " (or set the environment variable " + f.env + ")"));
+    }
+  }
   return args;
 }
 
 std::optional<std::string> Args::Get(const std::string& flag) const {
-  auto it = values_.find(flag);
-  if (it == values_.end()) return std::nullopt;
-  return it->second.back();
+  if (auto it = values_.find(flag); it != values_.end()) return it->second.back();
+  if (auto it = defaults_.find(flag); it != defaults_.end()) return it->second;
+  return std::nullopt;
 }
 
 std::vector<std::string> Args::GetAll(const std::string& flag) const {
@@ -59,17 +98,32 @@ std::vector<std::string> Args::GetAll(const std::string& flag) const {
   return it == values_.end() ? std::vector<std::string>{} : it->second;
 }
 
+std::string Args::Source(const std::string& flag) const {
+  if (auto it = from_env_.find(flag); it != from_env_.end()) return "$" + it->second;
+  if (!values_.count(flag) && defaults_.count(flag)) return "the default of --" + flag;
+  return "--" + flag;
+}
+
+std::string FormatUsage(std::string_view command, const std::vector<FlagSpec>& flags) {
+  std::string out = fmt::format("Usage: {}", command);
+  for (const FlagSpec& f : flags) {
+    if (f.required) out += " " + Placeholder(f);
+  }
+  return out + " [OPTIONS]\n";
+}
+
 std::string FormatFlags(const std::vector<FlagSpec>& flags) {
   std::string out = "Options:\n";
   for (const FlagSpec& f : flags) {
-    std::string left = "  --" + f.name + (f.takes_value ? " " + f.value_name : "");
-    if (left.size() < 24)
-      left.resize(24, ' ');
-    else
-      left += "  ";
-    out += left + f.help + "\n";
+    std::string left = "  " + Placeholder(f);
+    left.resize(std::max<size_t>(left.size() + 2, 24), ' ');
+    std::string help = f.help;
+    if (f.required) help += " (required)";
+    if (!f.default_value.empty()) help += " (default " + f.default_value + ")";
+    if (!f.env.empty()) help += " (else $" + f.env + ")";
+    fmt::format_to(std::back_inserter(out), "{}{}\n", left, help);
   }
-  out += "  -h, --help              show this help\n";
+  out += "  -h, --help            show this help\n";
   return out;
 }
 

@@ -5,3 +5,9 @@ add_test(NAME fdmctl_cli
 # Bad, endless, changing and oddly named input, and exit codes by meaning.
 add_test(NAME fdmctl_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_bad_input_test.sh $<TARGET_FILE:fdmctl>)
+
+# fdmctl's parser, exit codes and output folders.
+add_executable(fdmctl_core_test args_test.cc output_folder_test.cc)
+target_include_directories(fdmctl_core_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
+target_link_libraries(fdmctl_core_test PRIVATE fdmctl_core fdm_warnings GTest::gtest_main)
+gtest_discover_tests(fdmctl_core_test)

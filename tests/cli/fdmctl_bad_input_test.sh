@@ -57,6 +57,33 @@ contains "$tmp/s.stl/out"
 expect 74 "generate --out in a missing directory" -- "$fdmctl" generate block --out "$tmp/no/such/b.stl"
 contains "$tmp/no/such/b.stl"
 
+# Counts that input controls are bounded, and the message gives the bound (instead of running for
+# minutes or dying of std::bad_alloc).
+expect 64 "a uniform thickness of a ten-millionth of an inch" -- timeout 10 \
+  "$fdmctl" slice "$tmp/s.stl" --uniform-thickness 0.0000001in
+contains "the uniform thickness 1e-07in cuts L_max 0.03000in into 300000 layers; at most 64"
+expect 64 "slabs so thin the build has millions of layers" -- timeout 10 \
+  "$fdmctl" slice "$tmp/s.stl" --l-max 0.00001in --l-min 0.00001in --thicknesses 0.00001in \
+  --uniform-thickness 0.00001in
+contains "which is 78741 layers of 1e-05in; at most 20000 layers are supported"
+expect 64 "generate --facets past the bound" -- "$fdmctl" generate sphere --facets 30000000 \
+  --out "$tmp/x.stl"
+contains "--facets: '30000000' is not a whole number from 1 to 20000000"
+expect 64 "generate a torus whose segments square past the bound" -- timeout 10 \
+  "$fdmctl" generate torus --segments 100000 --out "$tmp/x.stl"
+contains "a torus of 100000 segments has 10000000000 facets; at most 20000000"
+[[ ! -e "$tmp/x.stl" ]] && passes=$((passes + 1)) || { echo "FAIL: refused generate wrote a file"; failures=$((failures + 1)); }
+
+# Generated coordinates stay finite numbers a float holds.
+expect 64 "generate --size 1e300mm" -- "$fdmctl" generate sphere --size 1e300mm --out "$tmp/x.stl"
+contains "--size: 1e300mm is more than the largest generated size, 1000000mm"
+expect 64 "generate --size 1e-300mm" -- "$fdmctl" generate block --size 1e-300mm --out "$tmp/x.stl"
+contains "--size: 1e-300mm is less than the smallest generated size, 0.001mm"
+expect 0 "generate the largest size" -- "$fdmctl" generate torus --size 1000000mm --units in \
+  --out "$tmp/huge.stl"
+expect 0 "info of the largest size" -- "$fdmctl" info "$tmp/huge.stl" --units in
+contains "watertight yes"
+
 # A UTF-8 byte-order mark before 'solid' and a DOS ^Z after 'endsolid' are accepted.
 { printf '\xef\xbb\xbf'; cat "$tmp/b.stl"; printf '\x1a'; } > "$tmp/bom.stl"
 expect 0 "ASCII STL with a byte-order mark and a final ^Z" -- "$fdmctl" info "$tmp/bom.stl"
