@@ -88,7 +88,7 @@ Result<OutputFolder> OutputFolder::Begin(const std::string& destination) {
   const fs::path parent = dest.parent_path();
   if (!parent.empty()) {
     fs::create_directories(parent, ec);
-    if (ec) return IoError(parent, "cannot create the folder", ec);
+    if (ec) return IoError(dest, "cannot create the folder it goes in, " + parent.string(), ec);
   }
   RemoveAbandonedPartials(dest);
   const fs::path temporary = (parent.empty() ? fs::path(".") : parent) /

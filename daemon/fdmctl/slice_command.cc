@@ -1,8 +1,8 @@
 // fdmctl slice: slices a build of STL parts by uniform, conventional or local adaptive slicing,
 // writes SSL, CLI, SVG layers and a side view, and prints what each method costs.
+#include <fmt/format.h>
+
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
 #include "args.h"
@@ -13,6 +13,7 @@
 #include "fdm/slicer/build_plan.h"
 #include "fdm/slicer/plan_writers.h"
 #include "fdm/slicer/slab_decomposition.h"
+#include "output_folder.h"
 
 namespace fdm::cli {
 namespace {
@@ -21,32 +22,41 @@ using slicer::BuildPlan;
 using slicer::SlicingMethod;
 using slicer::SlicingParameters;
 
-const std::vector<FlagSpec> kFlags = {
-    {"method", true, "local, conventional, uniform or all (default all)", "METHOD"},
-    {"out", true, "directory for the SSL, CLI and SVG files (default: none written)", "DIR"},
-    {"units", true, "unit of the numbers in the STL files: mm (default) or in", "UNIT"},
-    {"place", true, "where the next part's lowest corner goes: X,Y[,Z] (once per part)", "XYZ"},
-    {"gap", true, "gap between automatically placed parts (default 0.25in)", "LENGTH"},
-    {"l-max", true, "thick slab height L_max (default 0.030in)", "LENGTH"},
-    {"l-min", true, "thinnest layer L_min (default 0.005in)", "LENGTH"},
-    {"c-max", true, "cusp height tolerance C_max (default 0.00354in)", "LENGTH"},
-    {"thicknesses", true, "calibrated thin layers (default 0.005in,0.0075in,0.015in)", "LIST"},
-    {"proximity", true, "contour matching: proximity tolerance (default 1.0in)", "LENGTH"},
-    {"virtual-tolerance", true, "contour matching: virtual test tolerance (default 0in)", "LENGTH"},
-    {"uniform-thickness", true, "layer thickness of the uniform method (default 0.005in)",
-     "LENGTH"},
-    {"section-y", true, "y of the side view's section plane (default: middle of the build)",
-     "LENGTH"},
-    {"repair", false, "close simple holes in the parts before slicing", ""},
-    {"no-layer-svgs", false, "do not write one SVG per machine z step", ""},
-    {"explain", false, "print every slab's contour pairs, the deciding tests and each alpha", ""},
-    {"json", false, "print the results as one JSON document", ""},
-};
+// A default length as the help shows it and the parser reads it back: "0.03in".
+std::string Inches(Length l) { return fmt::format("{:g}in", l.in()); }
+
+// The flag table, with the defaults taken from SlicingParameters and LayoutOptions, so --help
+// shows the values that are used.
+std::vector<FlagSpec> Flags() {
+  const SlicingParameters p;
+  std::string thicknesses;
+  for (Length t : p.thicknesses) thicknesses += (thicknesses.empty() ? "" : ",") + Inches(t);
+  return {
+      {"method", true, "local, conventional, uniform or all", "METHOD", "all"},
+      {"out", true, "folder for the SSL, CLI and SVG files, replaced whole (default: none)", "DIR"},
+      {"units", true, "unit of the numbers in the STL files: mm or in", "UNIT", "mm"},
+      {"place", true, "where the next part's lowest corner goes: X,Y[,Z] (once per part)", "XYZ"},
+      {"gap", true, "gap between automatically placed parts", "LENGTH",
+       Inches(slicer::LayoutOptions{}.gap)},
+      {"l-max", true, "thick slab height L_max", "LENGTH", Inches(p.l_max)},
+      {"l-min", true, "thinnest layer L_min", "LENGTH", Inches(p.l_min)},
+      {"c-max", true, "cusp height tolerance C_max", "LENGTH", Inches(p.c_max)},
+      {"thicknesses", true, "calibrated thin layers", "LIST", thicknesses},
+      {"proximity", true, "contour matching: proximity tolerance", "LENGTH", Inches(p.proximity)},
+      {"virtual-tolerance", true, "contour matching: virtual test tolerance", "LENGTH",
+       Inches(p.virtual_tolerance)},
+      {"uniform-thickness", true, "layer thickness of the uniform method", "LENGTH",
+       Inches(p.uniform_thickness)},
+      {"section-y", true, "y of the side view's section plane (default: middle of the build)",
+       "LENGTH"},
+      {"repair", false, "close simple holes in the parts before slicing", ""},
+      {"no-layer-svgs", false, "do not write one SVG per machine z step", ""},
+      {"explain", false, "print every slab's contour pairs, the deciding tests and each alpha", ""},
+      {"json", false, "print the results as one JSON document", ""},
+  };
+}
 
 constexpr const char* kHelp =
-    "Usage: fdmctl slice PART.stl [PART.stl ...] [--method local|conventional|uniform|all]\n"
-    "                    [--out DIR] [--explain] [--json] [OPTIONS]\n"
-    "\n"
     "Slices the parts as one build. The build is cut into thick slabs L_max apart; in each slab\n"
     "the contours of its two planes are matched into sub-slabs (per part and feature), and each\n"
     "sub-slab gets alpha = ceil(L_max / C_max * max|n_z|) thin layers, rounded up to a calibrated\n"
@@ -57,20 +67,19 @@ constexpr const char* kHelp =
     "their area: deposition work), perimeter length, and the worst predicted cusp (thickness x\n"
     "|n_z|), overall and where |n_z| <= C_max/L_min. With --out, writes <method>.ssl (inches),\n"
     "<method>.cli and <method>.bin.cli (mm), <method>.side.svg and <method>.layers/*.svg.\n"
+    "The --out folder is written whole or not at all: the files go into a temporary folder\n"
+    "beside it, which replaces it only when every file is written, so no file of an earlier run\n"
+    "is left and a failed run leaves the earlier output as it was. It must be a new or empty\n"
+    "folder, or one that an earlier run wrote.\n"
     "Parts are placed in a row on the platform unless --place gives every part's offset.\n"
     "Every length needs its unit (0.030in, 0.76mm).\n"
     "\n";
-
-int Fail(const Status& s) {
-  std::fprintf(stderr, "fdmctl slice: %s\n", s.message().c_str());
-  return ExitCodeFor(s);
-}
 
 Status LengthFlag(const Args& args, const std::string& flag, Length& out) {
   auto v = args.Get(flag);
   if (!v) return Status::Ok();
   Result<Length> l = ParseLength(*v);
-  if (!l) return l.error().WithContext("--" + flag);
+  if (!l) return l.error().WithContext(args.Source(flag));
   out = *l;
   return Status::Ok();
 }
@@ -126,39 +135,46 @@ Result<std::vector<mesh::Vec3>> Placements(const Args& args, size_t parts) {
   return out;
 }
 
+// Lengths in inches, areas in square inches: the units of the thesis' tables.
+double In(double mm) { return mm / kMillimetresPerInch; }
+double In2(double mm2) { return mm2 / (kMillimetresPerInch * kMillimetresPerInch); }
+
+// "{ 0 2 }", "{ }".
+std::string IndexSet(const std::vector<uint32_t>& indices) {
+  std::string out = "{";
+  for (uint32_t i : indices) fmt::format_to(std::back_inserter(out), " {}", i);
+  return out + " }";
+}
+
 void PrintExplain(const slicer::SlabDecomposition& d) {
-  const auto in = [](double mm) { return mm / kMillimetresPerInch; };
   for (size_t s = 0; s < d.slabs.size(); ++s) {
     const slicer::Slab& slab = d.slabs[s];
-    std::printf("slab %zu: z %.5f .. %.5f in\n", s, in(slab.z_lo_mm), in(slab.z_hi_mm));
+    fmt::print("slab {}: z {:.5f} .. {:.5f} in\n", s, In(slab.z_lo_mm), In(slab.z_hi_mm));
     auto list = [&](const char* plane, const std::vector<slicer::Contour>& cs,
                     const std::vector<int>& parent) {
       for (size_t i = 0; i < cs.size(); ++i) {
-        std::printf("  %s %zu: %s%s, shell %u, %zu points, area %.5f in2, max|n_z| %.3f", plane, i,
-                    cs[i].closed ? "" : "open ", cs[i].is_outer() ? "outer" : "hole", cs[i].shell,
-                    cs[i].points.size(), cs[i].area_mm2 / (25.4 * 25.4), cs[i].max_abs_nz);
-        if (parent[i] >= 0) std::printf(", inside %s %d", plane, parent[i]);
-        std::printf("\n");
+        fmt::print("  {} {}: {}{}, shell {}, {} points, area {:.5f} in2, max|n_z| {:.3f}", plane, i,
+                   cs[i].closed ? "" : "open ", cs[i].is_outer() ? "outer" : "hole", cs[i].shell,
+                   cs[i].points.size(), In2(cs[i].area_mm2), cs[i].max_abs_nz);
+        if (parent[i] >= 0) fmt::print(", inside {} {}", plane, parent[i]);
+        fmt::print("\n");
       }
     };
     list("lower", slab.lower, slab.lower_parent);
     list("upper", slab.upper, slab.upper_parent);
     for (const slicer::ContourPair& p : slab.pairs) {
-      std::printf("  pair lower %u - upper %u: %s test, %s\n", p.lower, p.upper,
-                  std::string(slicer::MatchTestName(p.decided_by)).c_str(),
-                  std::string(slicer::MatchOutcomeName(p.outcome)).c_str());
+      fmt::print("  pair lower {} - upper {}: {} test, {}\n", p.lower, p.upper,
+                 slicer::MatchTestName(p.decided_by), slicer::MatchOutcomeName(p.outcome));
     }
     for (size_t k = 0; k < slab.sub_slabs.size(); ++k) {
       const slicer::SubSlab& sub = slab.sub_slabs[k];
-      std::printf("  sub-slab %zu: %s, lower {", k,
-                  std::string(slicer::SubSlabKindName(sub.kind)).c_str());
-      for (uint32_t i : sub.lower_contours) std::printf(" %u", i);
-      std::printf(" } upper {");
-      for (uint32_t j : sub.upper_contours) std::printf(" %u", j);
-      std::printf(" }, %zu facets, max|n_z| %.4f, alpha %d (%.5f in), sliced %s%s\n",
-                  sub.facets.size(), sub.max_abs_nz, sub.alpha, d.params.l_max.in() / sub.alpha,
-                  std::string(slicer::SliceDirectionName(sub.direction)).c_str(),
-                  sub.probable ? ", probable" : "");
+      fmt::print(
+          "  sub-slab {}: {}, lower {} upper {}, {} facets, max|n_z| {:.4f}, alpha {} "
+          "({:.5f} in), sliced {}{}\n",
+          k, slicer::SubSlabKindName(sub.kind), IndexSet(sub.lower_contours),
+          IndexSet(sub.upper_contours), sub.facets.size(), sub.max_abs_nz, sub.alpha,
+          d.params.l_max.in() / sub.alpha, slicer::SliceDirectionName(sub.direction),
+          sub.probable ? ", probable" : "");
     }
   }
 }
@@ -192,128 +208,146 @@ void WriteSummaryJson(JsonWriter& json, const BuildPlan& plan) {
   json.EndObject();
 }
 
-}  // namespace
-
-int RunSlice(const std::vector<std::string>& argv) {
-  Result<Args> args = Args::Parse(argv, kFlags);
-  if (!args) return Fail(args.error());
-  if (args->help()) {
-    std::printf("%s%s", kHelp, FormatFlags(kFlags).c_str());
-    return kExitOk;
-  }
-  const auto& files = args->positional();
-  if (files.empty()) return Fail(Status::InvalidArgument("no STL file given (see --help)"));
-  Result<SlicingParameters> params = ParametersFrom(*args);
-  if (!params) return Fail(params.error());
-  std::vector<SlicingMethod> methods;
-  const std::string method_name = args->Get("method").value_or("all");
-  if (method_name == "all") {
-    methods = {SlicingMethod::kUniform, SlicingMethod::kConventional, SlicingMethod::kLocal};
-  } else {
-    Result<SlicingMethod> m = slicer::ParseSlicingMethod(method_name);
-    if (!m) return Fail(m.error().WithContext("--method"));
-    methods = {*m};
-  }
-  mesh::MeshLoadOptions load;
-  if (auto u = args->Get("units")) {
-    Result<LengthUnit> unit = ParseLengthUnit(*u);
-    if (!unit) return Fail(unit.error().WithContext("--units"));
-    load.stl.units = *unit;
-  }
-  load.repair = args->Has("repair");
-  slicer::LayoutOptions layout;
-  if (Status st = LengthFlag(*args, "gap", layout.gap); !st.ok()) return Fail(st);
-  Result<std::vector<mesh::Vec3>> places = Placements(*args, files.size());
-  if (!places) return Fail(places.error());
-  const bool json = args->Has("json");
-
-  std::vector<slicer::PartPlacement> parts;
-  for (size_t i = 0; i < files.size(); ++i) {
-    Result<mesh::PreparedMesh> part = mesh::LoadMesh(files[i], load);
-    if (!part) return Fail(part.error());
-    if (!part->watertight() && !part->mesh.facets.empty()) {
-      std::fprintf(stderr, "fdmctl slice: warning: %s is not watertight (%llu open edges)%s\n",
-                   files[i].c_str(), static_cast<unsigned long long>(part->report.open_edges),
-                   load.repair ? "" : "; --repair closes simple holes");
-    }
-    slicer::PartPlacement p{files[i], std::move(*part), std::nullopt};
-    if (!places->empty()) p.corner_mm = (*places)[i];
-    parts.push_back(std::move(p));
-  }
-  Result<slicer::Build> build = slicer::LayOutBuild(std::move(parts), layout);
-  if (!build) return Fail(build.error());
-  Result<slicer::SlabDecomposition> slabs = slicer::DecomposeIntoSlabs(build->mesh, *params);
-  if (!slabs) return Fail(slabs.error());
-  if (args->Has("explain")) PrintExplain(*slabs);
-
-  const mesh::Box3 box = mesh::Bounds(build->mesh.mesh);
-  double section_y = 0.5 * (box.min.y + box.max.y);
-  if (args->Get("section-y")) {
-    Length y;
-    if (Status st = LengthFlag(*args, "section-y", y); !st.ok()) return Fail(st);
-    section_y = y.mm();
-  }
-  const auto out_dir = args->Get("out");
-  std::vector<BuildPlan> plans;
-  for (SlicingMethod m : methods) {
-    Result<BuildPlan> plan = slicer::PlanLayers(build->mesh, *slabs, m, build->shell_part);
-    if (!plan) return Fail(plan.error());
-    if (out_dir) {
-      Status st = slicer::WritePlanFiles(*plan, *out_dir, std::string(slicer::SlicingMethodName(m)),
-                                         section_y, !args->Has("no-layer-svgs"));
-      if (!st.ok()) return Fail(st);
-    }
-    plans.push_back(std::move(*plan));
-  }
-
-  const mesh::Vec3 size = box.size();
-  if (json) {
-    JsonWriter out;
-    out.BeginObject();
-    out.Key("parts").BeginArray();
-    for (const slicer::PlacedPart& p : build->parts) {
-      out.BeginObject().Member("name", p.name);
-      out.Key("offset_mm").BeginArray().Number(p.offset_mm.x).Number(p.offset_mm.y);
-      out.Number(p.offset_mm.z).EndArray().EndObject();
-    }
-    out.EndArray();
-    out.Member("slabs", static_cast<uint64_t>(slabs->slabs.size()));
-    out.Member("l_max_mm", params->l_max.mm());
-    out.Key("methods").BeginArray();
-    for (const BuildPlan& plan : plans) WriteSummaryJson(out, plan);
-    out.EndArray().EndObject();
-    std::printf("%s\n", out.str().c_str());
-    return kExitOk;
-  }
-  std::printf("build: %zu part%s, %.4f x %.4f x %.4f in, %zu slabs of %.4f in\n",
-              build->parts.size(), build->parts.size() == 1 ? "" : "s", size.x / 25.4,
-              size.y / 25.4, size.z / 25.4, slabs->slabs.size(), params->l_max.in());
-  std::printf("%-13s %8s %8s %8s %14s %13s %12s %12s\n", "method", "z steps", "layers", "regions",
-              "area-passes", "perimeter", "worst cusp", "(reachable)");
-  std::printf("%-13s %8s %8s %8s %14s %13s %12s %12s\n", "", "", "", "", "in2", "in", "in", "in");
+void PrintSummary(const slicer::Build& build, const slicer::SlabDecomposition& slabs,
+                  const SlicingParameters& params, const std::vector<BuildPlan>& plans) {
+  const mesh::Vec3 size = mesh::Bounds(build.mesh.mesh).size();
+  fmt::print("build: {} part{}, {:.4f} x {:.4f} x {:.4f} in, {} slabs of {:.4f} in\n",
+             build.parts.size(), build.parts.size() == 1 ? "" : "s", In(size.x), In(size.y),
+             In(size.z), slabs.slabs.size(), params.l_max.in());
+  fmt::print("{:<13} {:>8} {:>8} {:>8} {:>14} {:>13} {:>12} {:>12}\n", "method", "z steps",
+             "layers", "regions", "area-passes", "perimeter", "worst cusp", "(reachable)");
+  fmt::print("{:<13} {:>8} {:>8} {:>8} {:>14} {:>13} {:>12} {:>12}\n", "", "", "", "", "in2", "in",
+             "in", "in");
   for (const BuildPlan& plan : plans) {
     const auto& s = plan.summary;
-    std::printf("%-13s %8llu %8llu %8zu %14.3f %13.2f %12.5f %12.5f\n",
-                std::string(slicer::SlicingMethodName(plan.method)).c_str(),
-                static_cast<unsigned long long>(s.machine_steps),
-                static_cast<unsigned long long>(s.layers), plan.regions.size(),
-                s.area_passes_mm2 / (25.4 * 25.4), s.perimeter_mm / 25.4, s.worst_cusp_mm / 25.4,
-                s.worst_cusp_reachable_mm / 25.4);
+    fmt::print("{:<13} {:>8} {:>8} {:>8} {:>14.3f} {:>13.2f} {:>12.5f} {:>12.5f}\n",
+               slicer::SlicingMethodName(plan.method), s.machine_steps, s.layers,
+               plan.regions.size(), In2(s.area_passes_mm2), In(s.perimeter_mm), In(s.worst_cusp_mm),
+               In(s.worst_cusp_reachable_mm));
   }
   if (plans.size() == 3) {
     const double u = plans[0].summary.area_passes_mm2, c = plans[1].summary.area_passes_mm2,
                  l = plans[2].summary.area_passes_mm2;
-    std::printf(
-        "local adaptive deposits %.1f%% less area than conventional and %.1f%% less "
-        "than uniform\n",
+    fmt::print(
+        "local adaptive deposits {:.1f}% less area than conventional and {:.1f}% less than "
+        "uniform\n",
         100.0 * (c - l) / c, 100.0 * (u - l) / u);
   }
-  if (slabs->open_contours > 0) {
-    std::printf("warning: %llu open contours (the mesh has holes)\n",
-                static_cast<unsigned long long>(slabs->open_contours));
+  if (slabs.open_contours > 0) {
+    fmt::print("warning: {} open contours (the mesh has holes)\n", slabs.open_contours);
   }
-  if (out_dir) std::printf("files written to %s\n", out_dir->c_str());
-  return kExitOk;
+}
+
+void PrintJson(const slicer::Build& build, const slicer::SlabDecomposition& slabs,
+               const SlicingParameters& params, const std::vector<BuildPlan>& plans) {
+  JsonWriter out;
+  out.BeginObject();
+  out.Key("parts").BeginArray();
+  for (const slicer::PlacedPart& p : build.parts) {
+    out.BeginObject().Member("name", p.name);
+    out.Key("offset_mm").BeginArray().Number(p.offset_mm.x).Number(p.offset_mm.y);
+    out.Number(p.offset_mm.z).EndArray().EndObject();
+  }
+  out.EndArray();
+  out.Member("slabs", static_cast<uint64_t>(slabs.slabs.size()));
+  out.Member("l_max_mm", params.l_max.mm());
+  out.Key("methods").BeginArray();
+  for (const BuildPlan& plan : plans) WriteSummaryJson(out, plan);
+  out.EndArray().EndObject();
+  fmt::print("{}\n", out.str());
+}
+
+Result<std::vector<SlicingMethod>> Methods(const Args& args) {
+  const std::string name = *args.Get("method");
+  if (name == "all") {
+    return std::vector<SlicingMethod>{SlicingMethod::kUniform, SlicingMethod::kConventional,
+                                      SlicingMethod::kLocal};
+  }
+  Result<SlicingMethod> m = slicer::ParseSlicingMethod(name);
+  if (!m) return m.error().WithContext("--method");
+  return std::vector<SlicingMethod>{*m};
+}
+
+Status Slice(const Args& args) {
+  const auto& files = args.positional();
+  if (files.empty()) return Status::InvalidArgument("no STL file given (see --help)");
+  FDM_ASSIGN_OR_RETURN(const SlicingParameters params, ParametersFrom(args));
+  FDM_ASSIGN_OR_RETURN(const std::vector<SlicingMethod> methods, Methods(args));
+  mesh::MeshLoadOptions load;
+  Result<LengthUnit> unit = ParseLengthUnit(*args.Get("units"));
+  if (!unit) return unit.error().WithContext("--units");
+  load.stl.units = *unit;
+  load.repair = args.Has("repair");
+  slicer::LayoutOptions layout;
+  FDM_RETURN_IF_ERROR(LengthFlag(args, "gap", layout.gap));
+  FDM_ASSIGN_OR_RETURN(const std::vector<mesh::Vec3> places, Placements(args, files.size()));
+  std::optional<Length> section_y;
+  if (args.Has("section-y")) {
+    section_y.emplace();
+    FDM_RETURN_IF_ERROR(LengthFlag(args, "section-y", *section_y));
+  }
+  // The output folder is checked before the slicing, which may take long.
+  std::optional<OutputFolder> out;
+  if (auto dir = args.Get("out")) {
+    FDM_ASSIGN_OR_RETURN(OutputFolder folder, OutputFolder::Begin(*dir));
+    out.emplace(std::move(folder));
+  }
+
+  std::vector<slicer::PartPlacement> parts;
+  for (size_t i = 0; i < files.size(); ++i) {
+    FDM_ASSIGN_OR_RETURN(mesh::PreparedMesh part, mesh::LoadMesh(files[i], load));
+    if (!part.watertight() && !part.mesh.facets.empty()) {
+      fmt::print(stderr, "fdmctl slice: warning: {} is not watertight ({} open edges){}\n",
+                 files[i], part.report.open_edges,
+                 load.repair ? "" : "; --repair closes simple holes");
+    }
+    slicer::PartPlacement p{files[i], std::move(part), std::nullopt};
+    if (!places.empty()) p.corner_mm = places[i];
+    parts.push_back(std::move(p));
+  }
+  FDM_ASSIGN_OR_RETURN(const slicer::Build build, slicer::LayOutBuild(std::move(parts), layout));
+  FDM_ASSIGN_OR_RETURN(const slicer::SlabDecomposition slabs,
+                       slicer::DecomposeIntoSlabs(build.mesh, params));
+  if (args.Has("explain")) PrintExplain(slabs);
+
+  const mesh::Box3 box = mesh::Bounds(build.mesh.mesh);
+  const double y = section_y ? section_y->mm() : 0.5 * (box.min.y + box.max.y);
+  std::vector<BuildPlan> plans;
+  for (SlicingMethod m : methods) {
+    FDM_ASSIGN_OR_RETURN(BuildPlan plan,
+                         slicer::PlanLayers(build.mesh, slabs, m, build.shell_part));
+    if (out) {
+      FDM_RETURN_IF_ERROR(slicer::WritePlanFiles(plan, out->path(),
+                                                 std::string(slicer::SlicingMethodName(m)), y,
+                                                 !args.Has("no-layer-svgs")));
+    }
+    plans.push_back(std::move(plan));
+  }
+  if (out) FDM_RETURN_IF_ERROR(out->Commit());
+
+  if (args.Has("json")) {
+    PrintJson(build, slabs, params, plans);
+  } else {
+    PrintSummary(build, slabs, params, plans);
+    if (out) fmt::print("files written to {}\n", out->destination());
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+int RunSlice(const std::vector<std::string>& argv) {
+  const std::vector<FlagSpec> flags = Flags();
+  Result<Args> args = Args::Parse(argv, flags);
+  if (args && args->help()) {
+    fmt::print("{}\n{}{}", FormatUsage("fdmctl slice PART.stl [PART.stl ...]", flags), kHelp,
+               FormatFlags(flags));
+    return kExitOk;
+  }
+  const Status st = args ? Slice(*args) : args.error();
+  if (st.ok()) return kExitOk;
+  fmt::print(stderr, "fdmctl slice: {}\n", st.message());
+  return ExitCodeFor(st);
 }
 
 }  // namespace fdm::cli

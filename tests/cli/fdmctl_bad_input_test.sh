@@ -84,6 +84,36 @@ expect 0 "generate the largest size" -- "$fdmctl" generate torus --size 1000000m
 expect 0 "info of the largest size" -- "$fdmctl" info "$tmp/huge.stl" --units in
 contains "watertight yes"
 
+# slice --out DIR is written whole or not at all: a rerun leaves no file of the earlier run, a
+# run that fails leaves the earlier output as it was, and a folder no run wrote is refused.
+listing() { (cd "$1" && find . -type f -print0 | sort -z | xargs -0 sha1sum); }
+expect 0 "slice all methods into a folder" -- "$fdmctl" slice "$tmp/s.stl" --out "$tmp/out"
+expect 0 "slice one method into the same folder" -- "$fdmctl" slice "$tmp/s.stl" --method local \
+  --out "$tmp/out/"
+if [[ -f "$tmp/out/local.ssl" && ! -e "$tmp/out/uniform.ssl" && ! -e "$tmp/out/uniform.layers" ]]; then
+  passes=$((passes + 1))
+else
+  echo "FAIL: a rerun left files of the earlier run:"; ls "$tmp/out"; failures=$((failures + 1))
+fi
+before=$(listing "$tmp/out")
+# A full disk: files may grow to 100 KiB only (SIGXFSZ ignored, so a write fails with EFBIG).
+# The uniform method's files at 0.015in fit, the conventional method's SSL does not, so the run
+# fails part way through.
+expect 74 "slice that cannot write all its files" -- bash -c \
+  "trap '' XFSZ; ulimit -f 100; exec '$fdmctl' slice '$tmp/s.stl' --method all \
+   --uniform-thickness 0.015in --out '$tmp/out'"
+contains "File too large"
+if [[ "$(listing "$tmp/out")" == "$before" ]]; then passes=$((passes + 1)); else
+  echo "FAIL: a failed run changed the earlier output"; failures=$((failures + 1)); fi
+leftover=$(find "$tmp" -maxdepth 1 -name '.out.partial-*')
+if [[ -z "$leftover" ]]; then passes=$((passes + 1)); else
+  echo "FAIL: a failed run left $leftover"; failures=$((failures + 1)); fi
+mkdir -p "$tmp/mine"; echo "notes" > "$tmp/mine/notes.txt"
+expect 64 "slice into a folder that no run wrote" -- "$fdmctl" slice "$tmp/s.stl" --out "$tmp/mine"
+contains "holds files that no earlier run wrote"
+if [[ $(cat "$tmp/mine/notes.txt") == notes ]]; then passes=$((passes + 1)); else
+  echo "FAIL: a refused run touched a folder it did not own"; failures=$((failures + 1)); fi
+
 # A UTF-8 byte-order mark before 'solid' and a DOS ^Z after 'endsolid' are accepted.
 { printf '\xef\xbb\xbf'; cat "$tmp/b.stl"; printf '\x1a'; } > "$tmp/bom.stl"
 expect 0 "ASCII STL with a byte-order mark and a final ^Z" -- "$fdmctl" info "$tmp/bom.stl"
