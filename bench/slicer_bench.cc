@@ -22,7 +22,7 @@ const mesh::PreparedMesh& Sphere(uint32_t facets) {
   static std::map<uint32_t, std::unique_ptr<mesh::PreparedMesh>> cache;
   auto& slot = cache[facets];
   if (!slot) {
-    const double r = 5 * 25.4;
+    const double r = Length::In(5).mm();
     auto part = mesh::PrepareMesh(mesh::MakeSphere({0, 0, r}, r, facets), "sphere");
     if (!part) std::abort();
     slot = std::make_unique<mesh::PreparedMesh>(std::move(*part));

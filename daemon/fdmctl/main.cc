@@ -1,5 +1,6 @@
 // fdmctl: the command-line client of fdmd. Offline subcommands (info, generate) need no daemon.
-#include <cstdio>
+#include <fmt/format.h>
+
 #include <string>
 #include <vector>
 
@@ -22,25 +23,26 @@ constexpr const char* kUsage =
     "  link decode FILE     decode a recorded machine-link session\n"
     "\n"
     "Run 'fdmctl COMMAND --help' for a command's options.\n"
-    "Exit codes: 0 success, 1 failure, 64 wrong usage, 65 malformed input, 66 missing input,\n"
-    "74 output could not be written.\n";
+    "Exit codes: 0 success, 1 failure, 64 wrong usage (a flag or its value), 65 malformed or\n"
+    "too large input data, 66 an input that is missing or unreadable, 74 an output that could\n"
+    "not be written.\n";
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
-    std::fputs(kUsage, stderr);
+    fmt::print(stderr, "{}", kUsage);
     return fdm::cli::kExitUsage;
   }
   const std::string command = args.front();
   args.erase(args.begin());
   if (command == "-h" || command == "--help" || command == "help") {
-    std::fputs(kUsage, stdout);
+    fmt::print("{}", kUsage);
     return fdm::cli::kExitOk;
   }
   if (command == "--version") {
-    std::puts("fdmctl " FDM_VERSION);
+    fmt::print("fdmctl {}\n", FDM_VERSION);
     return fdm::cli::kExitOk;
   }
   if (command == "info") return fdm::cli::RunInfo(args);
@@ -49,6 +51,6 @@ int main(int argc, char** argv) {
   if (command == "slice") return fdm::cli::RunSlice(args);
   if (command == "machines") return fdm::cli::RunMachines(args);
   if (command == "link") return fdm::cli::RunLink(args);
-  std::fprintf(stderr, "fdmctl: unknown command '%s'\n\n%s", command.c_str(), kUsage);
+  fmt::print(stderr, "fdmctl: unknown command '{}'\n\n{}", command, kUsage);
   return fdm::cli::kExitUsage;
 }

@@ -114,6 +114,20 @@ contains "holds files that no earlier run wrote"
 if [[ $(cat "$tmp/mine/notes.txt") == notes ]]; then passes=$((passes + 1)); else
   echo "FAIL: a refused run touched a folder it did not own"; failures=$((failures + 1)); fi
 
+# Long paths reach every message and report whole (no fixed-size formatting buffers).
+deep=$tmp
+for i in $(seq 1 12); do deep=$deep/$(printf 'nested-folder-%02d-%0230d' "$i" 0); done
+mkdir -p "$deep"
+head -n -1 "$tmp/b.stl" > "$deep/part.stl"  # no 'endsolid': a warning that names the file
+expect 0 "info of a part 3000 characters deep" -- "$fdmctl" info "$deep/part.stl"
+contains "$deep/part.stl"$'\n'"  format"
+contains "warning: $deep/part.stl:"
+expect 0 "slice of a part 3000 characters deep into a folder beside it" -- \
+  "$fdmctl" slice "$deep/part.stl" --method local --out "$deep/out"
+contains "files written to $deep/out"
+expect 66 "a missing part 3000 characters deep" -- "$fdmctl" info "$deep/part.stl/x"
+contains "$deep/part.stl/x"
+
 # A UTF-8 byte-order mark before 'solid' and a DOS ^Z after 'endsolid' are accepted.
 { printf '\xef\xbb\xbf'; cat "$tmp/b.stl"; printf '\x1a'; } > "$tmp/bom.stl"
 expect 0 "ASCII STL with a byte-order mark and a final ^Z" -- "$fdmctl" info "$tmp/bom.stl"

@@ -1,19 +1,15 @@
 #include "fdm/mesh/mesh_report.h"
 
-#include <cstdarg>
-#include <cstdio>
+#include <fmt/format.h>
+
+#include <iterator>
 
 namespace fdm::mesh {
 namespace {
 
-void Appendf(std::string& out, const char* format, ...) __attribute__((format(printf, 2, 3)));
-void Appendf(std::string& out, const char* format, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  out += buf;
+template <typename... T>
+void Appendf(std::string& out, fmt::format_string<T...> format, T&&... args) {
+  fmt::format_to(std::back_inserter(out), format, std::forward<T>(args)...);
 }
 
 std::string ShellRole(const Shell& s) {
@@ -34,71 +30,58 @@ void WriteBox(JsonWriter& json, const Box3& box) {
 std::string FormatMeshReport(const PreparedMesh& part, LengthUnit units) {
   const MeshReport& r = part.report;
   const double s = 1.0 / MillimetresPer(units);
-  const char* u = units == LengthUnit::kInch ? "in" : "mm";
+  const std::string_view u = LengthUnitSymbol(units);
   std::string out;
-  Appendf(out, "%s\n", r.source.c_str());
-  Appendf(out, "  format     %s STL, %llu bytes, read in %s\n",
-          std::string(StlFormatName(r.stl.format)).c_str(),
-          static_cast<unsigned long long>(r.stl.file_bytes),
-          std::string(LengthUnitSymbol(r.stl.units)).c_str());
-  for (const std::string& name : r.stl.solid_names) {
-    Appendf(out, "  solid      \"%s\"\n", name.c_str());
-  }
-  Appendf(out, "  facets     %llu read, %llu degenerate and %llu duplicate removed",
-          static_cast<unsigned long long>(r.weld.facets_in),
-          static_cast<unsigned long long>(r.weld.degenerate_facets_removed),
-          static_cast<unsigned long long>(r.duplicate_facets_removed));
-  if (r.repair_requested) {
-    Appendf(out, ", %llu added by repair", static_cast<unsigned long long>(r.holes.facets_added));
-  }
-  Appendf(out, ": %zu in the mesh\n", part.mesh.facets.size());
-  Appendf(out, "  vertices   %llu (welded from %llu corners; %llu merged within tolerance)\n",
-          static_cast<unsigned long long>(part.mesh.vertices.size()),
-          static_cast<unsigned long long>(r.weld.corners_in),
-          static_cast<unsigned long long>(r.weld.vertices_merged_by_tolerance));
-  Appendf(out, "  edges      %llu: %llu open, %llu non-manifold\n",
-          static_cast<unsigned long long>(r.edges), static_cast<unsigned long long>(r.open_edges),
-          static_cast<unsigned long long>(r.nonmanifold_edges));
-  Appendf(out, "  normals    %llu stated against the winding, %llu zero, %llu not a number\n",
-          static_cast<unsigned long long>(r.stl.normals_disagreeing),
-          static_cast<unsigned long long>(r.stl.normals_zero),
-          static_cast<unsigned long long>(r.stl.normals_invalid));
+  Appendf(out, "{}\n", r.source);
+  Appendf(out, "  format     {} STL, {} bytes, read in {}\n", StlFormatName(r.stl.format),
+          r.stl.file_bytes, LengthUnitSymbol(r.stl.units));
+  for (const std::string& name : r.stl.solid_names) Appendf(out, "  solid      \"{}\"\n", name);
+  Appendf(out, "  facets     {} read, {} degenerate and {} duplicate removed", r.weld.facets_in,
+          r.weld.degenerate_facets_removed, r.duplicate_facets_removed);
+  if (r.repair_requested) Appendf(out, ", {} added by repair", r.holes.facets_added);
+  Appendf(out, ": {} in the mesh\n", part.mesh.facets.size());
+  Appendf(out, "  vertices   {} (welded from {} corners; {} merged within tolerance)\n",
+          part.mesh.vertices.size(), r.weld.corners_in, r.weld.vertices_merged_by_tolerance);
+  Appendf(out, "  edges      {}: {} open, {} non-manifold\n", r.edges, r.open_edges,
+          r.nonmanifold_edges);
+  Appendf(out, "  normals    {} stated against the winding, {} zero, {} not a number\n",
+          r.stl.normals_disagreeing, r.stl.normals_zero, r.stl.normals_invalid);
   Appendf(out,
-          "  winding    %llu facets flipped to agree with their neighbours, %u shells turned "
-          "to face outward\n",
-          static_cast<unsigned long long>(r.facets_flipped), r.shells_reversed);
+          "  winding    {} facets flipped to agree with their neighbours, {} shells turned to "
+          "face outward\n",
+          r.facets_flipped, r.shells_reversed);
   if (r.repair_requested) {
-    Appendf(out, "  repair     %zu holes closed with %llu facets, %zu left open\n",
-            r.holes.filled.size(), static_cast<unsigned long long>(r.holes.facets_added),
-            r.holes.left_open.size());
+    Appendf(out, "  repair     {} holes closed with {} facets, {} left open\n",
+            r.holes.filled.size(), r.holes.facets_added, r.holes.left_open.size());
     for (const HoleRecord& h : r.holes.filled) {
-      Appendf(out, "             closed a %u-edge hole in shell %u at (%.4f, %.4f, %.4f) %s\n",
+      Appendf(out,
+              "             closed a {}-edge hole in shell {} at ({:.4f}, {:.4f}, {:.4f}) {}\n",
               h.edges, h.shell, h.centroid.x * s, h.centroid.y * s, h.centroid.z * s, u);
     }
     for (const HoleRecord& h : r.holes.left_open) {
-      Appendf(out, "             left a %u-edge hole in shell %u at (%.4f, %.4f, %.4f) %s: %s\n",
-              h.edges, h.shell, h.centroid.x * s, h.centroid.y * s, h.centroid.z * s, u,
-              h.reason.c_str());
+      Appendf(out,
+              "             left a {}-edge hole in shell {} at ({:.4f}, {:.4f}, {:.4f}) {}: {}\n",
+              h.edges, h.shell, h.centroid.x * s, h.centroid.y * s, h.centroid.z * s, u, h.reason);
     }
   }
   Box3 all = Bounds(part.mesh);
   if (!all.empty()) {
     Vec3 size = all.size() * s;
-    Appendf(out, "  size       %.4f x %.4f x %.4f %s\n", size.x, size.y, size.z, u);
+    Appendf(out, "  size       {:.4f} x {:.4f} x {:.4f} {}\n", size.x, size.y, size.z, u);
   }
-  Appendf(out, "  watertight %s\n", part.watertight() ? "yes" : "no");
-  Appendf(out, "  shells     %zu\n", part.shells.shells.size());
+  Appendf(out, "  watertight {}\n", part.watertight() ? "yes" : "no");
+  Appendf(out, "  shells     {}\n", part.shells.shells.size());
   const double s2 = s * s, s3 = s2 * s;
   for (uint32_t i = 0; i < part.shells.shells.size(); ++i) {
     const Shell& sh = part.shells.shells[i];
-    Appendf(out, "    #%-3u %-14s %8u facets  area %.4f %s2  volume %.4f %s3", i,
-            ShellRole(sh).c_str(), sh.facet_count, sh.area_mm2 * s2, u, sh.volume_mm3 * s3, u);
-    if (sh.parent != kNoShell) Appendf(out, "  inside #%u", sh.parent);
-    Appendf(out, "\n          bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f) %s\n",
+    Appendf(out, "    #{:<3} {:<14} {:>8} facets  area {:.4f} {}2  volume {:.4f} {}3", i,
+            ShellRole(sh), sh.facet_count, sh.area_mm2 * s2, u, sh.volume_mm3 * s3, u);
+    if (sh.parent != kNoShell) Appendf(out, "  inside #{}", sh.parent);
+    Appendf(out, "\n          bounds ({:.4f}, {:.4f}, {:.4f}) .. ({:.4f}, {:.4f}, {:.4f}) {}\n",
             sh.bounds.min.x * s, sh.bounds.min.y * s, sh.bounds.min.z * s, sh.bounds.max.x * s,
             sh.bounds.max.y * s, sh.bounds.max.z * s, u);
   }
-  for (const std::string& w : r.warnings) Appendf(out, "  warning: %s\n", w.c_str());
+  for (const std::string& w : r.warnings) Appendf(out, "  warning: {}\n", w);
   return out;
 }
 

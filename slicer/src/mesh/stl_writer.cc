@@ -1,8 +1,10 @@
 #include "fdm/mesh/stl_writer.h"
 
+#include <fmt/format.h>
+
 #include <charconv>
-#include <cstdio>
 #include <cstring>
+#include <iterator>
 
 #include "fdm/common/atomic_file.h"
 
@@ -50,13 +52,11 @@ void AppendShortest(std::string& out, double value) {
 
 void AppendAscii(std::string& out, const Mesh& mesh, const StlWriteOptions& options) {
   const double per_unit = MillimetresPer(options.units);
-  char line[160];
   out += "solid " + options.solid_name + "\n";
   for (uint32_t f = 0; f < mesh.facets.size(); ++f) {
     Vec3 n = FacetNormal(mesh, f);
-    std::snprintf(line, sizeof line, "  facet normal %.9g %.9g %.9g\n    outer loop\n", n.x, n.y,
-                  n.z);
-    out += line;
+    fmt::format_to(std::back_inserter(out), "  facet normal {:.9g} {:.9g} {:.9g}\n    outer loop\n",
+                   n.x, n.y, n.z);
     for (int k = 0; k < 3; ++k) {
       Vec3 p = mesh.corner(f, k) / per_unit;
       out += "      vertex ";

@@ -1,32 +1,29 @@
 #include "fdm/slicer/plan_writers.h"
 
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <iterator>
 #include <map>
 
 #include "fdm/common/atomic_file.h"
+#include "fdm/common/units.h"
 
 namespace fdm::slicer {
 namespace {
 
-constexpr double kMmPerInch = 25.4;
-
-void Appendf(std::string& out, const char* format, ...) __attribute__((format(printf, 2, 3)));
-void Appendf(std::string& out, const char* format, ...) {
-  char buf[256];
-  va_list args;
-  va_start(args, format);
-  int n = std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  if (n >= static_cast<int>(sizeof buf)) n = sizeof buf - 1;
-  out.append(buf, static_cast<size_t>(n));
+template <typename... T>
+void Appendf(std::string& out, fmt::format_string<T...> format, T&&... args) {
+  fmt::format_to(std::back_inserter(out), format, std::forward<T>(args)...);
 }
+
+double In(double mm) { return mm / kMillimetresPerInch; }
 
 // A colour per thickness: the calibrated thicknesses, thinnest first, get blue, green, orange,
 // red, purple; any other thickness grey.
@@ -63,13 +60,11 @@ static_assert(std::endian::native == std::endian::little, "CLI binary is little-
 std::string SslText(const BuildPlan& plan, const std::string& name) {
   std::string out = "Slice V0\nFILE(" + name + ")\nUNITS(INCH)\nSLICES()\n";
   for (const auto& [key, layers] : ByZAndThickness(plan)) {
-    const double z = layers[0]->z_top_mm / kMmPerInch;
-    const double dz = layers[0]->thickness_mm / kMmPerInch;
-    Appendf(out, "Z %.5f %.5f\n", z, dz);
+    Appendf(out, "Z {:.5f} {:.5f}\n", In(layers[0]->z_top_mm), In(layers[0]->thickness_mm));
     for (const Layer* l : layers) {
       for (const Contour& c : l->contours) {
         for (const Point2& p : c.points) {
-          Appendf(out, "%.5f %.5f\n", p.x / kMmPerInch, p.y / kMmPerInch);
+          Appendf(out, "{:.5f} {:.5f}\n", In(p.x), In(p.y));
         }
         out += c.closed ? "C\n" : "O\n";
       }
@@ -92,15 +87,12 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
   std::string out = "$$HEADERSTART\n";
   out += binary ? "$$BINARY\n" : "$$ASCII\n";
   out += "$$UNITS/00000001.000000\n$$VERSION/200\n";
-  char date[16];
-  std::time_t now = std::time(nullptr);
-  std::strftime(date, sizeof date, "%d%m%y", std::gmtime(&now));
-  Appendf(out, "$$DATE/%s\n", date);
+  Appendf(out, "$$DATE/{:%d%m%y}\n", fmt::gmtime(std::time(nullptr)));
   if (!box.empty()) {
-    Appendf(out, "$$DIMENSION/%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", box.min.x, box.min.y, plan.z0_mm,
-            box.max.x, box.max.y, box.max.z);
+    Appendf(out, "$$DIMENSION/{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n", box.min.x, box.min.y,
+            plan.z0_mm, box.max.x, box.max.y, box.max.z);
   }
-  Appendf(out, "$$LAYERS/%zu\n", plan.steps.size());
+  Appendf(out, "$$LAYERS/{}\n", plan.steps.size());
   // One label per (part, thickness): under a label, a layer's thickness is the difference to
   // that label's previous layer, as CLI readers expect.
   std::map<std::pair<uint32_t, int64_t>, int32_t> labels;
@@ -110,7 +102,7 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
     auto [it, added] = labels.emplace(key, static_cast<int32_t>(labels.size() + 1));
     label_of_region[r.id] = it->second;
     if (added) {
-      Appendf(out, "$$LABEL/%d,part %u %.4fmm layers\n", it->second, r.part, r.thickness_mm);
+      Appendf(out, "$$LABEL/{},part {} {:.4f}mm layers\n", it->second, r.part, r.thickness_mm);
     }
   }
   out += "$$HEADEREND";
@@ -122,7 +114,7 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
       AppendLe(out, &cmd, 2);
       AppendLe(out, &z, 4);
     } else {
-      Appendf(out, "$$LAYER/%.4f\n", step.z_mm);
+      Appendf(out, "$$LAYER/{:.4f}\n", step.z_mm);
     }
     for (const LayerRef& ref : step.layers) {
       const Region& r = plan.regions[ref.region];
@@ -143,10 +135,10 @@ std::string CliBytes(const BuildPlan& plan, CliEncoding encoding) {
             AppendLe(out, xy, 8);
           }
         } else {
-          Appendf(out, "$$POLYLINE/%d,%d,%d", id, dir, n);
+          Appendf(out, "$$POLYLINE/{},{},{}", id, dir, n);
           for (int32_t i = 0; i < n; ++i) {
             const Point2& p = c.points[static_cast<size_t>(i) % c.points.size()];
-            Appendf(out, ",%.4f,%.4f", p.x, p.y);
+            Appendf(out, ",{:.4f},{:.4f}", p.x, p.y);
           }
           out += '\n';
         }
@@ -169,11 +161,11 @@ std::string LayerSvg(const BuildPlan& plan, size_t step_index) {
                h = box.max.y - box.min.y + 2 * margin;
   std::string out;
   Appendf(out,
-          "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 %.3f %.3f\" "
-          "width=\"%.0fmm\" height=\"%.0fmm\">\n",
+          "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {:.3f} {:.3f}\" "
+          "width=\"{:.0f}mm\" height=\"{:.0f}mm\">\n",
           w, h, w, h);
-  Appendf(out, "<title>z %.4f mm (%.5f in), %zu layers</title>\n", step.z_mm,
-          step.z_mm / kMmPerInch, step.layers.size());
+  Appendf(out, "<title>z {:.4f} mm ({:.5f} in), {} layers</title>\n", step.z_mm, In(step.z_mm),
+          step.layers.size());
   for (const LayerRef& ref : step.layers) {
     const Region& r = plan.regions[ref.region];
     const std::string colour = ThicknessColour(r.thickness_mm, plan.params);
@@ -181,7 +173,7 @@ std::string LayerSvg(const BuildPlan& plan, size_t step_index) {
            colour + "\" stroke-width=\"0.05\" d=\"";
     for (const Contour& c : r.layers[ref.layer].contours) {
       for (size_t i = 0; i < c.points.size(); ++i) {
-        Appendf(out, "%s%.3f %.3f ", i == 0 ? "M" : "L", c.points[i].x - box.min.x + margin,
+        Appendf(out, "{}{:.3f} {:.3f} ", i == 0 ? "M" : "L", c.points[i].x - box.min.x + margin,
                 box.max.y - c.points[i].y + margin);
       }
       if (c.closed) out += "Z ";
@@ -230,19 +222,19 @@ std::string SideViewSvg(const BuildPlan& plan, double y_mm) {
   const double w = x_hi - x_lo + 2 * margin, h = z_hi - plan.z0_mm + 2 * margin + legend;
   std::string out;
   Appendf(out,
-          "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 %.3f %.3f\" "
-          "width=\"%.0fmm\" height=\"%.0fmm\">\n<rect width=\"100%%\" height=\"100%%\" "
+          "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {:.3f} {:.3f}\" "
+          "width=\"{:.0f}mm\" height=\"{:.0f}mm\">\n<rect width=\"100%\" height=\"100%\" "
           "fill=\"white\"/>\n",
           w, h, w * 4, h * 4);
-  Appendf(out, "<title>side view at y = %.3f mm, %s slicing</title>\n", y_mm,
-          std::string(SlicingMethodName(plan.method)).c_str());
+  Appendf(out, "<title>side view at y = {:.3f} mm, {} slicing</title>\n", y_mm,
+          SlicingMethodName(plan.method));
   for (const Band& b : bands) {
     const double x = b.x0 - x_lo + margin, y = z_hi - b.z1 + margin;
     Appendf(out,
-            "<rect x=\"%.4f\" y=\"%.4f\" width=\"%.4f\" height=\"%.4f\" fill=\"%s\"/>"
-            "<line x1=\"%.4f\" y1=\"%.4f\" x2=\"%.4f\" y2=\"%.4f\" stroke=\"black\" "
+            "<rect x=\"{:.4f}\" y=\"{:.4f}\" width=\"{:.4f}\" height=\"{:.4f}\" fill=\"{}\"/>"
+            "<line x1=\"{:.4f}\" y1=\"{:.4f}\" x2=\"{:.4f}\" y2=\"{:.4f}\" stroke=\"black\" "
             "stroke-width=\"0.02\"/>\n",
-            x, y, b.x1 - b.x0, b.z1 - b.z0, ThicknessColour(b.thickness, plan.params).c_str(), x, y,
+            x, y, b.x1 - b.x0, b.z1 - b.z0, ThicknessColour(b.thickness, plan.params), x, y,
             x + b.x1 - b.x0, y);
   }
   // Legend: one swatch per calibrated thickness.
@@ -250,10 +242,10 @@ std::string SideViewSvg(const BuildPlan& plan, double y_mm) {
   const double ly = z_hi - plan.z0_mm + 2 * margin + 2;
   for (Length t : plan.params.thicknesses) {
     Appendf(out,
-            "<rect x=\"%.3f\" y=\"%.3f\" width=\"2.5\" height=\"2.5\" fill=\"%s\"/>"
-            "<text x=\"%.3f\" y=\"%.3f\" font-size=\"2.2\" font-family=\"sans-serif\">"
-            "%.4f in</text>\n",
-            lx, ly, ThicknessColour(t.mm(), plan.params).c_str(), lx + 3.2, ly + 2.2, t.in());
+            "<rect x=\"{:.3f}\" y=\"{:.3f}\" width=\"2.5\" height=\"2.5\" fill=\"{}\"/>"
+            "<text x=\"{:.3f}\" y=\"{:.3f}\" font-size=\"2.2\" font-family=\"sans-serif\">"
+            "{:.4f} in</text>\n",
+            lx, ly, ThicknessColour(t.mm(), plan.params), lx + 3.2, ly + 2.2, t.in());
     lx += 15;
   }
   out += "</svg>\n";
@@ -275,9 +267,8 @@ Status WritePlanFiles(const BuildPlan& plan, const std::string& dir, const std::
   std::filesystem::create_directories(layers_dir, ec);
   if (ec) return Status::IoError(layers_dir + ": cannot create the directory: " + ec.message());
   for (size_t i = 0; i < plan.steps.size(); ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "/%05zu.svg", i + 1);
-    FDM_RETURN_IF_ERROR(WriteFileAtomically(layers_dir + name, LayerSvg(plan, i)));
+    FDM_RETURN_IF_ERROR(
+        WriteFileAtomically(fmt::format("{}/{:05}.svg", layers_dir, i + 1), LayerSvg(plan, i)));
   }
   return Status::Ok();
 }

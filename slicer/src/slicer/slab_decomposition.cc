@@ -428,6 +428,8 @@ Result<SlabDecomposition> DecomposeIntoSlabs(const mesh::PreparedMesh& part,
   if (part.mesh.facets.empty()) {
     return Status::FailedPrecondition("the build has no facets to slice");
   }
+  const mesh::Box3 box = mesh::Bounds(part.mesh);
+  FDM_RETURN_IF_ERROR(ValidateForBuildHeight(params, Length::Mm(box.max.z - box.min.z)));
   return Decomposer(part, params).Run();
 }
 

@@ -1,14 +1,23 @@
 #include "fdm/slicer/slicing_parameters.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 
 namespace fdm::slicer {
 namespace {
 
 std::string In(Length l) { return FormatLength(l, LengthUnit::kInch, 5); }
+// For values that may be far below 0.00001 in: the significant digits, "1e-07in".
+std::string InPrecise(Length l) { return fmt::format("{:g}in", l.in()); }
 
 constexpr int kMaxLayersPerSlab = 64;
 constexpr size_t kMaxThicknesses = 8;
+
+// How many layers of `thickness` fit in L_max, in floating point (so a tiny thickness cannot
+// overflow an integer before it is refused).
+double LayersIn(Length l_max, Length thickness) { return l_max.mm() / thickness.mm(); }
 
 bool Divides(Length thickness, Length l_max) {
   double n = l_max.mm() / thickness.mm();
@@ -74,19 +83,38 @@ Status Validate(const SlicingParameters& p) {
                                      In(p.l_max) + " into a whole number of layers");
     }
   }
-  if (LayersPerSlab(p, p.l_min) > kMaxLayersPerSlab) {
-    return Status::InvalidArgument("L_max " + In(p.l_max) + " / L_min " + In(p.l_min) + " is " +
-                                   std::to_string(LayersPerSlab(p, p.l_min)) +
-                                   " layers per slab; at most " +
-                                   std::to_string(kMaxLayersPerSlab) + " are supported");
+  if (LayersIn(p.l_max, p.l_min) > kMaxLayersPerSlab + 0.5) {
+    return Status::InvalidArgument(fmt::format(
+        "L_max {} / L_min {} is {:.0f} layers per slab; at most {} are supported", In(p.l_max),
+        InPrecise(p.l_min), LayersIn(p.l_max, p.l_min), kMaxLayersPerSlab));
   }
   if (p.thicknesses.size() > kMaxThicknesses) {
     return Status::InvalidArgument("at most " + std::to_string(kMaxThicknesses) +
                                    " calibrated thicknesses are supported");
   }
+  if (LayersIn(p.l_max, p.uniform_thickness) > kMaxLayersPerSlab + 0.5) {
+    return Status::InvalidArgument(fmt::format(
+        "the uniform thickness {} cuts L_max {} into {:.0f} layers; at most {} layers per slab "
+        "are supported (a uniform thickness of at least {})",
+        InPrecise(p.uniform_thickness), In(p.l_max), LayersIn(p.l_max, p.uniform_thickness),
+        kMaxLayersPerSlab, InPrecise(p.l_max / kMaxLayersPerSlab)));
+  }
   if (!Divides(p.uniform_thickness, p.l_max)) {
     return Status::InvalidArgument("the uniform thickness " + In(p.uniform_thickness) +
                                    " does not divide L_max " + In(p.l_max));
+  }
+  return Status::Ok();
+}
+
+Status ValidateForBuildHeight(const SlicingParameters& p, Length height) {
+  const Length thinnest = std::min(p.l_min, p.uniform_thickness);
+  const double layers = std::ceil(height / thinnest - 1e-9);
+  if (!(layers <= static_cast<double>(kMaxLayersInBuild))) {
+    return Status::InvalidArgument(fmt::format(
+        "the build is {} tall, which is {:.0f} layers of {}; at most {} layers are supported: "
+        "the thinnest layer must be at least {} for this build",
+        In(height), layers, InPrecise(thinnest), kMaxLayersInBuild,
+        InPrecise(height / static_cast<double>(kMaxLayersInBuild))));
   }
   return Status::Ok();
 }

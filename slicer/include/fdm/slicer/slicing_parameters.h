@@ -4,6 +4,7 @@
 // layers {0.005, 0.0075, 0.015} in, and a proximity tolerance of 1.0 in for contour matching.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,14 @@ struct SlicingParameters {
 // Checks that the parameters describe a possible slicing; InvalidArgument names the parameter,
 // its value and the rule (for example "thickness 0.0070in does not divide L_max 0.0300in").
 Status Validate(const SlicingParameters& params);
+
+// The most thin layers (of the thinnest thickness used) a build's height may hold: a 10 in build
+// with 0.0005 in layers. Each layer costs memory and an output file, so the count is bounded.
+inline constexpr int64_t kMaxLayersInBuild = 20000;
+
+// Checks that a build `height` tall holds at most kMaxLayersInBuild layers of the thinnest
+// thickness of `params` (L_min or the uniform thickness); InvalidArgument gives the bound.
+Status ValidateForBuildHeight(const SlicingParameters& params, Length height);
 
 // The number of thin layers a thickness cuts a slab into: round(l_max / thickness).
 int LayersPerSlab(const SlicingParameters& params, Length thickness);
