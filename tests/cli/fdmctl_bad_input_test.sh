@@ -48,6 +48,14 @@ contains "truncated"
 expect 64 "a length flag without its unit" -- "$fdmctl" slice "$tmp/s.stl" --gap 1
 contains "--gap: length '1' has no unit"
 expect 64 "an unknown flag" -- "$fdmctl" slice "$tmp/s.stl" --frobnicate
+expect 64 "generate without its required --out" -- "$fdmctl" generate block
+contains "option --out FILE is required"
+expect 0 "generate --help needs no --out" -- "$fdmctl" generate --help
+contains "Usage: fdmctl generate SHAPE --out FILE [OPTIONS]"
+contains "--out FILE            the STL file to write (required)"
+expect 0 "slice --help shows the defaults it uses" -- "$fdmctl" slice --help
+contains "--l-max LENGTH        thick slab height L_max (default 0.03in)"
+contains "--thicknesses LIST    calibrated thin layers (default 0.005in,0.0075in,0.015in)"
 expect 66 "info of a directory" -- "$fdmctl" info "$tmp"
 contains "$tmp: is a directory, not a file"
 expect 66 "slice of a missing file" -- "$fdmctl" slice "$tmp/missing.stl"
