@@ -105,7 +105,9 @@ Result<InputFile> InputFile::Read(const std::string& path, uint64_t max_bytes) {
   struct stat st {};
   FDM_ASSIGN_OR_RETURN(int fd, OpenForReading(path, st));
   InputFile file;
-  if (S_ISREG(st.st_mode)) {
+  // A regular file is read at its stated size; one stating size 0 (such as those in /proc) may
+  // still have content and is read as a stream.
+  if (S_ISREG(st.st_mode) && st.st_size > 0) {
     const auto size = static_cast<uint64_t>(st.st_size);
     if (size > max_bytes) {
       ::close(fd);
@@ -149,12 +151,17 @@ Result<InputFile> InputFile::Read(const std::string& path, uint64_t max_bytes) {
       return OpenError(path, "read failed", static_cast<int>(-n));
     }
     file.size_ += static_cast<size_t>(n);
-    if (file.size_ > max_bytes) {
-      ::close(fd);
-      return TooLarge(path, max_bytes);
-    }
     if (file.size_ < capacity) break;  // the input ended
-    capacity = static_cast<size_t>(std::min<uint64_t>(uint64_t{capacity} * 2, max_bytes + 1));
+    if (file.size_ >= max_bytes) {
+      // At the limit: one more byte says whether the input goes on, without a buffer of twice
+      // the limit.
+      char probe;
+      const ssize_t more = ReadFully(fd, &probe, 1);
+      ::close(fd);
+      if (more != 0) return TooLarge(path, max_bytes);
+      return file;
+    }
+    capacity = static_cast<size_t>(std::min<uint64_t>(uint64_t{capacity} * 2, max_bytes));
   }
   ::close(fd);
   return file;

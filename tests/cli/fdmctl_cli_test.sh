@@ -101,6 +101,34 @@ contains "outside the envelope"
 expect 65 "slice malformed" -- "$fdmctl" slice "$tmp/truncated.stl"
 expect 66 "slice missing" -- "$fdmctl" slice "$tmp/none.stl"
 
+# Parts come out the size they were drawn, one solid per file, overlaps refused by name.
+expect 0 "generate 2mm cube" -- "$fdmctl" generate block --size 2mm --out "$tmp/cube2.stl"
+expect_stdout 0 "slice 2mm cube json" -- "$fdmctl" slice "$tmp/cube2.stl" --method local --json
+json_ok 'abs(d["methods"][0]["parts"][0]["built_height_mm"] - 2.0) <= 0.0635'
+expect 0 "slice part table" -- "$fdmctl" slice "$tmp/cube2.stl" --method all
+contains "mesh volume"
+contains "deposited"
+expect 0 "generate 10mm block" -- "$fdmctl" generate block --size 10mm --out "$tmp/b10.stl"
+expect 65 "slice overlapping parts" -- "$fdmctl" slice "$tmp/b10.stl" "$tmp/b10.stl" \
+  --place 0mm,0mm --place 6mm,0mm
+contains "overlap: their solids share x 6.000mm .. 10.000mm"
+contains "$tmp/b10.stl"
+expect_stdout 0 "slice overlapping parts united" -- "$fdmctl" slice "$tmp/b10.stl" "$tmp/b10.stl" \
+  --place 0mm,0mm --place 6mm,0mm --allow-overlap --method local --json
+json_ok 'abs(sum(p["deposited_volume_mm3"] for p in d["methods"][0]["parts"]) - 1600) < 16'
+expect 65 "slice floating part" -- "$fdmctl" slice "$tmp/b10.stl" --place 0mm,0mm,5mm
+contains "above the platform"
+expect 0 "generate block in metres" -- "$fdmctl" generate block --size 10mm --out "$tmp/b10.stl"
+expect_stdout 0 "info in metres, scaled" -- "$fdmctl" info --units m --scale 0.001 --json \
+  "$tmp/b10.stl"
+json_ok 'True'
+expect 0 "info scaled" -- "$fdmctl" info --scale 2 "$tmp/b10.stl"
+contains "20.0000 x 20.0000 x 20.0000 mm"
+expect 64 "info bad scale" -- "$fdmctl" info --scale -1 "$tmp/b10.stl"
+contains "not a scale factor"
+expect 65 "slice scaled past the envelope" -- "$fdmctl" slice --scale 30 "$tmp/b10.stl"
+contains "outside the envelope"
+
 if [[ -n "$models" && -d "$models" ]]; then
   expect 65 "shared empty file" -- "$fdmctl" info "$models/broken/empty.stl"
   contains "file is empty"

@@ -1,17 +1,13 @@
 #include "fdm/slicer/build_layout.h"
 
-#include <cstdio>
+#include <fmt/format.h>
 
 #include "fdm/common/union_find.h"
 
 namespace fdm::slicer {
 namespace {
 
-std::string Mm(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3fmm", v);
-  return buf;
-}
+std::string Mm(double v) { return fmt::format("{:.3f}mm", v); }
 
 }  // namespace
 
@@ -45,8 +41,10 @@ Result<Build> LayOutBuild(std::vector<PartPlacement> parts, const LayoutOptions&
                            : a == 1 ? options.envelope_mm.y
                                     : options.envelope_mm.z;
       if (lo < -1e-9 || hi > limit + 1e-9) {
-        return Status::DataError(p.name + ": placed part spans " + axis_names[a] + " " + Mm(lo) +
-                                 " .. " + Mm(hi) + ", outside the envelope 0 .. " + Mm(limit));
+        return Status::DataError(
+            fmt::format("{}: placed part spans {} {:.3f}mm .. {:.3f}mm, outside the envelope 0 "
+                        ".. {:.3f}mm",
+                        p.name, axis_names[a], lo, hi, limit));
       }
     }
     if (placed.bounds_mm.min.z > 1e-9) {
