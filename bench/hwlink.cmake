@@ -8,3 +8,7 @@ target_link_libraries(link_codec_bench PRIVATE fdm_hwlink_protocol fdm_warnings
 
 add_executable(link_paced_bench ${CMAKE_CURRENT_SOURCE_DIR}/link_paced_bench.cc)
 target_link_libraries(link_paced_bench PRIVATE fdm_hwlink_protocol fdm_warnings)
+
+# link_decode_bench: writes a large recording for measuring `fdmctl link decode` on it.
+add_executable(link_decode_bench ${CMAKE_CURRENT_SOURCE_DIR}/link_decode_bench.cc)
+target_link_libraries(link_decode_bench PRIVATE fdm_hwlink_protocol fdm_warnings)

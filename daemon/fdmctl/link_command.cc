@@ -1,12 +1,14 @@
 // fdmctl link: tools for the machine link. `decode FILE` turns a recorded session (the exact
-// bytes both ways, as the link recorder writes them) back into frames and commands.
+// bytes both ways, as the link recorder writes them) back into frames and commands, streaming:
+// memory stays constant whatever the size of FILE.
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
 #include "args.h"
 #include "commands.h"
-#include "fdm/common/json_writer.h"
 #include "fdm/common/input_file.h"
 #include "fdm/hwlink/recorder.h"
 #include "fdm/hwlink/stream_decoder.h"
@@ -25,36 +27,59 @@ constexpr const char* kHelp =
     "Decodes a recorded link session: every frame each way with its time, type and fields,\n"
     "the commands of every DATA frame with their absolute indices, and the bytes each side\n"
     "threw away (CRC failures, resynchronisation). docs/PROTOCOL.md describes the frames.\n"
-    "Exit code 0 when decoded, 65 when FILE is not a recording, 66 when it cannot be read.\n"
+    "The file is decoded as it is read, in constant memory, whatever its size. A recording cut\n"
+    "short (its recorder was killed) is decoded up to the cut, which is then reported.\n"
+    "With --raw, input in which 1 MiB passes without a frame is not a host's line and stops.\n"
+    "Exit code 0 when decoded, 65 when FILE is not a recording or is cut short or malformed\n"
+    "(everything before the fault is printed), 66 when it cannot be read, 74 when the output\n"
+    "cannot be written.\n"
     "\n";
 
+// Bytes read at a time; the output of one block is written before the next is read.
+constexpr size_t kBlockBytes = 64 * 1024;
+
+// Writes and clears `out`; false when stdout fails.
+bool Drain(std::string& out) {
+  const bool ok = std::fwrite(out.data(), 1, out.size(), stdout) == out.size();
+  out.clear();
+  return ok;
+}
+
 int Decode(const std::string& path, bool json, bool raw) {
-  Result<InputFile> file = InputFile::Read(path, kStreamInputLimitBytes);
-  if (!file) {
-    std::fprintf(stderr, "fdmctl link decode: %s\n", file.error().message().c_str());
-    return kExitNoInput;
+  Result<InputStream> in = InputStream::Open(path, kStreamInputLimitBytes);
+  if (!in) {
+    std::fprintf(stderr, "fdmctl link decode: %s\n", in.error().message().c_str());
+    return in.error().code() == StatusCode::kNotFound ? kExitNoInput : kExitDataErr;
   }
-  std::vector<hwlink::RecordedChunk> chunks;
-  if (raw) {
-    hwlink::RecordedChunk c;
-    c.bytes.assign(file->bytes().begin(), file->bytes().end());
-    chunks.push_back(std::move(c));
-  } else {
-    Result<std::vector<hwlink::RecordedChunk>> parsed = hwlink::ParseRecording(file->bytes());
-    if (!parsed) {
-      std::fprintf(stderr, "fdmctl link decode: %s: %s\n", path.c_str(),
-                   parsed.error().message().c_str());
-      return kExitDataErr;
+  std::string out;
+  hwlink::RecordingDecoder decoder({.raw = raw, .json = json}, out);
+  std::vector<char> block(kBlockBytes);
+  Status input;
+  bool written = true;
+  for (;;) {
+    Result<size_t> n = in->Read(block);
+    if (!n) {
+      input = n.status();
+      break;
     }
-    chunks = std::move(*parsed);
+    if (*n == 0) break;
+    const bool more =
+        decoder.Feed({reinterpret_cast<const uint8_t*>(block.data()), static_cast<size_t>(*n)});
+    written = Drain(out) && written;
+    if (!more || !written) break;
   }
-  hwlink::DecodedStream stream = hwlink::DecodeChunks(chunks);
-  if (json) {
-    JsonWriter out;
-    hwlink::WriteDecodedJson(stream, out);
-    std::printf("%s\n", out.str().c_str());
-  } else {
-    std::fputs(hwlink::FormatDecoded(stream).c_str(), stdout);
+  const Status end = decoder.Finish(input);
+  written = Drain(out) && std::fflush(stdout) == 0 && written;
+  if (!written) {
+    std::fprintf(stderr, "fdmctl link decode: cannot write the output: %s\n", std::strerror(errno));
+    return kExitIoErr;
+  }
+  if (!end.ok()) {
+    // Messages of the input stream start with the path already.
+    const bool named = end.message().rfind(path + ":", 0) == 0;
+    std::fprintf(stderr, "fdmctl link decode: %s%s%s\n", named ? "" : path.c_str(),
+                 named ? "" : ": ", end.message().c_str());
+    return end.code() == StatusCode::kNotFound ? kExitNoInput : kExitDataErr;
   }
   return kExitOk;
 }

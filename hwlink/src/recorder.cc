@@ -1,21 +1,44 @@
 #include "fdm/hwlink/recorder.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cassert>
 #include <cerrno>
 #include <cstring>
-
-#include "fdm/hwlink/byte_order.h"
 
 namespace fdm::hwlink {
 namespace {
 
 constexpr size_t kFlushThreshold = 64 * 1024;
+// Direction byte, then two varints of at most 10 bytes each.
+constexpr size_t kMaxRecordHeader = 1 + 10 + 10;
+// Absurd gaps saturate so that a damaged file cannot overflow the clock.
+constexpr uint64_t kMaxGapUs = uint64_t{1} << 50;
 
 // Appends a varint to a string buffer.
 void PutVarint(std::string& out, uint64_t v) {
-  std::vector<uint8_t> tmp;
-  fdm::hwlink::PutVarint(tmp, v);
-  out.append(reinterpret_cast<const char*>(tmp.data()), tmp.size());
+  while (v >= 0x80) {
+    out.push_back(static_cast<char>(v | 0x80));
+    v >>= 7;
+  }
+  out.push_back(static_cast<char>(v));
+}
+
+enum class VarintRead : uint8_t { kDone, kNeedMore, kTooLong };
+
+// Reads an unsigned LEB128 varint of at most 64 bits at `pos`, telling a varint cut short by
+// the end of `bytes` from one that is too long.
+VarintRead ReadVarint(std::span<const uint8_t> bytes, size_t& pos, uint64_t& v) {
+  v = 0;
+  for (int shift = 0; shift < 70; shift += 7) {
+    if (pos >= bytes.size()) return VarintRead::kNeedMore;
+    const uint8_t b = bytes[pos++];
+    if (shift == 63 && b > 1) return VarintRead::kTooLong;
+    v |= static_cast<uint64_t>(b & 0x7F) << shift;
+    if ((b & 0x80) == 0) return VarintRead::kDone;
+  }
+  return VarintRead::kTooLong;
 }
 
 }  // namespace
@@ -61,34 +84,149 @@ Status Recorder::Flush() {
   return error_;
 }
 
-Result<std::vector<RecordedChunk>> ParseRecording(std::string_view file) {
-  if (file.substr(0, kRecordingMagic.size()) != kRecordingMagic) {
-    return Status::DataError("not a link recording (it does not start with \"FDMLREC1\")");
-  }
-  std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(file.data()), file.size());
-  ByteReader r(bytes.subspan(kRecordingMagic.size()));
-  std::vector<RecordedChunk> chunks;
-  Duration t{0};
-  while (r.remaining() > 0) {
-    const size_t at = kRecordingMagic.size() + r.position();
-    uint8_t dir = 0;
-    uint64_t us = 0, n = 0;
-    std::string_view data;
-    if (!r.U8(dir) || dir > 1 || !r.Varint(us) || !r.Varint(n) || n > r.remaining() ||
-        !r.Text(static_cast<size_t>(n), data)) {
-      return Status::DataError("record " + std::to_string(chunks.size() + 1) + " at byte " +
-                               std::to_string(at) + " is truncated or malformed");
+std::string FormatRecordingTime(Duration d) {
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(d).count();
+  return fmt::format("{}.{:06d} s", us / 1'000'000, us % 1'000'000);
+}
+
+void RecordingParser::Feed(std::span<const uint8_t> bytes) {
+  assert(pos_ == input_.size() && "RecordingParser::Feed before the last bytes were used up");
+  input_ = bytes;
+  pos_ = 0;
+}
+
+std::optional<RecordPiece> RecordingParser::Next() {
+  while (error_.ok() && pos_ < input_.size()) {
+    const size_t available = input_.size() - pos_;
+    if (!magic_done_) {
+      const size_t take = std::min(kRecordingMagic.size() - header_.size(), available);
+      header_.insert(header_.end(), input_.begin() + static_cast<std::ptrdiff_t>(pos_),
+                     input_.begin() + static_cast<std::ptrdiff_t>(pos_ + take));
+      pos_ += take;
+      offset_ += take;
+      if (!std::equal(header_.begin(), header_.end(), kRecordingMagic.begin())) {
+        error_ = Status::DataError("not a link recording (it does not start with \"FDMLREC1\")");
+      } else if (header_.size() == kRecordingMagic.size()) {
+        magic_done_ = true;
+        header_.clear();
+      }
+      continue;
     }
-    // Saturate absurd gaps so that a damaged file cannot overflow the clock.
-    constexpr uint64_t kMaxUs = UINT64_C(1) << 50;
-    t += std::chrono::microseconds(static_cast<int64_t>(std::min(us, kMaxUs)));
-    t = std::min<Duration>(t, std::chrono::microseconds(static_cast<int64_t>(kMaxUs)));
-    RecordedChunk c;
-    c.direction = static_cast<Direction>(dir);
-    c.offset = t;
-    c.bytes.assign(data.begin(), data.end());
-    chunks.push_back(std::move(c));
+    if (!in_record_) {
+      if (header_.empty()) record_start_ = offset_;
+      const size_t before = header_.size();
+      const size_t take = std::min(kMaxRecordHeader - before, available);
+      header_.insert(header_.end(), input_.begin() + static_cast<std::ptrdiff_t>(pos_),
+                     input_.begin() + static_cast<std::ptrdiff_t>(pos_ + take));
+      size_t used = 0;
+      if (!ParseHeader(used)) {
+        if (error_.ok()) {  // the header goes on in the next bytes fed
+          pos_ += take;
+          offset_ += take;
+        }
+        continue;
+      }
+      pos_ += used - before;
+      offset_ += used - before;
+      header_.clear();
+      in_record_ = true;
+      continue;
+    }
+    const size_t n = static_cast<size_t>(std::min<uint64_t>(remaining_, available));
+    RecordPiece piece{direction_, time_, input_.subspan(pos_, n), records_ + 1, n == remaining_};
+    pos_ += n;
+    offset_ += n;
+    remaining_ -= n;
+    if (remaining_ == 0) {
+      in_record_ = false;
+      ++records_;
+      last_whole_ = time_;
+    }
+    return piece;
   }
+  return std::nullopt;
+}
+
+bool RecordingParser::ParseHeader(size_t& used) {
+  const std::span<const uint8_t> h(header_);
+  if (h[0] > 1) {
+    error_ = Describe(fmt::format(
+        "record {} at byte {} is malformed: its direction byte is 0x{:02x}, not 0 (host to "
+        "machine) or 1 (machine to host)",
+        records_ + 1, record_start_, h[0]));
+    return false;
+  }
+  size_t pos = 1;
+  uint64_t us = 0, n = 0;
+  VarintRead read = ReadVarint(h, pos, us);
+  if (read == VarintRead::kDone) read = ReadVarint(h, pos, n);
+  if (read == VarintRead::kNeedMore) return false;
+  if (read == VarintRead::kTooLong) {
+    error_ = Describe(fmt::format(
+        "record {} at byte {} is malformed: its time or byte count is longer than 64 bits",
+        records_ + 1, record_start_));
+    return false;
+  }
+  if (n == 0) {
+    error_ = Describe(fmt::format(
+        "record {} at byte {} is malformed: it holds no bytes (a recorder never writes an "
+        "empty record)",
+        records_ + 1, record_start_));
+    return false;
+  }
+  used = pos;
+  direction_ = static_cast<Direction>(h[0]);
+  time_ += std::chrono::microseconds(static_cast<int64_t>(std::min(us, kMaxGapUs)));
+  time_ = std::min<Duration>(time_, std::chrono::microseconds(static_cast<int64_t>(kMaxGapUs)));
+  declared_ = remaining_ = n;
+  return true;
+}
+
+Status RecordingParser::Describe(const std::string& what) const {
+  const std::string whole = records_ == 0
+                                ? "no record before it is whole"
+                                : fmt::format("the last whole record, number {}, is at {}",
+                                              records_, FormatRecordingTime(last_whole_));
+  return Status::DataError(what + "; " + whole);
+}
+
+Status RecordingParser::Finish() const {
+  if (!error_.ok()) return error_;
+  if (!magic_done_) {
+    return Status::DataError(
+        offset_ == 0 ? std::string("the file is empty, not a link recording")
+                     : fmt::format("not a link recording: the file ends after {} bytes, inside "
+                                   "the \"FDMLREC1\" header",
+                                   offset_));
+  }
+  if (in_record_) {
+    return Describe(fmt::format(
+        "the recording is cut short: record {} at byte {} declares {} bytes, but the file ends "
+        "{} bytes into them, at byte {}",
+        records_ + 1, record_start_, declared_, declared_ - remaining_, offset_));
+  }
+  if (!header_.empty()) {
+    return Describe(fmt::format(
+        "the recording is cut short: the file ends at byte {}, inside the header of record {} "
+        "at byte {}",
+        offset_, records_ + 1, record_start_));
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<RecordedChunk>> ParseRecording(std::string_view file) {
+  RecordingParser parser;
+  parser.Feed({reinterpret_cast<const uint8_t*>(file.data()), file.size()});
+  std::vector<RecordedChunk> chunks;
+  uint64_t record = 0;
+  while (std::optional<RecordPiece> piece = parser.Next()) {
+    if (piece->record != record) {
+      record = piece->record;
+      chunks.push_back({piece->direction, piece->offset, {}});
+    }
+    chunks.back().bytes.insert(chunks.back().bytes.end(), piece->bytes.begin(), piece->bytes.end());
+  }
+  FDM_RETURN_IF_ERROR(parser.Finish());
   return chunks;
 }
 

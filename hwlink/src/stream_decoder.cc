@@ -1,9 +1,10 @@
 #include "fdm/hwlink/stream_decoder.h"
 
-#include <chrono>
-#include <cinttypes>
-#include <cstdio>
+#include <fmt/format.h>
 
+#include <chrono>
+
+#include "fdm/common/json_writer.h"
 #include "fdm/hwlink/commands.h"
 #include "fdm/hwlink/endpoint.h"
 #include "fdm/hwlink/messages.h"
@@ -11,133 +12,110 @@
 namespace fdm::hwlink {
 namespace {
 
-// printf into a std::string.
-template <typename... Args>
-std::string Fmt(const char* format, Args... args) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, format, args...);
-  return buf;
-}
-
-unsigned long long U(uint64_t v) { return static_cast<unsigned long long>(v); }
-
-std::string Version(uint8_t major, uint8_t minor) {
-  return std::to_string(major) + "." + std::to_string(minor);
-}
+std::string Version(uint8_t major, uint8_t minor) { return fmt::format("{}.{}", major, minor); }
 
 std::string Decidegrees(int v) {
-  return Fmt("%s%d.%dC", v < 0 ? "-" : "", (v < 0 ? -v : v) / 10, (v < 0 ? -v : v) % 10);
+  return fmt::format("{}{}.{}C", v < 0 ? "-" : "", (v < 0 ? -v : v) / 10, (v < 0 ? -v : v) % 10);
 }
 
-// Widens indices the way the sessions do: relative to the last index seen in either direction.
-class IndexTracker {
- public:
-  uint64_t Widen(uint16_t wire) const { return WidenIndex(ref_, wire); }
-  void Set(uint64_t index) { ref_ = index; }
+// "HELLO v1.0 (unknown layout)" or "HELLO malformed", for a payload that does not decode.
+std::string Undecodable(std::string_view name, std::span<const uint8_t> p) {
+  uint8_t major = 0, minor = 0;
+  if (PeekVersion(p, major, minor)) {
+    return fmt::format("{} v{} (unknown layout)", name, Version(major, minor));
+  }
+  return fmt::format("{} malformed", name);
+}
 
- private:
-  uint64_t ref_ = 0;
-};
-
-std::string DescribeHello(std::span<const uint8_t> p, IndexTracker& idx) {
+std::string DescribeHello(std::span<const uint8_t> p, uint64_t& index_ref) {
   Hello m;
-  if (!DecodePayload(p, m)) {
-    uint8_t major = 0, minor = 0;
-    if (PeekVersion(p, major, minor))
-      return "HELLO v" + Version(major, minor) + " (unknown layout)";
-    return "HELLO malformed";
-  }
-  idx.Set(m.base);
-  return Fmt("HELLO v%s nonce=0x%08x base=#%llu", Version(m.major, m.minor).c_str(), m.nonce,
-             U(m.base));
+  if (!DecodePayload(p, m)) return Undecodable("HELLO", p);
+  index_ref = m.base;
+  return fmt::format("HELLO v{} nonce=0x{:08x} base=#{}", Version(m.major, m.minor), m.nonce,
+                     m.base);
 }
 
-std::string DescribeHelloReply(std::span<const uint8_t> p, IndexTracker& idx) {
+std::string DescribeHelloReply(std::span<const uint8_t> p, uint64_t& index_ref) {
   HelloReply m;
-  if (!DecodePayload(p, m)) {
-    uint8_t major = 0, minor = 0;
-    if (PeekVersion(p, major, minor)) {
-      return "HELLO_REPLY v" + Version(major, minor) + " (unknown layout)";
-    }
-    return "HELLO_REPLY malformed";
-  }
-  idx.Set(m.recv_next);
-  return Fmt(
-      "HELLO_REPLY v%s %s nonce=0x%08x id=\"%s\" capacity=%u max_payload=%u "
-      "resolution=%unm executed<#%llu received<#%llu state=%s",
-      Version(m.major, m.minor).c_str(), m.accepted ? "accepted" : "REFUSED", m.nonce,
-      m.machine_id.c_str(), m.capacity, m.max_payload, m.resolution_nm, U(m.exec_next),
-      U(m.recv_next), std::string(MachineStateName(m.state)).c_str());
+  if (!DecodePayload(p, m)) return Undecodable("HELLO_REPLY", p);
+  index_ref = m.recv_next;
+  return fmt::format(
+      "HELLO_REPLY v{} {} nonce=0x{:08x} id=\"{}\" capacity={} max_payload={} resolution={}nm "
+      "executed<#{} received<#{} state={}",
+      Version(m.major, m.minor), m.accepted ? "accepted" : "REFUSED", m.nonce, m.machine_id,
+      m.capacity, m.max_payload, m.resolution_nm, m.exec_next, m.recv_next,
+      MachineStateName(m.state));
 }
 
-void DescribeData(DecodedFrame& f, std::span<const uint8_t> p, IndexTracker& idx, uint64_t& total) {
-  f.first_index = idx.Widen(f.seq);
+void DescribeData(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref,
+                  uint64_t& total) {
+  f.first_index = WidenIndex(index_ref, f.seq);
   Result<std::vector<Command>> cmds = DecodeCommands(p);
   if (!cmds) {
-    f.summary =
-        Fmt("DATA first=#%llu malformed: %s", U(f.first_index), cmds.error().message().c_str());
+    f.summary = fmt::format("DATA first=#{} malformed: {}", f.first_index, cmds.error().message());
     return;
   }
   f.summary =
-      Fmt("DATA first=#%llu (%zu commands, %zu bytes)", U(f.first_index), cmds->size(), p.size());
+      fmt::format("DATA first=#{} ({} commands, {} bytes)", f.first_index, cmds->size(), p.size());
   for (size_t k = 0; k < cmds->size(); ++k) {
-    f.commands.push_back(Fmt("#%llu ", U(f.first_index + k)) + FormatCommand((*cmds)[k]));
+    f.commands.push_back(fmt::format("#{} {}", f.first_index + k, FormatCommand((*cmds)[k])));
   }
   total += cmds->size();
-  idx.Set(f.first_index + cmds->size());
+  index_ref = f.first_index + cmds->size();
 }
 
-std::string DescribeCredit(const char* name, const CreditReport& m, IndexTracker& idx,
-                           const std::string& extra) {
-  const uint64_t recv = idx.Widen(m.recv_lo);
+std::string DescribeCredit(std::string_view name, const CreditReport& m, uint64_t index_ref,
+                           std::string_view extra) {
+  const uint64_t recv = WidenIndex(index_ref, m.recv_lo);
   const uint64_t exec = recv - static_cast<uint16_t>(m.recv_lo - m.exec_lo);
-  return Fmt("%s%s received<#%llu executed<#%llu free=%u state=%s", name, extra.c_str(), U(recv),
-             U(exec), m.free, std::string(MachineStateName(m.state)).c_str());
+  return fmt::format("{}{} received<#{} executed<#{} free={} state={}", name, extra, recv, exec,
+                     m.free, MachineStateName(m.state));
 }
 
 std::string DescribeUrgentAck(std::span<const uint8_t> p, uint16_t seq) {
   UrgentAck m;
   if (!DecodePayload(p, m)) return "URGENT_ACK malformed";
-  return Fmt("URGENT_ACK seq=%u %s state=%s fault=%s executed<#%llu received<#%llu free=%u ", seq,
-             std::string(UrgentOpName(m.op)).c_str(),
-             std::string(MachineStateName(m.state)).c_str(),
-             std::string(FaultCodeName(m.fault)).c_str(), U(m.exec_next), U(m.recv_next), m.free) +
-         "liquefier=" + Decidegrees(m.liquefier_decidegrees) +
-         " chamber=" + Decidegrees(m.chamber_decidegrees);
+  return fmt::format(
+      "URGENT_ACK seq={} {} state={} fault={} executed<#{} received<#{} free={} liquefier={} "
+      "chamber={}",
+      seq, UrgentOpName(m.op), MachineStateName(m.state), FaultCodeName(m.fault), m.exec_next,
+      m.recv_next, m.free, Decidegrees(m.liquefier_decidegrees),
+      Decidegrees(m.chamber_decidegrees));
 }
 
 // Fills the summary (and commands) of one frame.
-void Describe(DecodedFrame& f, std::span<const uint8_t> p, IndexTracker& idx, uint64_t& total) {
+void Describe(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref, uint64_t& total) {
   CreditReport credit;
   UrgentRequest urgent;
   FaultReport fault;
-  switch (static_cast<FrameType>(f.type)) {
+  const auto type = static_cast<FrameType>(f.type);
+  switch (type) {
     case FrameType::kHello:
-      f.summary = DescribeHello(p, idx);
+      f.summary = DescribeHello(p, index_ref);
       return;
     case FrameType::kHelloReply:
-      f.summary = DescribeHelloReply(p, idx);
+      f.summary = DescribeHelloReply(p, index_ref);
       return;
     case FrameType::kData:
-      DescribeData(f, p, idx, total);
+      DescribeData(f, p, index_ref, total);
       return;
     case FrameType::kPing:
-      f.summary = Fmt("PING token=%u", f.seq);
+      f.summary = fmt::format("PING token={}", f.seq);
       return;
     case FrameType::kAck:
     case FrameType::kNak:
       f.summary = DecodeAckPayload(p, f.seq, credit)
-                      ? DescribeCredit(f.type == 0x82 ? "ACK" : "NAK", credit, idx, "")
-                      : "ACK malformed";
+                      ? DescribeCredit(FrameTypeName(type), credit, index_ref, "")
+                      : fmt::format("{} malformed", FrameTypeName(type));
       return;
     case FrameType::kPong:
       f.summary = DecodePongPayload(p, credit)
-                      ? DescribeCredit("PONG", credit, idx, Fmt(" token=%u", f.seq))
+                      ? DescribeCredit("PONG", credit, index_ref, fmt::format(" token={}", f.seq))
                       : "PONG malformed";
       return;
     case FrameType::kUrgent:
       f.summary = DecodePayload(p, urgent)
-                      ? Fmt("URGENT seq=%u %s", f.seq, std::string(UrgentOpName(urgent.op)).c_str())
+                      ? fmt::format("URGENT seq={} {}", f.seq, UrgentOpName(urgent.op))
                       : "URGENT malformed";
       return;
     case FrameType::kUrgentAck:
@@ -145,97 +123,182 @@ void Describe(DecodedFrame& f, std::span<const uint8_t> p, IndexTracker& idx, ui
       return;
     case FrameType::kFault:
       f.summary = DecodePayload(p, fault)
-                      ? Fmt("FAULT number=%u %s at command #%llu: ", f.seq,
-                            std::string(FaultCodeName(fault.code)).c_str(), U(fault.index)) +
-                            fault.message
+                      ? fmt::format("FAULT number={} {} at command #{}: {}", f.seq,
+                                    FaultCodeName(fault.code), fault.index, fault.message)
                       : "FAULT malformed";
       return;
   }
-  f.summary = Fmt("UNKNOWN type=0x%02x seq=%u len=%zu", f.type, f.seq, p.size());
+  f.summary = fmt::format("UNKNOWN type=0x{:02x} seq={} len={}", f.type, f.seq, p.size());
 }
-
-}  // namespace
-
-DecodedStream DecodeChunks(const std::vector<RecordedChunk>& chunks) {
-  DecodedStream out;
-  FrameDecoder decoders[2];
-  IndexTracker idx;
-  for (const RecordedChunk& c : chunks) {
-    FrameDecoder& d = decoders[static_cast<int>(c.direction)];
-    d.Feed(c.bytes);
-    while (auto view = d.Next()) {
-      DecodedFrame f;
-      f.direction = c.direction;
-      f.offset = c.offset;
-      f.type = static_cast<uint8_t>(view->type);
-      f.seq = view->seq;
-      f.wire_size = view->wire_size;
-      Describe(f, view->payload, idx, out.commands);
-      out.frames.push_back(std::move(f));
-    }
-  }
-  out.host_to_machine = decoders[0].counters();
-  out.machine_to_host = decoders[1].counters();
-  return out;
-}
-
-namespace {
 
 double Seconds(Duration d) {
   return static_cast<double>(std::chrono::duration_cast<std::chrono::microseconds>(d).count()) /
          1e6;
 }
 
-std::string CounterLine(const char* name, const DecoderCounters& c) {
-  return Fmt("%s: %llu frames, %llu CRC errors, %llu resyncs, %llu bytes skipped\n", name,
-             U(c.frames), U(c.crc_errors), U(c.resyncs), U(c.bytes_skipped));
+std::string_view DirectionName(Direction d) {
+  return d == Direction::kHostToMachine ? "host to machine" : "machine to host";
 }
 
-void CountersJson(JsonWriter& out, const char* key, const DecoderCounters& c) {
-  out.Key(key).BeginObject();
+void CounterLine(const StreamDecoder& decoder, Direction d, std::string& out) {
+  const DecoderCounters& c = decoder.counters(d);
+  fmt::format_to(std::back_inserter(out),
+                 "{}: {} frames, {} CRC errors, {} resyncs, {} bytes skipped", DirectionName(d),
+                 c.frames, c.crc_errors, c.resyncs, c.bytes_skipped);
+  if (const size_t n = decoder.unfinished_bytes(d)) {
+    fmt::format_to(std::back_inserter(out), ", {} bytes of an unfinished frame at the end", n);
+  }
+  out += '\n';
+}
+
+void CountersJson(JsonWriter& out, const StreamDecoder& decoder, Direction d) {
+  const DecoderCounters& c = decoder.counters(d);
+  out.Key(d == Direction::kHostToMachine ? "host_to_machine" : "machine_to_host").BeginObject();
   out.Member("frames", c.frames).Member("crc_errors", c.crc_errors);
   out.Member("resyncs", c.resyncs).Member("bytes_skipped", c.bytes_skipped);
+  out.Member("unfinished_bytes", static_cast<uint64_t>(decoder.unfinished_bytes(d)));
   out.EndObject();
+}
+
+// Appends `json` (a pretty-printed value) as if it stood `depth` levels deep.
+void AppendIndented(std::string& out, const std::string& json, size_t depth) {
+  for (char c : json) {
+    out += c;
+    if (c == '\n') out.append(2 * depth, ' ');  // strings in JSON hold no raw newline
+  }
 }
 
 }  // namespace
 
-std::string FormatDecoded(const DecodedStream& stream) {
-  std::string out;
-  for (const DecodedFrame& f : stream.frames) {
-    out += Fmt("%12.6f %s ", Seconds(f.offset),
-               f.direction == Direction::kHostToMachine ? "H>M" : "M>H");
-    out += f.summary + "\n";
-    for (const std::string& c : f.commands) out += "             " + c + "\n";
+void StreamDecoder::Feed(Direction direction, Duration offset, std::span<const uint8_t> bytes,
+                         const FrameSink& sink) {
+  Side& side = at(direction);
+  side.decoder.Feed(bytes);
+  side.fed += bytes.size();
+  while (std::optional<FrameView> view = side.decoder.Next()) {
+    DecodedFrame& f = frame_;
+    f.direction = direction;
+    f.offset = offset;
+    f.type = static_cast<uint8_t>(view->type);
+    f.seq = view->seq;
+    f.wire_size = view->wire_size;
+    f.first_index = 0;
+    f.commands.clear();
+    Describe(f, view->payload, index_ref_, commands_);
+    side.frame_end = side.fed - side.decoder.buffered();
+    ++frames_;
+    last_frame_time_ = offset;
+    sink(f);
   }
-  out += CounterLine("host to machine", stream.host_to_machine);
-  out += CounterLine("machine to host", stream.machine_to_host);
-  return out;
 }
 
-void WriteDecodedJson(const DecodedStream& stream, JsonWriter& out) {
-  out.BeginObject().Key("frames").BeginArray();
-  for (const DecodedFrame& f : stream.frames) {
-    out.BeginObject();
-    out.Member("time_s", Seconds(f.offset));
-    out.Member("direction",
-               f.direction == Direction::kHostToMachine ? "host_to_machine" : "machine_to_host");
-    out.Member("type", FrameTypeName(static_cast<FrameType>(f.type)));
-    out.Member("seq", static_cast<uint32_t>(f.seq));
-    out.Member("wire_bytes", static_cast<uint64_t>(f.wire_size));
-    out.Member("summary", f.summary);
-    if (f.type == static_cast<uint8_t>(FrameType::kData)) {
-      out.Member("first_index", f.first_index).Key("commands").BeginArray();
-      for (const std::string& c : f.commands) out.String(c);
-      out.EndArray();
-    }
-    out.EndObject();
+void AppendFrameText(const DecodedFrame& f, std::string& out) {
+  fmt::format_to(std::back_inserter(out), "{:12.6f} {} {}\n", Seconds(f.offset),
+                 f.direction == Direction::kHostToMachine ? "H>M" : "M>H", f.summary);
+  for (const std::string& c : f.commands)
+    fmt::format_to(std::back_inserter(out), "{:13}{}\n", "", c);
+}
+
+void AppendCountersText(const StreamDecoder& decoder, std::string& out) {
+  CounterLine(decoder, Direction::kHostToMachine, out);
+  CounterLine(decoder, Direction::kMachineToHost, out);
+}
+
+DecodedJsonStream::DecodedJsonStream(std::string& out) : out_(out) { out_ += "{\n  \"frames\": ["; }
+
+void DecodedJsonStream::Frame(const DecodedFrame& f) {
+  JsonWriter w;
+  w.BeginObject();
+  w.Member("time_s", Seconds(f.offset));
+  w.Member("direction",
+           f.direction == Direction::kHostToMachine ? "host_to_machine" : "machine_to_host");
+  w.Member("type", FrameTypeName(static_cast<FrameType>(f.type)));
+  w.Member("seq", static_cast<uint32_t>(f.seq));
+  w.Member("wire_bytes", static_cast<uint64_t>(f.wire_size));
+  w.Member("summary", f.summary);
+  if (f.type == static_cast<uint8_t>(FrameType::kData)) {
+    w.Member("first_index", f.first_index).Key("commands").BeginArray();
+    for (const std::string& c : f.commands) w.String(c);
+    w.EndArray();
   }
-  out.EndArray();
-  out.Member("commands", stream.commands);
-  CountersJson(out, "host_to_machine", stream.host_to_machine);
-  CountersJson(out, "machine_to_host", stream.machine_to_host);
-  out.EndObject();
+  w.EndObject();
+  out_ += any_ ? ",\n    " : "\n    ";
+  any_ = true;
+  AppendIndented(out_, w.str(), 2);
+}
+
+void DecodedJsonStream::Finish(const StreamDecoder& decoder, const Status& end) {
+  out_ += any_ ? "\n  ]" : "]";
+  JsonWriter w;
+  w.BeginObject();
+  w.Member("commands", decoder.commands());
+  CountersJson(w, decoder, Direction::kHostToMachine);
+  CountersJson(w, decoder, Direction::kMachineToHost);
+  w.Member("complete", end.ok());
+  if (!end.ok()) w.Member("error", end.message());
+  w.EndObject();
+  // The members go on in the document's object: drop the writer's own opening brace.
+  out_ += ',';
+  out_.append(w.str(), 1);
+  out_ += '\n';
+}
+
+RecordingDecoder::RecordingDecoder(const DecodeOptions& options, std::string& out)
+    : options_(options), out_(out) {
+  if (options_.json) json_.emplace(out_);
+  sink_ = [this](const DecodedFrame& f) { OnFrame(f); };
+}
+
+void RecordingDecoder::OnFrame(const DecodedFrame& frame) {
+  if (json_) {
+    json_->Frame(frame);
+  } else {
+    AppendFrameText(frame, out_);
+  }
+}
+
+bool RecordingDecoder::Feed(std::span<const uint8_t> block) {
+  if (!stop_.ok()) return false;
+  fed_ += block.size();
+  if (options_.raw) {
+    decoder_.Feed(Direction::kHostToMachine, Duration{0}, block, sink_);
+    const uint64_t gap = decoder_.bytes_since_frame(Direction::kHostToMachine);
+    if (gap > kRawCaptureMaxGapBytes) {
+      stop_ = Status::DataError(fmt::format(
+          "no link frame in the {} bytes from byte {} to byte {}: this is not a capture of a "
+          "host's line (a host sends a frame at least every 2 s); decoding stopped",
+          gap, fed_ - gap, fed_));
+      return false;
+    }
+    return true;
+  }
+  parser_.Feed(block);
+  while (std::optional<RecordPiece> piece = parser_.Next()) {
+    decoder_.Feed(piece->direction, piece->offset, piece->bytes, sink_);
+  }
+  stop_ = parser_.error();
+  return stop_.ok();
+}
+
+Status RecordingDecoder::Finish(const Status& input_error) {
+  Status end = stop_;
+  if (end.ok() && !input_error.ok()) {
+    end = Status(input_error.code(),
+                 fmt::format("{} (stopped after byte {})", input_error.message(), fed_));
+  }
+  if (end.ok() && !options_.raw) end = parser_.Finish();
+  if (!end.ok() && decoder_.frames() > 0) {
+    end = Status(end.code(),
+                 fmt::format("{}; {} frames were decoded before that, the last whole one at {}",
+                             end.message(), decoder_.frames(),
+                             FormatRecordingTime(decoder_.last_frame_time())));
+  }
+  if (json_) {
+    json_->Finish(decoder_, end);
+  } else {
+    AppendCountersText(decoder_, out_);
+  }
+  return end;
 }
 
 }  // namespace fdm::hwlink

@@ -161,8 +161,10 @@ void FuzzHost(std::span<const uint8_t> data) {
 void FuzzRecording(std::span<const uint8_t> data) {
   std::string file(kRecordingMagic);
   file.append(reinterpret_cast<const char*>(data.data()), data.size());
-  auto chunks = ParseRecording(file);
-  if (chunks) (void)FormatDecoded(DecodeChunks(*chunks));
+  std::string out;
+  RecordingDecoder decoder({}, out);
+  (void)decoder.Feed({reinterpret_cast<const uint8_t*>(file.data()), file.size()});
+  (void)decoder.Finish();
 }
 
 }  // namespace

@@ -70,8 +70,42 @@ expect 0 "decode a raw capture" -- "$fdmctl" link decode --raw "$tmp/capture.bin
 contains "DATA first=#0 (7 commands"
 contains "host to machine: 1 frames"
 { head -c 20 "$tmp/session.rec"; printf '\x00\x00\x40'; } > "$tmp/short.rec"
-expect 65 "decode a truncated recording" -- "$fdmctl" link decode "$tmp/short.rec"
-contains "truncated"
+expect 65 "decode a recording cut inside its first record" -- "$fdmctl" link decode "$tmp/short.rec"
+contains "short.rec: the recording is cut short: record 1 at byte 8 declares 28 bytes"
+contains "host to machine: 0 frames"
+
+# What a crash leaves: the recording cut inside the DATA record. The frames before the cut are
+# printed, the cut is reported with its byte offset and the time of the last whole record.
+head -c 110 "$tmp/session.rec" > "$tmp/cut.rec"
+expect 65 "decode a recording cut by a crash" -- "$fdmctl" link decode "$tmp/cut.rec"
+contains "H>M HELLO v1.0 nonce=0x01020304 base=#0"
+contains 'M>H HELLO_REPLY v1.0 accepted'
+contains "cut.rec: the recording is cut short: record 3 at byte 98 declares 46 bytes, but the file \
+ends 8 bytes into them, at byte 110; the last whole record, number 2, is at 0.001500 s; 2 frames \
+were decoded before that, the last whole one at 0.001500 s"
+contains "host to machine: 1 frames, 0 CRC errors, 0 resyncs, 0 bytes skipped, 8 bytes of an \
+unfinished frame at the end"
+if "$fdmctl" link decode --json "$tmp/cut.rec" 2>/dev/null | python3 -c '
+import json, sys
+d = json.load(sys.stdin)
+assert [f["type"] for f in d["frames"]] == ["HELLO", "HELLO_REPLY"], d["frames"]
+assert d["complete"] is False and "at byte 110" in d["error"], d
+assert d["host_to_machine"]["unfinished_bytes"] == 8, d'; then
+  passes=$((passes + 1))
+else
+  echo "FAIL: the JSON of a cut recording is not a whole document with the frames and the cut"
+  failures=$((failures + 1))
+fi
+
+# Endless input ends at once with a message, not at the 64 GiB limit: a recording's header is
+# checked first, and a raw capture stops after 1 MiB without a frame.
+expect 65 "decode /dev/zero" -- timeout 5 "$fdmctl" link decode /dev/zero
+contains 'not a link recording (it does not start with "FDMLREC1")'
+expect 65 "decode /dev/zero raw" -- timeout 5 "$fdmctl" link decode --raw /dev/zero
+contains "no link frame in the"
+expect 65 "decode a header followed by zeros" -- \
+  timeout 5 bash -c "{ printf FDMLREC1; cat /dev/zero; } | '$fdmctl' link decode /dev/stdin"
+contains "record 1 at byte 8 is malformed: it holds no bytes"
 
 echo "fdmctl_link_test: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]
