@@ -9,6 +9,8 @@
 // still arriving. Prints PASS/FAIL for each target; exits 1 if one fails.
 //
 // Usage: link_paced_bench [--commands N]
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -60,30 +62,25 @@ std::vector<Command> MakeProgram(size_t n) {
 
 // The G-code a host would stream for a command (relative extrusion).
 std::string GCode(const Command& c, double& gx, double& gy) {
-  char buf[96];
   if (const Road* r = std::get_if<Road>(&c)) {
     const double nx = r->points.back().x / 1000.0, ny = r->points.back().y / 1000.0;
     const double e =
         std::hypot(nx - gx, ny - gy) * r->width_um / 1000.0 * kLayerMm / kFilamentAreaMm2;
     gx = nx;
     gy = ny;
-    std::snprintf(buf, sizeof buf, "G1 X%.3f Y%.3f E%.5f", nx, ny, e);
-  } else if (const Travel* t = std::get_if<Travel>(&c)) {
+    return fmt::format("G1 X{:.3f} Y{:.3f} E{:.5f}", nx, ny, e);
+  }
+  if (const Travel* t = std::get_if<Travel>(&c)) {
     gx = t->to.x / 1000.0;
     gy = t->to.y / 1000.0;
-    std::snprintf(buf, sizeof buf, "G0 X%.3f Y%.3f F%d", gx, gy, t->speed_dmm_s * 6);
-  } else if (const ZStep* z = std::get_if<ZStep>(&c)) {
-    std::snprintf(buf, sizeof buf, "G1 Z%.3f", z->z_um / 1000.0);
-  } else if (const SetTemperature* s = std::get_if<SetTemperature>(&c)) {
-    std::snprintf(buf, sizeof buf, "M%d S%d", s->wait ? 109 : 104, s->target_decidegrees / 10);
-  } else if (const Dwell* d = std::get_if<Dwell>(&c)) {
-    std::snprintf(buf, sizeof buf, "G4 P%u", d->ms);
-  } else if (std::holds_alternative<Home>(c)) {
-    std::snprintf(buf, sizeof buf, "G28");
-  } else {
-    std::snprintf(buf, sizeof buf, "M84");
+    return fmt::format("G0 X{:.3f} Y{:.3f} F{}", gx, gy, t->speed_dmm_s * 6);
   }
-  return buf;
+  if (const ZStep* z = std::get_if<ZStep>(&c)) return fmt::format("G1 Z{:.3f}", z->z_um / 1000.0);
+  if (const SetTemperature* s = std::get_if<SetTemperature>(&c)) {
+    return fmt::format("M{} S{}", s->wait ? 109 : 104, s->target_decidegrees / 10);
+  }
+  if (const Dwell* d = std::get_if<Dwell>(&c)) return fmt::format("G4 P{}", d->ms);
+  return std::holds_alternative<Home>(c) ? "G28" : "M84";
 }
 
 struct Measure {
@@ -313,16 +310,15 @@ void RunCase(const std::vector<Command>& program, uint32_t baud, Duration latenc
               100 * asc.payload_share, static_cast<unsigned long long>(asc.host_bytes),
               static_cast<unsigned long long>(asc.machine_bytes), Fill(asc80.lowest_fill).c_str(),
               asc80.stalls);
-  char what[160];
-  std::snprintf(what, sizeof what, "payload share %.1f%% >= 85%%", 100 * bin.payload_share);
-  Target(bin.payload_share >= 0.85, what);
-  std::snprintf(what, sizeof what, "commands/s %.0f >= 3 x baseline %.0f (%.1fx)",
-                bin.commands_per_s, asc.commands_per_s, bin.commands_per_s / asc.commands_per_s);
-  Target(bin.commands_per_s >= 3 * asc.commands_per_s, what);
-  std::snprintf(what, sizeof what,
-                "buffer never empty at 80%% load (%.0f commands/s): lowest fill %s, %zu stalls",
-                0.8 * bin.commands_per_s, Fill(bin80.lowest_fill).c_str(), bin80.stalls);
-  Target(bin80.stalls == 0 && bin80.lowest_fill > 0 && bin80.lowest_fill != SIZE_MAX, what);
+  Target(bin.payload_share >= 0.85,
+         fmt::format("payload share {:.1f}% >= 85%", 100 * bin.payload_share));
+  Target(bin.commands_per_s >= 3 * asc.commands_per_s,
+         fmt::format("commands/s {:.0f} >= 3 x baseline {:.0f} ({:.1f}x)", bin.commands_per_s,
+                     asc.commands_per_s, bin.commands_per_s / asc.commands_per_s));
+  Target(
+      bin80.stalls == 0 && bin80.lowest_fill > 0 && bin80.lowest_fill != SIZE_MAX,
+      fmt::format("buffer never empty at 80% load ({:.0f} commands/s): lowest fill {}, {} stalls",
+                  0.8 * bin.commands_per_s, Fill(bin80.lowest_fill), bin80.stalls));
   std::printf(
       "  (at 80%% load the binary link kept payload share %.1f%%; the baseline "
       "delivered %.0f commands/s with %zu stalls)\n",

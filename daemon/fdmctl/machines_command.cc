@@ -1,6 +1,8 @@
 // fdmctl machines: the machines this host can reach. `--scan` lists the USB serial adapters
 // attached (vendor and product ids, serial number, manufacturer, tty); `--serial SERIAL` prints
 // the tty of one adapter, so a machine can be named by its adapter whatever tty it gets.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -31,9 +33,7 @@ constexpr const char* kHelp =
 
 // "0403:6001".
 std::string Ids(const hwlink::UsbSerialDevice& d) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%04x:%04x", d.vendor_id, d.product_id);
-  return buf;
+  return fmt::format("{:04x}:{:04x}", d.vendor_id, d.product_id);
 }
 
 std::string TtyList(const hwlink::UsbSerialDevice& d) {

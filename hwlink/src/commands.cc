@@ -1,7 +1,7 @@
 #include "fdm/hwlink/commands.h"
 
-#include <cinttypes>
-#include <cstdio>
+#include <fmt/format.h>
+
 #include <limits>
 
 #include "fdm/hwlink/byte_order.h"
@@ -113,10 +113,8 @@ bool ReadAs(ByteReader& r, Command& command) {
 
 // Millimetres with three decimals from micrometres.
 std::string Mm(int64_t um) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%s%" PRId64 ".%03" PRId64, um < 0 ? "-" : "",
-                (um < 0 ? -um : um) / 1000, (um < 0 ? -um : um) % 1000);
-  return buf;
+  const uint64_t magnitude = um < 0 ? 0 - static_cast<uint64_t>(um) : static_cast<uint64_t>(um);
+  return fmt::format("{}{}.{:03}", um < 0 ? "-" : "", magnitude / 1000, magnitude % 1000);
 }
 
 std::string Format(const Home& c) {
@@ -127,11 +125,9 @@ std::string Format(const Home& c) {
   return "HOME " + (axes.empty() ? std::string("none") : axes);
 }
 std::string Format(const SetTemperature& c) {
-  char buf[80];
-  std::snprintf(buf, sizeof buf, "SET_TEMPERATURE %s %u.%uC%s",
-                c.heater == Heater::kLiquefier ? "liquefier" : "chamber",
-                c.target_decidegrees / 10u, c.target_decidegrees % 10u, c.wait ? " wait" : "");
-  return buf;
+  return fmt::format("SET_TEMPERATURE {} {}.{}C{}",
+                     c.heater == Heater::kLiquefier ? "liquefier" : "chamber",
+                     c.target_decidegrees / 10u, c.target_decidegrees % 10u, c.wait ? " wait" : "");
 }
 std::string Format(const ZStep& c) {
   return "Z_STEP z=" + Mm(c.z_um) + "mm thickness=" + Mm(c.thickness_um) + "mm";
@@ -142,9 +138,8 @@ std::string Format(const Road& c) {
   return s;
 }
 std::string Format(const Travel& c) {
-  char speed[32];
-  std::snprintf(speed, sizeof speed, "%u.%u", c.speed_dmm_s / 10u, c.speed_dmm_s % 10u);
-  return "TRAVEL (" + Mm(c.to.x) + "," + Mm(c.to.y) + ") speed=" + speed + "mm/s";
+  return fmt::format("TRAVEL ({},{}) speed={}.{}mm/s", Mm(c.to.x), Mm(c.to.y), c.speed_dmm_s / 10u,
+                     c.speed_dmm_s % 10u);
 }
 std::string Format(const Dwell& c) { return "DWELL " + std::to_string(c.ms) + "ms"; }
 std::string Format(const End&) { return "END"; }
@@ -200,11 +195,8 @@ Result<size_t> DecodeCommand(std::span<const uint8_t> bytes, Command& command) {
     case Opcode::kEnd:
       ok = ReadAs<6>(r, command);
       break;
-    default: {
-      char b[48];
-      std::snprintf(b, sizeof b, "unknown opcode 0x%02x", op);
-      return Status::DataError(b);
-    }
+    default:
+      return Status::DataError(fmt::format("unknown opcode 0x{:02x}", op));
   }
   if (!ok) {
     static constexpr const char* kNames[] = {"HOME",   "SET_TEMPERATURE", "Z_STEP", "ROAD",

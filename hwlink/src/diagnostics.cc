@@ -1,8 +1,9 @@
 #include "fdm/hwlink/diagnostics.h"
 
+#include <fmt/format.h>
+
 #include <chrono>
-#include <cinttypes>
-#include <cstdio>
+#include <iterator>
 
 namespace fdm::hwlink {
 namespace {
@@ -14,20 +15,16 @@ long long Us(Duration d) {
 
 // Appends one "name value" line.
 void Line(std::string& out, const char* name, uint64_t v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "  %-24s %" PRIu64 "\n", name, v);
-  out += buf;
+  fmt::format_to(std::back_inserter(out), "  {:<24} {}\n", name, v);
 }
 
 // Appends the frames of one log, one a line.
 void AppendLog(std::string& out, const char* title, const FrameLog& log, TimePoint now) {
   out += std::string(title) + " (" + std::to_string(log.size()) + " frames, oldest first)\n";
   for (const FrameRecord& r : log.Snapshot()) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "  %+12.6fs %-11s seq=0x%04x len=%u\n",
-                  static_cast<double>(Us(r.time - now)) / 1e6,
-                  std::string(FrameTypeName(r.type)).c_str(), r.seq, r.payload_size);
-    out += buf;
+    fmt::format_to(std::back_inserter(out), "  {:+12.6f}s {:<11} seq=0x{:04x} len={}\n",
+                   static_cast<double>(Us(r.time - now)) / 1e6, FrameTypeName(r.type), r.seq,
+                   r.payload_size);
   }
 }
 
@@ -78,10 +75,8 @@ std::string Diagnostics::Dump(TimePoint now, const std::string& title) const {
   Line(out, "link losses", s.link_losses);
   Line(out, "handshakes", s.handshakes);
   Line(out, "credits", s.credits);
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "  %-24s %s srtt=%lldus rttvar=%lldus rto=%lldus\n", "rtt",
-                s.rtt_valid ? "measured" : "not measured", Us(s.srtt), Us(s.rttvar), Us(s.rto));
-  out += buf;
+  fmt::format_to(std::back_inserter(out), "  {:<24} {} srtt={}us rttvar={}us rto={}us\n", "rtt",
+                 s.rtt_valid ? "measured" : "not measured", Us(s.srtt), Us(s.rttvar), Us(s.rto));
   AppendLog(out, "sent", sent, now);
   AppendLog(out, "received", received, now);
   return out;

@@ -1,7 +1,8 @@
 #include "fdm/hwlink/host_session.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <cstdio>
 
 namespace fdm::hwlink {
 namespace {
@@ -528,14 +529,10 @@ LinkStats HostSession::stats() const {
 std::string HostSession::DumpDiagnostics(TimePoint now) const {
   Diagnostics copy = diag_;
   copy.stats = stats();
-  char title[160];
-  std::snprintf(
-      title, sizeof title,
-      "host link: %s, executed < %llu, acked < %llu, sent < %llu, submitted < %llu",
-      std::string(HostStateName(state_)).c_str(), static_cast<unsigned long long>(exec_known_),
-      static_cast<unsigned long long>(acked_), static_cast<unsigned long long>(sent_next_),
-      static_cast<unsigned long long>(next_index_));
-  return copy.Dump(now, title);
+  return copy.Dump(
+      now, fmt::format("host link: {}, executed < {}, acked < {}, sent < {}, "
+                       "submitted < {}",
+                       HostStateName(state_), exec_known_, acked_, sent_next_, next_index_));
 }
 
 Status HostSession::CheckInvariants() const {

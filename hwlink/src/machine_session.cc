@@ -1,7 +1,8 @@
 #include "fdm/hwlink/machine_session.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <cstdio>
 
 namespace fdm::hwlink {
 namespace {
@@ -327,12 +328,8 @@ LinkStats MachineSession::stats() const {
 std::string MachineSession::DumpDiagnostics(TimePoint now) const {
   Diagnostics copy = diag_;
   copy.stats = stats();
-  char title[160];
-  std::snprintf(title, sizeof title, "machine link: %s, executed < %llu, received < %llu",
-                std::string(MachineStateName(state())).c_str(),
-                static_cast<unsigned long long>(exec_next_),
-                static_cast<unsigned long long>(recv_next_));
-  return copy.Dump(now, title);
+  return copy.Dump(now, fmt::format("machine link: {}, executed < {}, received < {}",
+                                    MachineStateName(state()), exec_next_, recv_next_));
 }
 
 Status MachineSession::CheckInvariants() const {
