@@ -99,11 +99,15 @@ std::optional<FrameView> FrameDecoder::Next() {
     if (check.kind == FrameCheck::Kind::kNeedMore) return std::nullopt;
     start_ += check.length;
     if (check.kind == FrameCheck::Kind::kSkip) {
+      // Garbage that ran to the end of the last bytes and goes on in these is one run.
+      const bool continued = skip_open_ && rest[0] != kSync;
+      skip_open_ = check.length == rest.size();
       counters_.crc_errors += check.crc_error ? 1 : 0;
-      counters_.resyncs += 1;
+      counters_.resyncs += continued ? 0 : 1;
       counters_.bytes_skipped += check.length;
       continue;
     }
+    skip_open_ = false;
     counters_.frames += 1;
     FrameView view;
     view.type = static_cast<FrameType>(frame_[1]);
@@ -117,6 +121,7 @@ std::optional<FrameView> FrameDecoder::Next() {
 void FrameDecoder::Reset() {
   buffer_.clear();
   start_ = 0;
+  skip_open_ = false;
 }
 
 }  // namespace fdm::hwlink

@@ -16,6 +16,9 @@ endfunction()
 fdm_fuzz_target(stl_reader_fuzz stl_reader_fuzz.cc fdm_mesh)
 fdm_fuzz_target(slicer_fuzz slicer_fuzz.cc fdm_slicer fdm_meshgen)
 fdm_fuzz_target(hwlink_fuzz hwlink_fuzz.cc fdm_hwlink_protocol)
+# The recording parser and stream decoder; nlohmann-json checks the JSON it writes.
+find_package(nlohmann_json REQUIRED)
+fdm_fuzz_target(recording_fuzz recording_fuzz.cc fdm_hwlink_protocol nlohmann_json::nlohmann_json)
 if(TARGET fdm_calibdb)
   # The calibration import parsers (CSV and JSON); the target lives with the calibdb tests.
   fdm_fuzz_target(calib_import_fuzz ../calibdb/calib_import_fuzz.cc fdm_calibdb)

@@ -1,11 +1,11 @@
-// Fuzz target: the link's frame decoder, command decoder, recording parser and both session
-// state machines. The first byte picks the mode; in the session modes the rest is a script of
-// frames that the harness wraps with valid CRCs (so the fuzzer reaches the state machines
-// instead of stopping at the CRC), interleaved with raw noise and clock steps. Invariants of both
-// sessions are checked after every step; any violation aborts.
+// Fuzz target: the link's frame decoder, command decoder and both session state machines
+// (recordings have their own target, recording_fuzz). The first byte picks the mode; in the
+// session modes the rest is a script of frames that the harness wraps with valid CRCs (so the
+// fuzzer reaches the state machines instead of stopping at the CRC), interleaved with raw noise
+// and clock steps. Invariants of both sessions are checked after every step; a violation is
+// printed and traps.
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <span>
 #include <vector>
 
@@ -13,16 +13,11 @@
 #include "fdm/hwlink/frame_codec.h"
 #include "fdm/hwlink/host_session.h"
 #include "fdm/hwlink/machine_session.h"
-#include "fdm/hwlink/recorder.h"
-#include "fdm/hwlink/stream_decoder.h"
+#include "fuzz_check.h"
 
 namespace {
 
 using namespace fdm::hwlink;
-
-void Check(bool ok) {
-  if (!ok) std::abort();
-}
 
 // Raw bytes through the decoder: every frame found re-encodes to the bytes it came from.
 void FuzzDecoder(std::span<const uint8_t> data) {
@@ -35,9 +30,9 @@ void FuzzDecoder(std::span<const uint8_t> data) {
     while (auto f = d.Next()) {
       std::vector<uint8_t> again;
       AppendFrame(again, f->type, f->seq, f->payload);
-      Check(again.size() == f->wire_size);
+      FUZZ_CHECK(again.size() == f->wire_size);
     }
-    Check(d.buffered() <= kMaxWireFrameSize + 64);
+    FUZZ_CHECK(d.buffered() <= kMaxWireFrameSize + 64);
   }
 }
 
@@ -49,10 +44,10 @@ void FuzzCommands(std::span<const uint8_t> data) {
     fdm::Result<size_t> used = DecodeCommand(data.subspan(pos), c);
     if (!used) return;
     std::vector<uint8_t> again;
-    Check(EncodeCommand(c, again).ok());
+    FUZZ_CHECK(EncodeCommand(c, again).ok());
     Command back;
     fdm::Result<size_t> used2 = DecodeCommand(again, back);
-    Check(used2 && *used2 == again.size() && back == c);
+    FUZZ_CHECK(used2 && *used2 == again.size() && back == c);
     (void)FormatCommand(c);
     pos += *used;
   }
@@ -94,11 +89,10 @@ std::vector<uint8_t> NextInput(Script& s, bool to_machine) {
   return out;
 }
 
-// Aborts with the broken invariant named.
+// Names the broken invariant, then traps.
 void CheckStatus(const fdm::Status& s) {
-  if (s.ok()) return;
-  std::fprintf(stderr, "%s\n", s.ToString().c_str());
-  std::abort();
+  if (!s.ok()) std::fprintf(stderr, "%s\n", s.ToString().c_str());
+  FUZZ_CHECK(s.ok());
 }
 void CheckHost(const HostSession& h) { CheckStatus(h.CheckInvariants()); }
 void CheckMachine(const MachineSession& m) { CheckStatus(m.CheckInvariants()); }
@@ -157,22 +151,12 @@ void FuzzHost(std::span<const uint8_t> data) {
   }
 }
 
-// A recording: parse and decode must not crash on anything.
-void FuzzRecording(std::span<const uint8_t> data) {
-  std::string file(kRecordingMagic);
-  file.append(reinterpret_cast<const char*>(data.data()), data.size());
-  std::string out;
-  RecordingDecoder decoder({}, out);
-  (void)decoder.Feed({reinterpret_cast<const uint8_t*>(file.data()), file.size()});
-  (void)decoder.Finish();
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   std::span<const uint8_t> rest(data + 1, size - 1);
-  switch (data[0] % 5) {
+  switch (data[0] % 4) {
     case 0:
       FuzzDecoder(rest);
       break;
@@ -182,11 +166,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 2:
       FuzzMachine(rest);
       break;
-    case 3:
-      FuzzHost(std::span<const uint8_t>(data, size));
-      break;
     default:
-      FuzzRecording(rest);
+      FuzzHost(std::span<const uint8_t>(data, size));
       break;
   }
   return 0;

@@ -109,6 +109,40 @@ TEST(FrameCodec, DecoderFindsFramesByteByByteThroughGarbage) {
   EXPECT_EQ(d.buffered(), 0u);
 }
 
+TEST(FrameCodec, CountersDoNotDependOnHowBytesArrive) {
+  // Garbage runs, a false sync with an impossible length, a frame with a bad CRC, good frames:
+  // a decoder fed all at once, byte by byte or in odd pieces counts the same.
+  std::vector<uint8_t> stream(50, 0x11);
+  std::vector<uint8_t> good = MakeFrame(FrameType::kData, 10, {0x7E, 0x7D, 0x01});
+  std::vector<uint8_t> bad = MakeFrame(FrameType::kPing, 11, {});
+  bad[bad.size() - 2] ^= 0x01;
+  for (const std::vector<uint8_t>* part : {&good, &bad, &good}) {
+    stream.insert(stream.end(), part->begin(), part->end());
+    stream.insert(stream.end(), {kSync, 0xFF, 0x22, 0x33, 0x44, 0x55, 0x66});
+    stream.insert(stream.end(), 30, 0x22);
+  }
+  auto decode = [&](size_t piece) {
+    FrameDecoder d;
+    for (size_t pos = 0; pos < stream.size(); pos += piece) {
+      d.Feed(std::span(stream).subspan(pos, std::min(piece, stream.size() - pos)));
+      while (d.Next()) {
+      }
+    }
+    return d.counters();
+  };
+  const DecoderCounters whole = decode(stream.size());
+  EXPECT_EQ(whole.frames, 2u);
+  EXPECT_EQ(whole.crc_errors, 1u);
+  for (size_t piece : {1u, 2u, 3u, 7u}) {
+    SCOPED_TRACE("pieces of " + std::to_string(piece));
+    const DecoderCounters c = decode(piece);
+    EXPECT_EQ(c.frames, whole.frames);
+    EXPECT_EQ(c.crc_errors, whole.crc_errors);
+    EXPECT_EQ(c.resyncs, whole.resyncs);
+    EXPECT_EQ(c.bytes_skipped, whole.bytes_skipped);
+  }
+}
+
 TEST(FrameCodec, FrameHiddenBehindAFalseStartIsFound) {
   // A noise sync whose length claims the real frame's bytes: the CRC fails once the claimed
   // bytes are there, and the decoder rescans from the byte after the false sync.

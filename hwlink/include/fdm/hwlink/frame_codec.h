@@ -50,7 +50,8 @@ struct FrameView {
 struct DecoderCounters {
   uint64_t frames = 0;         // CRC-valid frames returned
   uint64_t crc_errors = 0;     // complete frames with a wrong CRC
-  uint64_t resyncs = 0;        // times bytes were skipped to find the next sync byte
+  uint64_t resyncs = 0;        // runs of bytes skipped to find the next sync byte (counted
+                               // the same however the bytes were split between Feed calls)
   uint64_t bytes_skipped = 0;  // bytes dropped while resynchronising
 };
 
@@ -72,6 +73,7 @@ class FrameDecoder {
   std::vector<uint8_t> buffer_;
   size_t start_ = 0;
   std::vector<uint8_t> frame_;  // the last frame returned, unescaped
+  bool skip_open_ = false;      // the last skip reached the end of the bytes fed
   DecoderCounters counters_;
 };
 
