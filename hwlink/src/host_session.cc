@@ -292,7 +292,8 @@ void HostSession::HandlePong(const FrameView& f, TimePoint now) {
 
 void HostSession::ArmProbe(TimePoint now) {
   // TCP's tail-loss probe timeout: two smoothed RTTs, sooner than the retransmission timeout.
-  const Duration pto = have_rtt_ ? std::max<Duration>(2 * srtt_, 1ms) : rto_;
+  const Duration pto =
+      have_rtt_ ? std::max<Duration>(2 * srtt_, std::chrono::milliseconds(1)) : rto_;
   probe_deadline_ = frames_.empty() || pto >= rto_ ? kNever : now + pto;
 }
 

@@ -30,6 +30,8 @@
 namespace fdm::hwlink {
 namespace {
 
+using namespace std::chrono_literals;
+
 namespace fs = std::filesystem;
 
 constexpr size_t kCommands = 100000;

@@ -15,6 +15,8 @@
 namespace fdm::hwlink {
 namespace {
 
+using namespace std::chrono_literals;
+
 // Runs a short session between a host and a machine, recording both directions. Returns the
 // size of a memory recording after each record (the offsets where whole records end).
 std::vector<size_t> RecordSession(Recorder& rec) {

@@ -23,6 +23,8 @@
 namespace fdm::hwlink {
 namespace {
 
+using namespace std::chrono_literals;
+
 namespace fs = std::filesystem;
 
 // A pty pair whose line discipline is raw from the start (no echo, no CR/LF translation).

@@ -14,6 +14,8 @@
 namespace fdm::hwlink {
 namespace {
 
+using namespace std::chrono_literals;
+
 using Frame = std::vector<uint8_t>;
 
 // Splits a session's output (whole, valid frames) into frames: each starts at a sync byte, and

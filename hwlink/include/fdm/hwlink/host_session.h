@@ -12,6 +12,7 @@
 // Thread-safety: none. Drive it from one thread (SerialTransport's I/O thread).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <span>
@@ -27,20 +28,22 @@
 
 namespace fdm::hwlink {
 
-using namespace std::chrono_literals;
-
 struct HostConfig {
   uint64_t start_index = 0;  // index of the first command submitted
   uint32_t nonce = 1;        // tells this host's handshakes from older ones
   uint8_t major = kProtocolMajor;
   uint8_t minor = kProtocolMinor;
-  Duration heartbeat_interval = 250ms;  // PING period while connected
-  Duration link_timeout = 3s;           // silence after which the link is lost
-  Duration rto_initial = 200ms;         // retransmission timeout before any RTT sample
-  Duration rto_min = 25ms;
-  Duration rto_max = 5s;
-  Duration hello_min = 100ms;  // HELLO retry interval, doubling up to hello_max
-  Duration hello_max = 2s;
+  // PING period while connected.
+  Duration heartbeat_interval = std::chrono::milliseconds(250);
+  // Silence after which the link is lost.
+  Duration link_timeout = std::chrono::seconds(3);
+  // Retransmission timeout before any RTT sample, and its bounds.
+  Duration rto_initial = std::chrono::milliseconds(200);
+  Duration rto_min = std::chrono::milliseconds(25);
+  Duration rto_max = std::chrono::seconds(5);
+  // HELLO retry interval, doubling up to hello_max.
+  Duration hello_min = std::chrono::milliseconds(100);
+  Duration hello_max = std::chrono::seconds(2);
   uint16_t max_frames_in_flight = 8;
   uint8_t max_payload = kMaxPayload;  // DATA payload limit on a clean line
   uint8_t min_payload = 32;           // floor of the adaptive limit on a noisy line

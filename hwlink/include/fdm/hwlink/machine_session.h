@@ -11,6 +11,7 @@
 // Thread-safety: none. Drive it from one thread.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -26,8 +27,6 @@
 
 namespace fdm::hwlink {
 
-using namespace std::chrono_literals;
-
 struct MachineConfig {
   std::string machine_id = "FDM1600";
   uint16_t capacity = 64;  // command slots; at most 16384
@@ -35,11 +34,14 @@ struct MachineConfig {
   uint32_t resolution_nm = 1000;
   uint8_t major = kProtocolMajor;
   uint8_t minor = kProtocolMinor;
-  Duration link_timeout = 3s;   // host silence after which a link loss is reported
-  Duration credit_delay = 2ms;  // below half full, longest a freed slot waits to be reported
-  uint16_t credit_batch = 0;    // report at once when this many slots freed (0: capacity / 4)
-  Duration nak_interval = 2ms;  // a NAK for the same gap is repeated no sooner
-  uint64_t first_index = 0;     // exec_next and recv_next at power-up
+  // Host silence after which a link loss is reported.
+  Duration link_timeout = std::chrono::seconds(3);
+  // Below half full, the longest a freed slot waits to be reported.
+  Duration credit_delay = std::chrono::milliseconds(2);
+  uint16_t credit_batch = 0;  // report at once when this many slots freed (0: capacity / 4)
+  // A NAK for the same gap is repeated no sooner.
+  Duration nak_interval = std::chrono::milliseconds(2);
+  uint64_t first_index = 0;  // exec_next and recv_next at power-up
 };
 
 // What happened, for the machine's controller.

@@ -10,6 +10,7 @@
 // on the I/O thread: reach it through Post(). The rest of the daemon never blocks on serial I/O.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -21,8 +22,6 @@
 
 namespace fdm::hwlink {
 
-using namespace std::chrono_literals;
-
 struct SerialOptions {
   // A device path (/dev/ttyUSB0, /dev/serial/by-id/..., a pty or a symlink to one), or
   // "usb-serial:SERIAL" for the USB adapter with that serial number, whatever tty it gets.
@@ -30,8 +29,9 @@ struct SerialOptions {
   std::string device;
   uint32_t baud = 250000;
   bool exclusive = true;
-  Duration reconnect_min = 100ms;  // first retry after a loss; doubles up to reconnect_max
-  Duration reconnect_max = 5s;
+  // The first retry after a loss; doubles up to reconnect_max.
+  Duration reconnect_min = std::chrono::milliseconds(100);
+  Duration reconnect_max = std::chrono::seconds(5);
   // Optional: every byte read and written, with its time. Used on the I/O thread only; must
   // outlive the transport.
   Recorder* recorder = nullptr;
@@ -67,9 +67,8 @@ class SerialTransport {
   void Stop();
   TransportStatus status() const;
 
-  struct Impl;
-
  private:
+  struct Impl;  // the Asio state; defined in serial_transport.cc only
   explicit SerialTransport(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
