@@ -84,9 +84,8 @@ class UsbHotplugMonitor {
   UsbHotplugMonitor(const UsbHotplugMonitor&) = delete;
   UsbHotplugMonitor& operator=(const UsbHotplugMonitor&) = delete;
 
-  struct Impl;
-
  private:
+  struct Impl;  // libusb state; defined in usb_discovery.cc only
   explicit UsbHotplugMonitor(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
