@@ -4,5 +4,7 @@ target_compile_options(fdm_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
   -Wcast-align -Woverloaded-virtual -Wimplicit-fallthrough)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  target_compile_options(fdm_warnings INTERFACE -Wthread-safety)
+  # Lock annotations (fdm/common/thread_annotations.h) are checked, and a broken one fails the
+  # build: data touched without the mutex that guards it, a lock taken twice or never released.
+  target_compile_options(fdm_warnings INTERFACE -Wthread-safety -Werror=thread-safety)
 endif()

@@ -16,13 +16,9 @@ add_library(fdm_hwlink_protocol
 target_include_directories(fdm_hwlink_protocol PUBLIC include)
 target_link_libraries(fdm_hwlink_protocol PUBLIC fdm_common PRIVATE fdm_warnings)
 
-# In fuzz builds only the protocol library is needed.
-if(FDM_FUZZ)
-  return()
-endif()
-
 # fdm_hwlink: the Boost.Asio serial transport (termios2 baud rates in their own translation unit)
-# and USB serial adapter discovery with libusb.
+# and USB serial adapter discovery with libusb. Fuzz builds compile it too although no fuzz
+# target links it: they are the clang build, where its lock annotations are checked.
 find_package(Boost 1.74 REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 add_library(fdm_hwlink

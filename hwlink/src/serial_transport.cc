@@ -11,9 +11,9 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
-#include <mutex>
 #include <thread>
 
+#include "fdm/common/thread_annotations.h"
 #include "fdm/hwlink/serial_baud.h"
 #include "fdm/hwlink/serial_transport.h"
 #include "fdm/hwlink/usb_discovery.h"
@@ -76,23 +76,27 @@ struct SerialTransport::Impl {
   uint64_t epoch = 0;  // one per open; completions of an older epoch are ignored
   TimePoint armed = kNever;
   Duration backoff;
-  std::thread thread;
 
-  // ---- Protected by mu.
-  mutable std::mutex mu;
-  TransportStatus status;
+  // ---- The I/O thread; Stop() holds stop_mu while it joins, so concurrent Stop() calls are
+  // safe and every one returns after the thread has ended.
+  Mutex stop_mu;
+  std::thread thread GUARDED_BY(stop_mu);
 
-  Status Open();
+  // ---- Shared with the threads that ask for status().
+  mutable Mutex mu;
+  TransportStatus status GUARDED_BY(mu);
+
+  Status Open() EXCLUDES(mu);
   Status Configure(int fd);
   void StartRead();
   void OnRead(uint64_t e, const error_code& ec, size_t n);
   void Pump(TimePoint now);
   void StartWrite(TimePoint now);
   void ArmTimer();
-  void Disconnect(const std::string& why);
-  void ScheduleReconnect();
-  void Shutdown();
-  void SetStatus(bool connected, const std::string& error, bool failure);
+  void Disconnect(const std::string& why) EXCLUDES(mu);
+  void ScheduleReconnect() EXCLUDES(mu);
+  void Shutdown() EXCLUDES(mu);
+  void SetStatus(bool connected, const std::string& error, bool failure) EXCLUDES(mu);
 };
 
 Status SerialTransport::Impl::Open() {
@@ -109,7 +113,7 @@ Status SerialTransport::Impl::Open() {
   ++epoch;
   writing = false;
   {
-    std::lock_guard<std::mutex> lock(mu);
+    MutexLock lock(mu);
     status.path = *path;
     status.opens += 1;
   }
@@ -201,7 +205,7 @@ void SerialTransport::Impl::Disconnect(const std::string& why) {
   ++epoch;
   writing = false;
   {
-    std::lock_guard<std::mutex> lock(mu);
+    MutexLock lock(mu);
     status.disconnects += 1;
   }
   SetStatus(false, why, false);
@@ -238,7 +242,7 @@ void SerialTransport::Impl::Shutdown() {
 }
 
 void SerialTransport::Impl::SetStatus(bool connected, const std::string& error, bool failure) {
-  std::lock_guard<std::mutex> lock(mu);
+  MutexLock lock(mu);
   status.connected = connected;
   if (!error.empty()) status.last_error = error;
   if (failure) status.open_failures += 1;
@@ -260,14 +264,17 @@ Result<std::unique_ptr<SerialTransport>> SerialTransport::Start(const SerialOpti
     raw->StartRead();
     raw->Pump(Clock::now());
   });
-  raw->thread = std::thread([raw] {
-    // Handlers do not throw; an exception here is a bug, and it must not vanish silently.
-    try {
-      raw->io.run();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hwlink: I/O thread stopped: %s\n", e.what());
-    }
-  });
+  {
+    MutexLock lock(raw->stop_mu);
+    raw->thread = std::thread([raw] {
+      // Handlers do not throw; an exception here is a bug, and it must not vanish silently.
+      try {
+        raw->io.run();
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "hwlink: I/O thread stopped: %s\n", e.what());
+      }
+    });
+  }
   return std::unique_ptr<SerialTransport>(new SerialTransport(std::move(impl)));
 }
 
@@ -284,13 +291,14 @@ void SerialTransport::Post(std::function<void()> fn) {
 
 void SerialTransport::Stop() {
   Impl* raw = impl_.get();
+  MutexLock lock(raw->stop_mu);
   if (!raw->thread.joinable()) return;
   asio::post(raw->io, [raw] { raw->Shutdown(); });
   raw->thread.join();
 }
 
 TransportStatus SerialTransport::status() const {
-  std::lock_guard<std::mutex> lock(impl_->mu);
+  MutexLock lock(impl_->mu);
   return impl_->status;
 }
 

@@ -13,10 +13,10 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
-#include <mutex>
 #include <random>
 #include <thread>
 
+#include "fdm/common/thread_annotations.h"
 #include "fdm/hwlink/host_session.h"
 #include "fdm/hwlink/machine_session.h"
 #include "fdm/hwlink/serial_transport.h"
@@ -236,6 +236,23 @@ HostConfig NoisyLineHostConfig() {
   return c;
 }
 
+// The first broken host invariant, noted on the I/O thread and read by the test.
+class FirstError {
+ public:
+  void Note(const std::string& error) EXCLUDES(mu_) {
+    MutexLock lock(mu_);
+    if (first_.empty()) first_ = error;
+  }
+  std::string Get() EXCLUDES(mu_) {
+    MutexLock lock(mu_);
+    return first_;
+  }
+
+ private:
+  Mutex mu_;
+  std::string first_ GUARDED_BY(mu_);
+};
+
 TEST(PtyIntegration, HundredThousandCommandsThroughNoiseDropsAndUnplugsExactlyOnce) {
   const std::vector<Command> program = MakeProgram(kCommands);
   const fs::path link = fs::temp_directory_path() / ("hwlink_pty_" + std::to_string(getpid()));
@@ -243,8 +260,7 @@ TEST(PtyIntegration, HundredThousandCommandsThroughNoiseDropsAndUnplugsExactlyOn
   HostSession host(NoisyLineHostConfig());
   std::atomic<uint64_t> host_exec{0};
   std::atomic<uint64_t> link_losses{0};
-  std::mutex invariant_mutex;
-  std::string host_invariant_error;  // the first broken host invariant, with diagnostics
+  FirstError host_invariant_error;  // with the host's diagnostics
   SerialOptions options;
   options.device = link.string();
   options.baud = 250000;
@@ -252,12 +268,7 @@ TEST(PtyIntegration, HundredThousandCommandsThroughNoiseDropsAndUnplugsExactlyOn
   options.reconnect_max = 50ms;
   auto transport = SerialTransport::Start(options, host, [&](TimePoint now) {
     Status s = host.CheckInvariants();
-    if (!s.ok()) {
-      std::lock_guard<std::mutex> lock(invariant_mutex);
-      if (host_invariant_error.empty()) {
-        host_invariant_error = s.ToString() + "\n" + host.DumpDiagnostics(now);
-      }
-    }
+    if (!s.ok()) host_invariant_error.Note(s.ToString() + "\n" + host.DumpDiagnostics(now));
     host_exec = host.exec_next();
     link_losses = host.stats().link_losses;
   });
@@ -292,10 +303,7 @@ TEST(PtyIntegration, HundredThousandCommandsThroughNoiseDropsAndUnplugsExactlyOn
   EXPECT_GT(machine.to_machine.flips, 0u);
   EXPECT_GT(machine.to_machine.drops, 0u);
   EXPECT_TRUE(host.CheckInvariants().ok());
-  {
-    std::lock_guard<std::mutex> lock(invariant_mutex);
-    EXPECT_TRUE(host_invariant_error.empty()) << host_invariant_error;
-  }
+  EXPECT_EQ(host_invariant_error.Get(), "");
   EXPECT_TRUE(machine.session().CheckInvariants().ok());
   LinkStats hs = host.stats();
   LinkStats ms = machine.session().stats();

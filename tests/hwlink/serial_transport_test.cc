@@ -13,9 +13,9 @@
 
 #include <atomic>
 #include <filesystem>
-#include <mutex>
 #include <thread>
 
+#include "fdm/common/thread_annotations.h"
 #include "fdm/hwlink/frame_codec.h"
 #include "fdm/hwlink/host_session.h"
 #include "fdm/hwlink/serial_baud.h"
@@ -64,29 +64,37 @@ struct Pty {
 // An endpoint that records what the transport does to it. Thread-safe for the test to read.
 class RecordingEndpoint final : public LinkEndpoint {
  public:
-  void OnBytes(std::span<const uint8_t> bytes, TimePoint) override {
-    std::lock_guard<std::mutex> lock(mu);
-    received.insert(received.end(), bytes.begin(), bytes.end());
+  void OnBytes(std::span<const uint8_t> bytes, TimePoint) override EXCLUDES(mu_) {
+    MutexLock lock(mu_);
+    received_.insert(received_.end(), bytes.begin(), bytes.end());
   }
   void OnTimer(TimePoint) override {}
-  void TakeOutbox(TimePoint, std::vector<uint8_t>& out) override {
-    std::lock_guard<std::mutex> lock(mu);
-    out.insert(out.end(), to_send.begin(), to_send.end());
-    to_send.clear();
+  void TakeOutbox(TimePoint, std::vector<uint8_t>& out) override EXCLUDES(mu_) {
+    MutexLock lock(mu_);
+    out.insert(out.end(), to_send_.begin(), to_send_.end());
+    to_send_.clear();
   }
   TimePoint NextDeadline() const override { return kNever; }
   void OnTransportUp(TimePoint) override { ups += 1; }
   void OnTransportDown(TimePoint) override { downs += 1; }
   std::string DumpDiagnostics(TimePoint) const override { return {}; }
 
-  std::vector<uint8_t> Received() {
-    std::lock_guard<std::mutex> lock(mu);
-    return received;
+  std::vector<uint8_t> Received() EXCLUDES(mu_) {
+    MutexLock lock(mu_);
+    return received_;
+  }
+  // Bytes for the next TakeOutbox.
+  void Send(std::vector<uint8_t> bytes) EXCLUDES(mu_) {
+    MutexLock lock(mu_);
+    to_send_ = std::move(bytes);
   }
 
-  std::mutex mu;
-  std::vector<uint8_t> received, to_send;
   std::atomic<int> ups{0}, downs{0};
+
+ private:
+  Mutex mu_;
+  std::vector<uint8_t> received_ GUARDED_BY(mu_);
+  std::vector<uint8_t> to_send_ GUARDED_BY(mu_);
 };
 
 // Waits up to `limit` for `pred`.
@@ -150,10 +158,8 @@ TEST(SerialTransport, BytesFlowBothWaysAndStaleInputIsFlushed) {
   ASSERT_EQ(write(pty.master, fresh, sizeof fresh), 4);
   ASSERT_TRUE(WaitFor([&] { return ep.Received().size() >= 4; }));
   EXPECT_EQ(ep.Received(), std::vector<uint8_t>(fresh, fresh + 4));
-  (*t)->Post([&] {
-    std::lock_guard<std::mutex> lock(ep.mu);
-    ep.to_send = {1, 2, 3, 0x0D, 0x0A, 0x11};  // CR, LF and XON pass untouched in raw mode
-  });
+  // CR, LF and XON pass untouched in raw mode.
+  (*t)->Post([&] { ep.Send({1, 2, 3, 0x0D, 0x0A, 0x11}); });
   EXPECT_EQ(pty.Read(std::chrono::milliseconds(1000)),
             (std::vector<uint8_t>{1, 2, 3, 0x0D, 0x0A, 0x11}));
 }

@@ -5,9 +5,10 @@
 // at a time. When the device vanishes (a USB adapter unplugged, a pty closed) the endpoint is
 // told, and the device is reopened with exponential back-off until it returns.
 //
-// Thread-safety: Post(), status() and Stop() may be called from any thread except the I/O
-// thread's own callbacks (Stop from there would wait for itself). The endpoint is touched only
-// on the I/O thread: reach it through Post(). The rest of the daemon never blocks on serial I/O.
+// Thread-safety: Post(), status() and Stop() may be called from any thread, Stop() from several
+// at once, except from the I/O thread's own callbacks (Stop from there would wait for itself). The
+// endpoint is touched only on the I/O thread: reach it through Post(). The rest of the daemon never
+// blocks on serial I/O.
 #pragma once
 
 #include <chrono>
