@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <iterator>
 #include <limits>
 
 #include "fdm/hwlink/byte_order.h"
@@ -117,32 +118,37 @@ std::string Mm(int64_t um) {
   return fmt::format("{}{}.{:03}", um < 0 ? "-" : "", magnitude / 1000, magnitude % 1000);
 }
 
-std::string Format(const Home& c) {
+// The name of each command, by its index in Command (opcode - 1).
+constexpr std::string_view kCommandNames[] = {"HOME",   "SET_TEMPERATURE", "Z_STEP", "ROAD",
+                                              "TRAVEL", "DWELL",           "END"};
+static_assert(std::size(kCommandNames) == std::variant_size_v<Command>);
+
+// The fields of each command as FormatCommand prints them after its name.
+std::string Fields(const Home& c) {
   std::string axes;
   if (c.axes & kAxisX) axes += 'x';
   if (c.axes & kAxisY) axes += 'y';
   if (c.axes & kAxisZ) axes += 'z';
-  return "HOME " + (axes.empty() ? std::string("none") : axes);
+  return " " + (axes.empty() ? std::string("none") : axes);
 }
-std::string Format(const SetTemperature& c) {
-  return fmt::format("SET_TEMPERATURE {} {}.{}C{}",
-                     c.heater == Heater::kLiquefier ? "liquefier" : "chamber",
+std::string Fields(const SetTemperature& c) {
+  return fmt::format(" {} {}.{}C{}", c.heater == Heater::kLiquefier ? "liquefier" : "chamber",
                      c.target_decidegrees / 10u, c.target_decidegrees % 10u, c.wait ? " wait" : "");
 }
-std::string Format(const ZStep& c) {
-  return "Z_STEP z=" + Mm(c.z_um) + "mm thickness=" + Mm(c.thickness_um) + "mm";
+std::string Fields(const ZStep& c) {
+  return " z=" + Mm(c.z_um) + "mm thickness=" + Mm(c.thickness_um) + "mm";
 }
-std::string Format(const Road& c) {
-  std::string s = "ROAD width=" + Mm(c.width_um) + "mm flow=" + Mm(c.flow_nl_s) + "mm3/s";
+std::string Fields(const Road& c) {
+  std::string s = " width=" + Mm(c.width_um) + "mm flow=" + Mm(c.flow_nl_s) + "mm3/s";
   for (const PointUm& p : c.points) s += " (" + Mm(p.x) + "," + Mm(p.y) + ")";
   return s;
 }
-std::string Format(const Travel& c) {
-  return fmt::format("TRAVEL ({},{}) speed={}.{}mm/s", Mm(c.to.x), Mm(c.to.y), c.speed_dmm_s / 10u,
+std::string Fields(const Travel& c) {
+  return fmt::format(" ({},{}) speed={}.{}mm/s", Mm(c.to.x), Mm(c.to.y), c.speed_dmm_s / 10u,
                      c.speed_dmm_s % 10u);
 }
-std::string Format(const Dwell& c) { return "DWELL " + std::to_string(c.ms) + "ms"; }
-std::string Format(const End&) { return "END"; }
+std::string Fields(const Dwell& c) { return " " + std::to_string(c.ms) + "ms"; }
+std::string Fields(const End&) { return ""; }
 
 }  // namespace
 
@@ -199,9 +205,8 @@ Result<size_t> DecodeCommand(std::span<const uint8_t> bytes, Command& command) {
       return Status::DataError(fmt::format("unknown opcode 0x{:02x}", op));
   }
   if (!ok) {
-    static constexpr const char* kNames[] = {"HOME",   "SET_TEMPERATURE", "Z_STEP", "ROAD",
-                                             "TRAVEL", "DWELL",           "END"};
-    return Status::DataError(std::string("malformed or truncated ") + kNames[op - 1] + " command");
+    return Status::DataError(
+        fmt::format("malformed or truncated {} command", kCommandNames[op - 1]));
   }
   if (r.position() > kMaxCommandSize) {
     return Status::DataError("command of " + std::to_string(r.position()) +
@@ -227,13 +232,10 @@ Result<std::vector<Command>> DecodeCommands(std::span<const uint8_t> payload) {
 }
 
 std::string FormatCommand(const Command& command) {
-  return std::visit([](const auto& c) { return Format(c); }, command);
+  return std::string(CommandName(command)) +
+         std::visit([](const auto& c) { return Fields(c); }, command);
 }
 
-std::string_view CommandName(const Command& command) {
-  static constexpr std::string_view kNames[] = {"HOME",   "SET_TEMPERATURE", "Z_STEP", "ROAD",
-                                                "TRAVEL", "DWELL",           "END"};
-  return kNames[command.index()];
-}
+std::string_view CommandName(const Command& command) { return kCommandNames[command.index()]; }
 
 }  // namespace fdm::hwlink

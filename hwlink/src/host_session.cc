@@ -89,13 +89,7 @@ void HostSession::OnTransportDown(TimePoint now) {
 
 void HostSession::EnterHandshake(TimePoint now) {
   state_ = HostState::kHandshaking;
-  diag_.stats.retransmitted_frames += frames_.size();
-  frames_.clear();
-  inflight_bytes_ = 0;
-  sent_next_ = acked_;
-  rtx_deadline_ = kNever;
-  probe_deadline_ = kNever;
-  ping_mark_ = 0;
+  DropInFlight();
   next_ping_ = kNever;
   ping_outstanding_ = ping_due_ = false;
   urgent_inflight_ = false;
@@ -238,7 +232,7 @@ void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool n
   last_nak_index_ = acked_;
   last_nak_time_ = now;
   diag_.stats.fast_retransmits += 1;
-  Rewind(now, /*timeout=*/false);
+  Rewind(/*timeout=*/false);
 }
 
 void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
@@ -285,7 +279,7 @@ void HostSession::HandlePong(const FrameView& f, TimePoint now) {
   // Everything sent before the PING has reached the machine or is lost: a loss, resend.
   if (answers_ping && ping_mark_ > acked_ && !frames_.empty()) {
     diag_.stats.fast_retransmits += 1;
-    Rewind(now, /*timeout=*/false);
+    Rewind(/*timeout=*/false);
   }
   if (answers_ping) ping_mark_ = 0;
 }
@@ -329,11 +323,7 @@ void HostSession::FinishAbort(const UrgentAck& ack) {
   const uint64_t first_discarded = std::clamp(ack.retired_from, exec_known_, b);
   store_.clear();
   store_begin_ = next_index_ = exec_known_ = b;
-  diag_.stats.retransmitted_frames += frames_.size();
-  frames_.clear();
-  inflight_bytes_ = 0;
-  rtx_deadline_ = kNever;
-  probe_deadline_ = kNever;
+  DropInFlight();
   acked_ = sent_next_ = sent_high_ = sent_max_ = b;
   credit_limit_ = b + ack.free;
   HostEvent ev{HostEvent::Kind::kAborted, first_discarded, b, {}, {}, ack};
@@ -354,9 +344,7 @@ void HostSession::HandleFault(const FrameView& f) {
   events_.push_back(std::move(e));
 }
 
-void HostSession::Rewind(TimePoint now, bool timeout) {
-  // Go back N: everything after the last acknowledged command is sent again, in frames that
-  // are halved in size because a loss suggests a noisy line.
+void HostSession::DropInFlight() {
   diag_.stats.retransmitted_frames += frames_.size();
   frames_.clear();
   inflight_bytes_ = 0;
@@ -364,13 +352,18 @@ void HostSession::Rewind(TimePoint now, bool timeout) {
   rtx_deadline_ = kNever;
   probe_deadline_ = kNever;
   ping_mark_ = 0;
+}
+
+void HostSession::Rewind(bool timeout) {
+  // Go back N: everything after the last acknowledged command is sent again, in frames that
+  // are halved in size because a loss suggests a noisy line.
+  DropInFlight();
   cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
   if (timeout) {
     diag_.stats.timeouts += 1;
     rto_ = std::min(rto_ * 2, cfg_.rto_max);
     diag_.stats.rto = rto_;
   }
-  (void)now;
 }
 
 void HostSession::SampleRtt(Duration rtt) {
@@ -413,7 +406,7 @@ void HostSession::OnTimer(TimePoint now) {
     EnterHandshake(now);
     return;
   }
-  if (now >= rtx_deadline_) Rewind(now, /*timeout=*/true);
+  if (now >= rtx_deadline_) Rewind(/*timeout=*/true);
   if (now >= next_ping_) ping_due_ = true;
   if (now >= probe_deadline_) {
     probe_deadline_ = kNever;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace fdm::hwlink {
@@ -96,6 +98,28 @@ TEST(Commands, FormatIsReadable) {
   EXPECT_EQ(FormatCommand(ZStep{762, 127}), "Z_STEP z=0.762mm thickness=0.127mm");
   EXPECT_EQ(FormatCommand(Home{}), "HOME xyz");
   EXPECT_EQ(FormatCommand(Travel{{0, 5}, 1505}), "TRAVEL (0.000,0.005) speed=150.5mm/s");
+  EXPECT_EQ(FormatCommand(Dwell{40}), "DWELL 40ms");
+  EXPECT_EQ(FormatCommand(End{}), "END");
+}
+
+TEST(Commands, NamesFollowTheOpcodes) {
+  const std::vector<std::pair<Command, std::string_view>> named = {
+      {Home{}, "HOME"},     {SetTemperature{}, "SET_TEMPERATURE"},
+      {ZStep{}, "Z_STEP"},  {Road{1, 1, {{0, 0}}}, "ROAD"},
+      {Travel{}, "TRAVEL"}, {Dwell{}, "DWELL"},
+      {End{}, "END"}};
+  for (const auto& [command, name] : named) {
+    EXPECT_EQ(CommandName(command), name);
+    EXPECT_EQ(FormatCommand(command).substr(0, name.size()), name);
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(EncodeCommand(command, bytes).ok());
+    if (bytes.size() == 1) continue;  // END: the opcode is the whole command
+    // The opcode alone: the error names the command it starts.
+    Command c;
+    Result<size_t> cut = DecodeCommand(std::span(bytes.data(), 1), c);
+    ASSERT_FALSE(cut);
+    EXPECT_EQ(cut.error().message(), "malformed or truncated " + std::string(name) + " command");
+  }
 }
 
 }  // namespace

@@ -320,15 +320,22 @@ TEST(Session, ReorderedFramesAreExecutedInOrder) {
 TEST(Session, LostAcksAreRecoveredWithoutDuplicates) {
   Link link;
   link.Connect();
-  int acks = 0;
+  int acks = 0, dropped = 0;
   link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kAck && ++acks % 2 == 1) return {};  // every other ACK lost
+    if (TypeOf(f) == FrameType::kAck && ++acks % 2 == 1) {  // every other ACK lost
+      ++dropped;
+      return {};
+    }
     return {f};
   };
   std::vector<Command> program = Program(300);
   link.Submit(program);
   link.RunUntilExecuted(program.size());
   link.ExpectExecuted(program);
+  // The losses happened, and the host still learned that everything was executed.
+  EXPECT_GT(dropped, 0);
+  EXPECT_EQ(link.host.exec_next(), program.size());
+  EXPECT_EQ(link.host.acked(), program.size());
 }
 
 TEST(Session, GarbageBetweenFramesIsSkipped) {
@@ -660,6 +667,19 @@ TEST(Session, UrgentPauseOvertakesQueuedData) {
   ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
   link.RunUntilExecuted(100);
   EXPECT_EQ(link.executed.size(), 100u);
+}
+
+TEST(Session, StatusReportsTheTemperaturesTheMachineSet) {
+  Link link;
+  link.Connect();
+  link.machine.SetTemperatures(2715, -45);  // 271.5 C liquefier, -4.5 C chamber
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kStatus).ok());
+  link.Pump();
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kUrgentDone);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].urgent.op, UrgentOp::kStatus);
+  EXPECT_EQ(ev[0].urgent.liquefier_decidegrees, 2715);
+  EXPECT_EQ(ev[0].urgent.chamber_decidegrees, -45);
 }
 
 TEST(Session, AbortRetiresTheDiscardedIndicesSoALateFrameIsNeverExecuted) {

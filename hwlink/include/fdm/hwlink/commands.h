@@ -108,10 +108,11 @@ Result<size_t> DecodeCommand(std::span<const uint8_t> bytes, Command& command);
 // position in the payload when one is malformed or the payload ends inside one.
 Result<std::vector<Command>> DecodeCommands(std::span<const uint8_t> payload);
 
-// One line of text: "ROAD w=0.500mm flow=2.400mm3/s (1.000,2.000) (3.000,4.000)".
+// One line of text, the command's name and its fields:
+// "ROAD width=0.500mm flow=2.400mm3/s (1.000,2.000) (3.000,4.000)".
 std::string FormatCommand(const Command& command);
 
-// "HOME", "SET_TEMPERATURE", ...
+// "HOME", "SET_TEMPERATURE", ...: the name FormatCommand and decoding errors use.
 std::string_view CommandName(const Command& command);
 
 }  // namespace fdm::hwlink

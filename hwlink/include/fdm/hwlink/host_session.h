@@ -137,7 +137,10 @@ class HostSession final : public LinkEndpoint {
   void ResumeUrgent(uint16_t machine_next);
   void HandleFault(const FrameView& f);
   void HandlePong(const FrameView& f, TimePoint now);
-  void Rewind(TimePoint now, bool timeout);
+  // Forgets the frames in flight (counted as retransmitted): everything from acked_ on is sent
+  // again; the retransmission and probe timers stop.
+  void DropInFlight();
+  void Rewind(bool timeout);
   void SampleRtt(Duration rtt);
   void ArmProbe(TimePoint now);
   void Refuse(std::string message);

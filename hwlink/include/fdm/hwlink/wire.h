@@ -51,11 +51,6 @@ enum class FrameType : uint8_t {
   kFault = 0x86,       // machine: a fault report; SEQ = fault number
 };
 
-// True for the frame types this protocol version defines.
-constexpr bool IsKnownFrameType(uint8_t t) {
-  return (t >= 0x01 && t <= 0x04) || (t >= 0x81 && t <= 0x86);
-}
-
 // Returns "DATA", "ACK", ... or "UNKNOWN".
 std::string_view FrameTypeName(FrameType type);
 
