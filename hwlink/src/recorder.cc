@@ -191,7 +191,7 @@ Status RecordingParser::Describe(const std::string& what) const {
 }
 
 Status RecordingParser::Finish() const {
-  if (!error_.ok()) return error_;
+  FDM_RETURN_IF_ERROR(error_);
   if (!magic_done_) {
     return Status::DataError(
         offset_ == 0 ? std::string("the file is empty, not a link recording")

@@ -100,21 +100,20 @@ struct SerialTransport::Impl {
 };
 
 Status SerialTransport::Impl::Open() {
-  Result<std::string> path = ResolveDevice(options.device);
-  if (!path) return path.status();
+  FDM_ASSIGN_OR_RETURN(const std::string path, ResolveDevice(options.device));
   error_code ec;
-  port.open(*path, ec);
-  if (ec) return OpenError(*path, ec);
+  port.open(path, ec);
+  if (ec) return OpenError(path, ec);
   Status configured = Configure(port.native_handle());
   if (!configured.ok()) {
     port.close(ec);
-    return configured.WithContext(*path);
+    return configured.WithContext(path);
   }
   ++epoch;
   writing = false;
   {
     MutexLock lock(mu);
-    status.path = *path;
+    status.path = path;
     status.opens += 1;
   }
   SetStatus(true, "", false);

@@ -202,9 +202,8 @@ Result<UsbScan> ScanUsbSerial(const DiscoveryOptions& options) {
 }
 
 Result<std::string> FindTtyBySerial(std::string_view serial, const DiscoveryOptions& options) {
-  Result<UsbScan> scan = ScanUsbSerial(options);
-  if (!scan) return scan.status();
-  std::vector<UsbSerialDevice> devices = scan->devices;
+  FDM_ASSIGN_OR_RETURN(UsbScan scan, ScanUsbSerial(options));
+  std::vector<UsbSerialDevice> devices = std::move(scan.devices);
   if (devices.empty()) devices = ScanSysfsUsbSerial(options);
   std::string present;
   for (const UsbSerialDevice& d : devices) {
