@@ -50,7 +50,8 @@ Decoded Decode(std::span<const uint8_t> input, const DecodeOptions& options, siz
 // The text output without its two closing counter lines.
 std::string FramesText(const std::string& text) {
   size_t end = text.size();
-  for (int k = 0; k < 3 && end > 0 && end != std::string::npos; ++k) end = text.rfind('\n', end - 1);
+  for (int k = 0; k < 3 && end > 0 && end != std::string::npos; ++k)
+    end = text.rfind('\n', end - 1);
   return end == std::string::npos ? std::string() : text.substr(0, end + 1);
 }
 
