@@ -85,6 +85,7 @@ class DecodedJsonStream {
   explicit DecodedJsonStream(std::string& out);
   void Frame(const DecodedFrame& frame);
   // Closes the document; `end` is why decoding stopped (Ok: the input ended cleanly).
+  // REQUIRES: called once, last.
   void Finish(const StreamDecoder& decoder, const Status& end);
 
  private:
@@ -108,6 +109,8 @@ inline constexpr uint64_t kRawCaptureMaxGapBytes = uint64_t{1} << 20;
 class RecordingDecoder {
  public:
   RecordingDecoder(const DecodeOptions& options, std::string& out);
+  RecordingDecoder(const RecordingDecoder&) = delete;
+  RecordingDecoder& operator=(const RecordingDecoder&) = delete;
 
   // Decodes the next block of the input. False once decoding has stopped (a file that is not
   // a recording, a malformed record, a raw capture with no frame in kRawCaptureMaxGapBytes):
@@ -117,7 +120,7 @@ class RecordingDecoder {
   // stopped: Ok when a whole recording (or capture) was decoded; otherwise a DataError saying
   // where the input is cut or malformed, or `input_error` (the input could not be read to its
   // end), with where decoding stopped and the time of the last whole frame added. Everything
-  // before that point has been decoded.
+  // before that point has been decoded. REQUIRES: called once, last.
   Status Finish(const Status& input_error = Status::Ok());
 
   const StreamDecoder& decoder() const { return decoder_; }
