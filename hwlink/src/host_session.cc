@@ -1,7 +1,8 @@
 #include "fdm/hwlink/host_session.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <cstdio>
 
 namespace fdm::hwlink {
 namespace {
@@ -88,13 +89,7 @@ void HostSession::OnTransportDown(TimePoint now) {
 
 void HostSession::EnterHandshake(TimePoint now) {
   state_ = HostState::kHandshaking;
-  diag_.stats.retransmitted_frames += frames_.size();
-  frames_.clear();
-  inflight_bytes_ = 0;
-  sent_next_ = acked_;
-  rtx_deadline_ = kNever;
-  probe_deadline_ = kNever;
-  ping_mark_ = 0;
+  DropInFlight();
   next_ping_ = kNever;
   ping_outstanding_ = ping_due_ = false;
   urgent_inflight_ = false;
@@ -237,7 +232,7 @@ void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool n
   last_nak_index_ = acked_;
   last_nak_time_ = now;
   diag_.stats.fast_retransmits += 1;
-  Rewind(now, /*timeout=*/false);
+  Rewind(/*timeout=*/false);
 }
 
 void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
@@ -284,14 +279,15 @@ void HostSession::HandlePong(const FrameView& f, TimePoint now) {
   // Everything sent before the PING has reached the machine or is lost: a loss, resend.
   if (answers_ping && ping_mark_ > acked_ && !frames_.empty()) {
     diag_.stats.fast_retransmits += 1;
-    Rewind(now, /*timeout=*/false);
+    Rewind(/*timeout=*/false);
   }
   if (answers_ping) ping_mark_ = 0;
 }
 
 void HostSession::ArmProbe(TimePoint now) {
   // TCP's tail-loss probe timeout: two smoothed RTTs, sooner than the retransmission timeout.
-  const Duration pto = have_rtt_ ? std::max<Duration>(2 * srtt_, 1ms) : rto_;
+  const Duration pto =
+      have_rtt_ ? std::max<Duration>(2 * srtt_, std::chrono::milliseconds(1)) : rto_;
   probe_deadline_ = frames_.empty() || pto >= rto_ ? kNever : now + pto;
 }
 
@@ -327,11 +323,7 @@ void HostSession::FinishAbort(const UrgentAck& ack) {
   const uint64_t first_discarded = std::clamp(ack.retired_from, exec_known_, b);
   store_.clear();
   store_begin_ = next_index_ = exec_known_ = b;
-  diag_.stats.retransmitted_frames += frames_.size();
-  frames_.clear();
-  inflight_bytes_ = 0;
-  rtx_deadline_ = kNever;
-  probe_deadline_ = kNever;
+  DropInFlight();
   acked_ = sent_next_ = sent_high_ = sent_max_ = b;
   credit_limit_ = b + ack.free;
   HostEvent ev{HostEvent::Kind::kAborted, first_discarded, b, {}, {}, ack};
@@ -352,9 +344,7 @@ void HostSession::HandleFault(const FrameView& f) {
   events_.push_back(std::move(e));
 }
 
-void HostSession::Rewind(TimePoint now, bool timeout) {
-  // Go back N: everything after the last acknowledged command is sent again, in frames that
-  // are halved in size because a loss suggests a noisy line.
+void HostSession::DropInFlight() {
   diag_.stats.retransmitted_frames += frames_.size();
   frames_.clear();
   inflight_bytes_ = 0;
@@ -362,13 +352,18 @@ void HostSession::Rewind(TimePoint now, bool timeout) {
   rtx_deadline_ = kNever;
   probe_deadline_ = kNever;
   ping_mark_ = 0;
+}
+
+void HostSession::Rewind(bool timeout) {
+  // Go back N: everything after the last acknowledged command is sent again, in frames that
+  // are halved in size because a loss suggests a noisy line.
+  DropInFlight();
   cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
   if (timeout) {
     diag_.stats.timeouts += 1;
     rto_ = std::min(rto_ * 2, cfg_.rto_max);
     diag_.stats.rto = rto_;
   }
-  (void)now;
 }
 
 void HostSession::SampleRtt(Duration rtt) {
@@ -411,7 +406,7 @@ void HostSession::OnTimer(TimePoint now) {
     EnterHandshake(now);
     return;
   }
-  if (now >= rtx_deadline_) Rewind(now, /*timeout=*/true);
+  if (now >= rtx_deadline_) Rewind(/*timeout=*/true);
   if (now >= next_ping_) ping_due_ = true;
   if (now >= probe_deadline_) {
     probe_deadline_ = kNever;
@@ -528,14 +523,10 @@ LinkStats HostSession::stats() const {
 std::string HostSession::DumpDiagnostics(TimePoint now) const {
   Diagnostics copy = diag_;
   copy.stats = stats();
-  char title[160];
-  std::snprintf(
-      title, sizeof title,
-      "host link: %s, executed < %llu, acked < %llu, sent < %llu, submitted < %llu",
-      std::string(HostStateName(state_)).c_str(), static_cast<unsigned long long>(exec_known_),
-      static_cast<unsigned long long>(acked_), static_cast<unsigned long long>(sent_next_),
-      static_cast<unsigned long long>(next_index_));
-  return copy.Dump(now, title);
+  return copy.Dump(
+      now, fmt::format("host link: {}, executed < {}, acked < {}, sent < {}, "
+                       "submitted < {}",
+                       HostStateName(state_), exec_known_, acked_, sent_next_, next_index_));
 }
 
 Status HostSession::CheckInvariants() const {

@@ -5,11 +5,13 @@
 // at a time. When the device vanishes (a USB adapter unplugged, a pty closed) the endpoint is
 // told, and the device is reopened with exponential back-off until it returns.
 //
-// Thread-safety: Post(), status() and Stop() may be called from any thread except the I/O
-// thread's own callbacks (Stop from there would wait for itself). The endpoint is touched only
-// on the I/O thread: reach it through Post(). The rest of the daemon never blocks on serial I/O.
+// Thread-safety: Post(), status() and Stop() may be called from any thread, Stop() from several
+// at once, except from the I/O thread's own callbacks (Stop from there would wait for itself). The
+// endpoint is touched only on the I/O thread: reach it through Post(). The rest of the daemon never
+// blocks on serial I/O.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -21,8 +23,6 @@
 
 namespace fdm::hwlink {
 
-using namespace std::chrono_literals;
-
 struct SerialOptions {
   // A device path (/dev/ttyUSB0, /dev/serial/by-id/..., a pty or a symlink to one), or
   // "usb-serial:SERIAL" for the USB adapter with that serial number, whatever tty it gets.
@@ -30,8 +30,9 @@ struct SerialOptions {
   std::string device;
   uint32_t baud = 250000;
   bool exclusive = true;
-  Duration reconnect_min = 100ms;  // first retry after a loss; doubles up to reconnect_max
-  Duration reconnect_max = 5s;
+  // The first retry after a loss; doubles up to reconnect_max.
+  Duration reconnect_min = std::chrono::milliseconds(100);
+  Duration reconnect_max = std::chrono::seconds(5);
   // Optional: every byte read and written, with its time. Used on the I/O thread only; must
   // outlive the transport.
   Recorder* recorder = nullptr;
@@ -67,9 +68,8 @@ class SerialTransport {
   void Stop();
   TransportStatus status() const;
 
-  struct Impl;
-
  private:
+  struct Impl;  // the Asio state; defined in serial_transport.cc only
   explicit SerialTransport(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
