@@ -1,8 +1,8 @@
 #include "fdm/calibdb/flow_curve.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace fdm::calibdb {
 namespace {
@@ -27,15 +27,11 @@ std::string CurveName(double h_mm) {
 }  // namespace
 
 std::string DescribeLength(Length length) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.4fin (%.4fmm)", length.in(), length.mm());
-  return buf;
+  return fmt::format("{:.4f}in ({:.4f}mm)", length.in(), length.mm());
 }
 
 std::string DescribeFlow(double flow_mm3_per_s) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.4gmm3/s", flow_mm3_per_s);
-  return buf;
+  return fmt::format("{:.4g}mm3/s", flow_mm3_per_s);
 }
 
 std::string_view FlowModelKindName(FlowModelKind kind) {

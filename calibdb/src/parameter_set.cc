@@ -1,8 +1,8 @@
 #include "fdm/calibdb/parameter_set.h"
 
+#include <fmt/format.h>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 
 namespace fdm::calibdb {
 namespace {
@@ -14,11 +14,7 @@ bool ParseNumber(std::string_view text, double& out) {
   return ec == std::errc() && end == text.data() + text.size() && std::isfinite(out);
 }
 
-std::string FormatTemperature(double c) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", c);
-  return buf;
-}
+std::string FormatTemperature(double c) { return fmt::format("{:g}", c); }
 
 }  // namespace
 

@@ -2,6 +2,8 @@
 
 #include <cassert>
 
+#include <fmt/format.h>
+
 namespace fdm::calibdb {
 namespace {
 
@@ -214,52 +216,47 @@ CREATE TRIGGER activations_no_delete BEFORE DELETE ON activations
 BEGIN SELECT RAISE(ABORT, 'activation history is append-only'); END;
 )sql";
 
-constexpr std::string_view kMigrations[kCurrentSchemaVersion] = {kSchema1, kSchema2, kSchema3};
+// Version 4: measurements are append-only; one is withdrawn by a record that names it, who, when
+// and why, and fits leave withdrawn measurements out. A trigger keeps new measurements above the
+// physical floors (validate.h), the second line behind the library's checks.
+constexpr std::string_view kSchema4 = R"sql(
+CREATE TABLE measurement_withdrawals (
+  id INTEGER PRIMARY KEY,
+  measurement_id INTEGER NOT NULL UNIQUE REFERENCES measurements(id),
+  withdrawn_at TEXT NOT NULL
+    CHECK (withdrawn_at GLOB '[0-9][0-9][0-9][0-9]-[0-9][0-9]-[0-9][0-9]T*Z'),
+  operator TEXT NOT NULL CHECK (length(operator) > 0),
+  reason TEXT NOT NULL CHECK (length(reason) > 0)
+);
+CREATE TRIGGER measurements_above_floor BEFORE INSERT ON measurements
+WHEN NEW.road_width_mm < 0.05 OR NEW.flow_mm3_per_s < 0.001 OR NEW.layer_thickness_mm < 0.01
+BEGIN
+  SELECT RAISE(ABORT, 'a measurement is below the physical floor (width 0.05 mm, flow 0.001 mm3/s, layer 0.01 mm)');
+END;
+CREATE TRIGGER measurements_no_update BEFORE UPDATE ON measurements
+BEGIN SELECT RAISE(ABORT, 'measurements are kept as they were recorded; withdraw one instead'); END;
+CREATE TRIGGER measurements_no_delete BEFORE DELETE ON measurements
+BEGIN SELECT RAISE(ABORT, 'measurements are kept as they were recorded; withdraw one instead'); END;
+CREATE TRIGGER measurement_withdrawals_no_update BEFORE UPDATE ON measurement_withdrawals
+BEGIN SELECT RAISE(ABORT, 'withdrawals are append-only'); END;
+CREATE TRIGGER measurement_withdrawals_no_delete BEFORE DELETE ON measurement_withdrawals
+BEGIN SELECT RAISE(ABORT, 'withdrawals are append-only'); END;
+)sql";
 
-// One migration step. The last step of a run records the whole run (from `first` to `target`) in
-// the audit log, inside its own transaction: "create-database" for a new file, else "migrate".
-Status StepOnce(sql::Connection& db, int from, int first, int target, std::string_view now,
-                std::string_view actor) {
+constexpr std::string_view kMigrations[kCurrentSchemaVersion] = {kSchema1, kSchema2, kSchema3,
+                                                                 kSchema4};
+
+// One migration step inside the caller's transaction: its SQL, a foreign key check, the version.
+Status StepOnce(sql::Connection& db, int from) {
   FDM_RETURN_IF_ERROR(db.Exec(MigrationSql(from)));
   // Nothing may point at a row that is gone.
-  Result<sql::Statement> check = db.Prepare("PRAGMA foreign_key_check");
-  if (!check) return check.error();
-  Result<bool> row = check->Step();
-  if (!row) return row.error();
-  if (*row) {
+  FDM_ASSIGN_OR_RETURN(sql::Statement check, db.Prepare("PRAGMA foreign_key_check"));
+  FDM_ASSIGN_OR_RETURN(bool dangling, check.Step());
+  if (dangling) {
     return Status::DataError("migration to schema " + std::to_string(from + 1) +
-                             " left a dangling reference in table '" + check->Text(0) + "'");
+                             " left a dangling reference in table '" + check.Text(0) + "'");
   }
-  FDM_RETURN_IF_ERROR(db.Exec("PRAGMA user_version = " + std::to_string(from + 1)));
-  if (from + 1 == target && target >= 3) {
-    Result<sql::Statement> audit = db.Prepare(
-        "INSERT INTO audit_log (at, operator, action, entity, details) "
-        "VALUES (?, ?, ?, 'schema', json_object('from', ?, 'to', ?))");
-    if (!audit) return audit.error();
-    audit->Bind(1, now).Bind(2, actor).Bind(3, first == 0 ? "create-database" : "migrate");
-    audit->Bind(4, first).Bind(5, target);
-    FDM_RETURN_IF_ERROR(audit->Run());
-  }
-  return Status::Ok();
-}
-
-// Refuses a file that is some other program's SQLite database.
-Status CheckOwnership(sql::Connection& db, int version) {
-  Result<int64_t> app = db.QueryInt("PRAGMA application_id");
-  if (!app) return app.error();
-  if (version > 0 && *app != kApplicationId) {
-    return Status::DataError("this SQLite file is not a calibration database (application id " +
-                             std::to_string(*app) + ")");
-  }
-  if (version == 0) {
-    Result<int64_t> tables = db.QueryInt("SELECT count(*) FROM sqlite_schema");
-    if (!tables) return tables.error();
-    if (*tables > 0) {
-      return Status::DataError(
-          "this SQLite file holds other tables and is not a calibration database");
-    }
-  }
-  return Status::Ok();
+  return db.Exec("PRAGMA user_version = " + std::to_string(from + 1));
 }
 
 }  // namespace
@@ -269,34 +266,41 @@ std::string_view MigrationSql(int from) {
   return kMigrations[from];
 }
 
-Status Migrate(sql::Connection& db, int target, std::string_view now, std::string_view actor) {
-  assert(target >= 0 && target <= kCurrentSchemaVersion);
-  // PRAGMA foreign_keys is ignored inside a transaction, so it is switched here.
-  FDM_RETURN_IF_ERROR(db.Exec("PRAGMA foreign_keys = OFF"));
-  int first = -1;
-  for (;;) {
-    Result<sql::Transaction> tx = sql::Transaction::Begin(db, sql::Transaction::Kind::kImmediate);
-    if (!tx) return tx.error();
-    // Read inside the transaction: another process may have migrated meanwhile.
-    Result<int64_t> version = db.QueryInt("PRAGMA user_version");
-    if (!version) return version.error();
-    const int v = static_cast<int>(*version);
-    if (first < 0) first = v;
-    FDM_RETURN_IF_ERROR(CheckOwnership(db, v));
-    if (v > kCurrentSchemaVersion) {
-      return Status::FailedPrecondition(
-          "the database has schema version " + std::to_string(v) + ", newer than this program's " +
-          std::to_string(kCurrentSchemaVersion) + "; use a newer fdmctl");
-    }
-    if (v >= target) {
-      FDM_RETURN_IF_ERROR(tx->Commit());
-      break;
-    }
-    Status s = StepOnce(db, v, first, target, now, actor);
-    if (!s.ok()) return s.WithContext("migrating to schema " + std::to_string(v + 1));
-    FDM_RETURN_IF_ERROR(tx->Commit());
+Status NotACalibrationDatabase(std::string_view what) {
+  return Status::DataError("not an fdmd calibration database: " + std::string(what) +
+                           "; the file was left as it is");
+}
+
+Result<int> ReadSchemaVersion(sql::Connection& db) {
+  FDM_ASSIGN_OR_RETURN(const int64_t version, db.QueryInt("PRAGMA user_version"));
+  FDM_ASSIGN_OR_RETURN(const int64_t app, db.QueryInt("PRAGMA application_id"));
+  if (app == kApplicationId) return static_cast<int>(version);
+  FDM_ASSIGN_OR_RETURN(const int64_t tables,
+                       db.QueryInt("SELECT count(*) FROM sqlite_schema WHERE type = 'table'"));
+  if (app != 0 || tables > 0 || version != 0) {
+    return NotACalibrationDatabase(fmt::format(
+        "it is another program's SQLite database (application id 0x{:08x}, user version {}, {} "
+        "table{})",
+        static_cast<uint32_t>(app), version, tables, tables == 1 ? "" : "s"));
   }
-  return db.Exec("PRAGMA foreign_keys = ON");
+  return 0;
+}
+
+Status Migrate(sql::Connection& db, int from, int target, std::string_view now,
+               std::string_view actor) {
+  assert(from >= 0 && from <= target && target <= kCurrentSchemaVersion);
+  assert(db.InTransaction());
+  for (int v = from; v < target; ++v) {
+    Status s = StepOnce(db, v);
+    if (!s.ok()) return s.WithContext("migrating to schema " + std::to_string(v + 1));
+  }
+  if (from == target || target < 3) return Status::Ok();
+  FDM_ASSIGN_OR_RETURN(sql::Statement audit,
+                       db.Prepare("INSERT INTO audit_log (at, operator, action, entity, details) "
+                                  "VALUES (?, ?, ?, 'schema', json_object('from', ?, 'to', ?))"));
+  audit.Bind(1, now).Bind(2, actor).Bind(3, from == 0 ? "create-database" : "migrate");
+  audit.Bind(4, from).Bind(5, target);
+  return audit.Run();
 }
 
 }  // namespace fdm::calibdb

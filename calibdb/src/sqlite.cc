@@ -17,8 +17,7 @@ Status StatusFromCode(int rc, sqlite3* db, std::string_view context) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
       return Status::Unavailable(message + " (the database is busy; try again)");
-    case SQLITE_CONSTRAINT:
-      return Status::InvalidArgument(std::move(message));
+    case SQLITE_CONSTRAINT:  // the schema refused the data: a CHECK, a trigger, a key
     case SQLITE_CORRUPT:
     case SQLITE_NOTADB:
     case SQLITE_FORMAT:

@@ -17,7 +17,7 @@
 namespace fdm::calibdb::sql {
 
 // Maps an SQLite result code to a Status: busy and locked are Unavailable, constraint failures
-// InvalidArgument, a damaged or foreign file DataError, refused I/O IoError.
+// (the schema refused the data) and a damaged or foreign file DataError, refused I/O IoError.
 Status StatusFromCode(int rc, sqlite3* db, std::string_view context);
 
 class Statement {

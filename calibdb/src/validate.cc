@@ -1,19 +1,31 @@
 #include "validate.h"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "fdm/calibdb/calibration_block.h"
 #include "fdm/calibdb/fitting.h"
+#include "fdm/common/utf8.h"
 
 namespace fdm::calibdb {
 namespace {
 
-std::string Num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
+std::string Num(double x) { return fmt::format("{:g}", x); }
+
+// `value` finite, at least `floor` and at most `max`, in `unit` ("mm", "mm3/s").
+Status CheckFloored(std::string_view what, double value, double floor, double max,
+                    std::string_view unit) {
+  if (std::isfinite(value) && value >= floor && value <= max) return Status::Ok();
+  if (std::isfinite(value) && value > 0 && value < floor) {
+    // The value as written (shortest round trip): a denormal shows as the 1e-320 it was.
+    return Status::InvalidArgument(fmt::format("{} {} {} is below the physical floor of {:g} {}",
+                                               what, value, unit, floor, unit));
+  }
+  return Status::InvalidArgument(
+      fmt::format("{} {} {} is out of range: it must be from {:g} to {:g} {}", what, value, unit,
+                  floor, max, unit));
 }
 
 // value in (lo, hi] when !lo_inclusive, [lo, hi] otherwise.
@@ -27,31 +39,8 @@ Status CheckRange(std::string_view what, double value, double lo, double hi, boo
                                  std::string(unit));
 }
 
-Status CheckLength(std::string_view what, Length value, double max_mm) {
-  if (std::isfinite(value.mm()) && value.mm() > 0 && value.mm() <= max_mm) return Status::Ok();
-  return Status::InvalidArgument(std::string(what) + " " + DescribeLength(value) +
-                                 " is out of range: it must be above 0 and at most " +
-                                 DescribeLength(Length::Mm(max_mm)));
-}
-
-bool ValidUtf8(std::string_view s) {
-  size_t i = 0;
-  while (i < s.size()) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    size_t len = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
-    if (len == 0 || i + len > s.size()) return false;
-    uint32_t cp = len == 1 ? c : c & (0x7f >> len);
-    for (size_t k = 1; k < len; ++k) {
-      const auto cc = static_cast<unsigned char>(s[i + k]);
-      if ((cc >> 6) != 2) return false;
-      cp = (cp << 6) | (cc & 0x3f);
-    }
-    // Overlong forms, surrogates and values past U+10FFFF are not UTF-8.
-    static constexpr uint32_t kMin[] = {0, 0, 0x80, 0x800, 0x10000};
-    if (cp < kMin[len] || (cp >= 0xd800 && cp <= 0xdfff) || cp > 0x10ffff) return false;
-    i += len;
-  }
-  return true;
+Status CheckLength(std::string_view what, Length value, double floor_mm, double max_mm) {
+  return CheckFloored(what, value.mm(), floor_mm, max_mm, "mm");
 }
 
 }  // namespace
@@ -72,7 +61,7 @@ Status CheckText(std::string_view what, std::string_view text, size_t max_bytes)
     return Status::InvalidArgument(std::string(what) + " is longer than " +
                                    std::to_string(max_bytes) + " bytes");
   }
-  if (!ValidUtf8(text)) return Status::InvalidArgument(std::string(what) + " is not UTF-8");
+  if (!IsValidUtf8(text)) return Status::InvalidArgument(std::string(what) + " is not UTF-8");
   for (char c : text) {
     if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') {
       return Status::InvalidArgument(std::string(what) + " contains a control character");
@@ -107,9 +96,9 @@ Status CheckUid(std::string_view what, std::string_view uid) {
 Status CheckMachine(const Machine& m) {
   FDM_RETURN_IF_ERROR(CheckName("machine name", m.name));
   FDM_RETURN_IF_ERROR(CheckText("machine model", m.model, 200));
-  FDM_RETURN_IF_ERROR(CheckLength("build envelope x", m.envelope_x, 5000));
-  FDM_RETURN_IF_ERROR(CheckLength("build envelope y", m.envelope_y, 5000));
-  FDM_RETURN_IF_ERROR(CheckLength("build envelope z", m.envelope_z, 5000));
+  FDM_RETURN_IF_ERROR(CheckLength("build envelope x", m.envelope_x, kMinEnvelopeMm, 5000));
+  FDM_RETURN_IF_ERROR(CheckLength("build envelope y", m.envelope_y, kMinEnvelopeMm, 5000));
+  FDM_RETURN_IF_ERROR(CheckLength("build envelope z", m.envelope_z, kMinEnvelopeMm, 5000));
   FDM_RETURN_IF_ERROR(
       CheckRange("maximum liquefier temperature", m.max_liquefier_c, 0, 500, false, " C"));
   return CheckRange("maximum chamber temperature", m.max_chamber_c, 0, 200, true, " C");
@@ -122,11 +111,13 @@ Status CheckMaterial(const Material& m) {
 
 Status CheckNozzle(const Nozzle& n) {
   FDM_RETURN_IF_ERROR(CheckName("nozzle name", n.name));
-  FDM_RETURN_IF_ERROR(CheckLength("nozzle tip diameter", n.tip_diameter, 5));
-  FDM_RETURN_IF_ERROR(CheckLength("nozzle minimum layer", n.min_layer, 5));
-  FDM_RETURN_IF_ERROR(CheckLength("nozzle maximum layer", n.max_layer, 5));
-  FDM_RETURN_IF_ERROR(CheckLength("nozzle minimum road width", n.min_road_width, 20));
-  FDM_RETURN_IF_ERROR(CheckLength("nozzle maximum road width", n.max_road_width, 20));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle tip diameter", n.tip_diameter, kMinTipDiameterMm, 5));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle minimum layer", n.min_layer, kMinLayerMm, 5));
+  FDM_RETURN_IF_ERROR(CheckLength("nozzle maximum layer", n.max_layer, kMinLayerMm, 5));
+  FDM_RETURN_IF_ERROR(
+      CheckLength("nozzle minimum road width", n.min_road_width, kMinRoadWidthMm, 20));
+  FDM_RETURN_IF_ERROR(
+      CheckLength("nozzle maximum road width", n.max_road_width, kMinRoadWidthMm, 20));
   if (!(n.max_layer.mm() > n.min_layer.mm())) {
     return Status::InvalidArgument("nozzle '" + n.name +
                                    "': the maximum layer must be above the minimum");
@@ -144,7 +135,7 @@ Status CheckProfile(const ProfileSpec& p, const Machine& machine) {
       CheckRange("liquefier temperature", p.liquefier_c, 0, machine.max_liquefier_c, false, " C"));
   FDM_RETURN_IF_ERROR(
       CheckRange("chamber temperature", p.chamber_c, 0, machine.max_chamber_c, true, " C"));
-  return CheckRange("head speed", p.head_speed_mm_per_s, 0, 1000, false, " mm/s");
+  return CheckFloored("head speed", p.head_speed_mm_per_s, kMinHeadSpeedMmPerS, 1000, "mm/s");
 }
 
 Status CheckMeasurement(const Measurement& m, const Nozzle& nozzle) {
@@ -164,8 +155,8 @@ Status CheckMeasurement(const Measurement& m, const Nozzle& nozzle) {
                                    DescribeLength(nozzle.min_layer) + " to " +
                                    DescribeLength(nozzle.max_layer));
   }
-  FDM_RETURN_IF_ERROR(CheckRange("flow rate", m.flow_mm3_per_s, 0, 1000, false, " mm3/s"));
-  FDM_RETURN_IF_ERROR(CheckLength("road width", m.width, 20));
+  FDM_RETURN_IF_ERROR(CheckFloored("flow rate", m.flow_mm3_per_s, kMinFlowMm3PerS, 1000, "mm3/s"));
+  FDM_RETURN_IF_ERROR(CheckLength("road width", m.width, kMinRoadWidthMm, 20));
   if (m.z && !(std::isfinite(m.z->mm()) && m.z->mm() >= 0 &&
                m.z->mm() <= MakeCalibrationBlockPlan({}).size_z.mm() + kSameThicknessMm)) {
     return Status::InvalidArgument("height " + DescribeLength(*m.z) +
@@ -175,6 +166,24 @@ Status CheckMeasurement(const Measurement& m, const Nozzle& nozzle) {
   FDM_RETURN_IF_ERROR(CheckText("quality remark", m.quality, 1000));
   if (!m.measured_at.empty()) FDM_RETURN_IF_ERROR(CheckTimestamp("measured at", m.measured_at));
   if (!m.operator_name.empty()) FDM_RETURN_IF_ERROR(CheckText("operator", m.operator_name, 100));
+  if (m.withdrawal) {
+    FDM_RETURN_IF_ERROR(CheckTimestamp("withdrawn at", m.withdrawal->at));
+    if (m.withdrawal->operator_name.empty() || m.withdrawal->reason.empty()) {
+      return Status::InvalidArgument("a withdrawal needs its operator and reason");
+    }
+    FDM_RETURN_IF_ERROR(CheckText("withdrawal operator", m.withdrawal->operator_name, 100));
+    FDM_RETURN_IF_ERROR(CheckText("withdrawal reason", m.withdrawal->reason, 1000));
+  }
+  return Status::Ok();
+}
+
+Status CheckCurveFloors(const FlowCurve& curve) {
+  FDM_RETURN_IF_ERROR(CheckLength("curve minimum width", curve.min_width(), kMinRoadWidthMm, 20));
+  for (const FlowKnot& k : curve.knots()) {
+    FDM_RETURN_IF_ERROR(
+        CheckFloored("knot flow rate", k.flow_mm3_per_s, kMinFlowMm3PerS, 1000, "mm3/s"));
+    FDM_RETURN_IF_ERROR(CheckFloored("knot road width", k.width_mm, kMinRoadWidthMm, 20, "mm"));
+  }
   return Status::Ok();
 }
 

@@ -36,11 +36,11 @@ contains "calib COMMAND"
 expect 64 "unknown calib command" -- "$fdmctl" calib frobnicate
 contains "unknown command 'frobnicate'"
 expect 66 "show before the database exists" -- c show --profile $profile
-contains "no calibration database here"
+contains "no such calibration database"
 [[ ! -e "$db" ]] && passes=$((passes + 1)) || { echo "FAIL: a read created the database"; failures=$((failures + 1)); }
 
 expect 0 "init" -- c init
-contains "schema version 3"
+contains "schema version 4"
 expect 0 "profiles" -- c profiles
 contains "$profile"
 contains "active fit 1 (continuous, default"

@@ -49,10 +49,10 @@ class DatabaseTest : public ::testing::Test {
 };
 
 TEST_F(DatabaseTest, NewFileIsWalWithForeignKeysAndTheCurrentSchema) {
-  EXPECT_EQ(db_->schema_version(), 3);
+  EXPECT_EQ(db_->schema_version(), 4);
   RawDb raw(path_);
   EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(raw.Int("PRAGMA user_version"), 3);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), 4);
   EXPECT_EQ(raw.Int("PRAGMA application_id"), 0x46444d43);
   EXPECT_EQ(raw.Text("PRAGMA integrity_check"), "ok");
 }
@@ -313,7 +313,7 @@ TEST_F(DatabaseTest, RefusesAFileThatIsNotACalibrationDatabase) {
   Result<CalibrationDb> r = CalibrationDb::Open(other);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code(), StatusCode::kDataError);
-  EXPECT_NE(r.error().message().find("not a calibration database"), std::string::npos);
+  EXPECT_NE(r.error().message().find("not an fdmd calibration database"), std::string::npos);
 
   const std::string text = dir_.File("notes.txt");
   ASSERT_TRUE(WriteFileAtomically(text, std::string(4096, 'x')).ok());
@@ -322,10 +322,127 @@ TEST_F(DatabaseTest, RefusesAFileThatIsNotACalibrationDatabase) {
   EXPECT_EQ(r.error().code(), StatusCode::kDataError);
 
   OpenOptions no_create;
-  no_create.create = false;
+  no_create.mode = OpenMode::kReadWrite;
   r = CalibrationDb::Open(dir_.File("missing.sqlite"), no_create);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code(), StatusCode::kNotFound);
+}
+
+TEST_F(DatabaseTest, RefusesMeasurementsBelowThePhysicalFloors) {
+  const int64_t run = NewRun();
+  const std::string before = Snapshot();
+  Measurement m;
+  m.thickness = Length::In(0.005);
+  m.flow_mm3_per_s = 1.0;
+  m.width = Length::Mm(1e-320);  // a denormal: positive, finite, and no road
+  Result<std::vector<int64_t>> r = db_->AddMeasurements(run, {m}, "alice");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.error().message().find("road width 1e-320 mm is below the physical floor of 0.05 mm"),
+            std::string::npos)
+      << r.error().message();
+  m.width = Length::Mm(0.4);
+  m.flow_mm3_per_s = 1e-9;
+  r = db_->AddMeasurements(run, {m}, "alice");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("flow rate 1e-09 mm3/s is below the physical floor of "
+                                     "0.001 mm3/s"),
+            std::string::npos)
+      << r.error().message();
+  EXPECT_EQ(Snapshot(), before);
+  // The schema refuses it too, for writers that bypass the library.
+  RawDb raw(path_);
+  EXPECT_NE(raw.Exec("INSERT INTO measurements (run_id, layer_thickness_mm, flow_mm3_per_s, "
+                     "road_width_mm, measured_at, operator) VALUES (" +
+                     std::to_string(run) + ", 0.127, 1, 1e-320, '2026-01-01T00:00:00Z', 'x')")
+                .find("physical floor"),
+            std::string::npos);
+}
+
+TEST_F(DatabaseTest, AWithdrawnMeasurementIsKeptAndLeftOutOfFits) {
+  const int64_t run = NewRun();
+  const ContinuousCoefficients truth{0.96, 0.2, 0.01, 0.2};
+  std::vector<Measurement> ms =
+      testing::AsMeasurements(testing::SyntheticPoints(truth, 20.32, 5, 0.0));
+  Measurement outlier = ms.back();
+  outlier.width = Length::Mm(outlier.width.mm() * 1.8);  // misread caliper
+  ms.push_back(outlier);
+  Result<std::vector<int64_t>> ids = db_->AddMeasurements(run, ms, "bob");
+  ASSERT_TRUE(ids);
+  Result<FitRecord> skewed = db_->Fit(kProfile, {}, "alice");
+  ASSERT_TRUE(skewed);
+  EXPECT_GT(*skewed->rms_mm, 1e-3);
+
+  Result<bool> withdrawn = db_->WithdrawMeasurement(ids->back(), "caliper slipped", "carol");
+  ASSERT_TRUE(withdrawn) << withdrawn.error().message();
+  EXPECT_TRUE(*withdrawn);
+  const std::string before = Snapshot();
+  Result<bool> again = db_->WithdrawMeasurement(ids->back(), "twice", "carol");
+  ASSERT_TRUE(again);
+  EXPECT_FALSE(*again);
+  EXPECT_EQ(Snapshot(), before) << "a second withdrawal wrote something";
+
+  Result<std::vector<Measurement>> listed = db_->ListMeasurements(run);
+  ASSERT_TRUE(listed);
+  ASSERT_EQ(listed->size(), ms.size()) << "the withdrawn measurement is kept";
+  ASSERT_TRUE(listed->back().withdrawal);
+  EXPECT_EQ(listed->back().withdrawal->reason, "caliper slipped");
+  EXPECT_EQ(listed->back().withdrawal->operator_name, "carol");
+  EXPECT_EQ(listed->back().withdrawal->at, "2027-01-15T08:00:00Z");
+  EXPECT_FALSE(listed->front().withdrawal);
+
+  Result<FitRecord> clean = db_->Fit(kProfile, {}, "alice");
+  ASSERT_TRUE(clean);
+  EXPECT_EQ(clean->points, static_cast<int64_t>(ms.size()) - 1);
+  EXPECT_LT(*clean->rms_mm, 1e-6);
+  Result<std::vector<AuditEntry>> h = db_->History({kProfile, 2});
+  ASSERT_TRUE(h);
+  EXPECT_EQ((*h)[1].action, "withdraw-measurement");
+  EXPECT_NE((*h)[1].details.find("caliper slipped"), std::string::npos);
+
+  // Measurements and withdrawals are append-only.
+  RawDb raw(path_);
+  EXPECT_NE(raw.Exec("UPDATE measurements SET road_width_mm = 0.4").find("withdraw one instead"),
+            std::string::npos);
+  EXPECT_NE(raw.Exec("DELETE FROM measurements").find("withdraw one instead"), std::string::npos);
+  EXPECT_NE(raw.Exec("DELETE FROM measurement_withdrawals").find("append-only"), std::string::npos);
+}
+
+TEST_F(DatabaseTest, AWithdrawalNeedsAKnownMeasurementAndAReason) {
+  const int64_t run = NewRun();
+  Result<std::vector<int64_t>> ids = db_->AddMeasurements(
+      run, testing::AsMeasurements(testing::SyntheticPoints({1, 0, 0, 0.2}, 20.32, 3, 0.0)), "bob");
+  ASSERT_TRUE(ids);
+  const std::string before = Snapshot();
+  Result<bool> unknown = db_->WithdrawMeasurement(9999, "typo", "carol");
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code(), StatusCode::kNotFound);
+  EXPECT_NE(unknown.error().message().find("no measurement 9999"), std::string::npos);
+  Result<bool> no_reason = db_->WithdrawMeasurement(ids->front(), "", "carol");
+  ASSERT_FALSE(no_reason);
+  EXPECT_EQ(no_reason.error().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(Snapshot(), before);
+}
+
+TEST_F(DatabaseTest, MaterialsAreAddedAndListedWithTheMachinesAndNozzles) {
+  Material petg{0, "petg", "a copolyester"};
+  Result<int64_t> id = db_->AddMaterial(petg, "alice");
+  ASSERT_TRUE(id) << id.error().message();
+  Result<int64_t> twice = db_->AddMaterial(petg, "alice");
+  ASSERT_FALSE(twice);
+  EXPECT_EQ(twice.error().code(), StatusCode::kInvalidArgument);
+  Result<std::vector<Material>> materials = db_->ListMaterials();
+  ASSERT_TRUE(materials);
+  ASSERT_EQ(materials->size(), 2u);
+  EXPECT_EQ((*materials)[0].name, DefaultMaterial().name);
+  EXPECT_EQ((*materials)[1].name, "petg");
+  EXPECT_EQ((*materials)[1].description, "a copolyester");
+  EXPECT_EQ(db_->ListMachines()->front().name, DefaultMachine().name);
+  EXPECT_EQ(db_->ListNozzles()->front().name, DefaultNozzle().name);
+  Result<std::vector<AuditEntry>> h = db_->History({"", 1});
+  ASSERT_TRUE(h);
+  EXPECT_EQ((*h)[0].action, "create-material");
+  EXPECT_EQ((*h)[0].details, "{\"name\":\"petg\"}");
 }
 
 }  // namespace

@@ -239,14 +239,18 @@ TEST(Exchange, MalformedInputNamesTheLineOrMemberAndTheProblem) {
       {head + "fit,f1,piecewise_log,fit,2026-01-01T00:00:00Z,a,,,0,no,\n"
               "curve,f1,0.127,0.3,0.9,,,,,,,0\nknot,f1,0.127,1,0.3\nknot,f1,0.127,2,0.8\n",
        "line 7: the curve for 0.0050in (0.1270mm) layers: the width range"},
-      {"{\"format\": \"fdm-calib\", \"version\": 1,", "line 1, column 38: expected a member name"},
+      {"{\"format\": \"fdm-calib\", \"version\": 1,",
+       "line 1, column 38: syntax error while parsing object key"},
       {"{\"format\": \"fdm-calib\", \"version\": 2}", "version 2 is not supported"},
       {"{\"format\": \"fdm-calib\", \"version\": 1, \"extra\": 1}", "unknown member 'extra'"},
       {"{\"format\": \"fdm-calib\", \"version\": 1, \"machine\": []}",
        "machine: expected object, found array"},
       {"{\"a\": 1, \"a\": 2}", "member 'a' appears twice"},
-      {"{\"a\": 01}", "expected ',' or '}' in an object"},
-      {"{\"a\": \"\\ud800\"}", "lone UTF-16 surrogate"},
+      {"{\"a\": 01}", "line 1, column 8: syntax error while parsing object"},
+      {"{\"a\": " + std::string(64, '[') + std::string(64, ']') + "}",
+       "line 1, column 70: nesting deeper than 64 levels"},
+      {"{\"a\": \"\xff\"}", "ill-formed UTF-8"},
+      {"{\"a\": \"\\ud800\"}", "surrogate U+D800..U+DBFF must be followed by U+DC00..U+DFFF"},
   };
   for (const auto& [text, message] : cases) {
     Result<ExchangeDocument> r = ParseExchange(text, "in.csv");
@@ -273,6 +277,108 @@ TEST(Exchange, JsonMeasurementErrorsNameTheirPath) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("runs[0].measurements[2]: road width"), std::string::npos)
       << r.error().message();
+}
+
+TEST(Exchange, AByteOrderMarkIsAccepted) {
+  TempDir dir;
+  Result<CalibrationDb> a = CalibrationDb::Open(dir.File("a.sqlite"));
+  ASSERT_TRUE(a);
+  Populate(*a);
+  const ExchangeDocument doc = *a->Export(kProfile);
+  const std::string bom = "\xEF\xBB\xBF";
+  for (const std::string& text : {FormatExchangeCsv(doc), FormatExchangeJson(doc)}) {
+    for (auto parse : {ParseExchange, text[0] == '{' ? ParseExchangeJson : ParseExchangeCsv}) {
+      Result<ExchangeDocument> r = parse(bom + text, "bom");
+      ASSERT_TRUE(r) << r.error().message();
+      EXPECT_EQ(r->runs.size(), doc.runs.size());
+      EXPECT_EQ(r->fits.size(), doc.fits.size());
+    }
+  }
+}
+
+TEST(Exchange, WithdrawalsTravelThroughExportAndImport) {
+  TempDir dir;
+  Result<CalibrationDb> a = CalibrationDb::Open(dir.File("a.sqlite"));
+  ASSERT_TRUE(a);
+  Populate(*a);
+  const CalibrationRun run = a->ListRuns(kProfile)->front();
+  const std::vector<Measurement> ms = *a->ListMeasurements(run.id);
+  ASSERT_TRUE(*a->WithdrawMeasurement(ms[2].id, "smudged, \"re-measure\"", "carol"));
+  const ExchangeDocument doc = *a->Export(kProfile);
+  ASSERT_TRUE(doc.runs[0].measurements[2].withdrawal);
+  for (const std::string& text : {FormatExchangeCsv(doc), FormatExchangeJson(doc)}) {
+    Result<ExchangeDocument> parsed = ParseExchange(text, "export");
+    ASSERT_TRUE(parsed) << parsed.error().message();
+    const std::optional<Withdrawal>& w = parsed->runs[0].measurements[2].withdrawal;
+    ASSERT_TRUE(w);
+    EXPECT_EQ(w->reason, "smudged, \"re-measure\"");
+    EXPECT_EQ(w->operator_name, "carol");
+    EXPECT_FALSE(parsed->runs[0].measurements[1].withdrawal);
+  }
+  // Into a fresh database with the run, and into one that has the run without the withdrawal.
+  Result<CalibrationDb> b = CalibrationDb::Open(dir.File("b.sqlite"));
+  ASSERT_TRUE(b);
+  ExchangeDocument before = doc;
+  before.runs[0].measurements[2].withdrawal.reset();
+  ASSERT_TRUE(b->Import(before, "dave"));
+  Result<ImportSummary> sum = b->Import(*ParseExchange(FormatExchangeCsv(doc), "x"), "dave");
+  ASSERT_TRUE(sum) << sum.error().message();
+  EXPECT_EQ(sum->runs_skipped, 1);
+  EXPECT_EQ(sum->withdrawals_added, 1);
+  const CalibrationRun copy = b->ListRuns(kProfile)->front();
+  const std::vector<Measurement> copied = *b->ListMeasurements(copy.id);
+  ASSERT_TRUE(copied[2].withdrawal);
+  EXPECT_EQ(copied[2].withdrawal->at, doc.runs[0].measurements[2].withdrawal->at);
+  EXPECT_EQ(b->Import(doc, "dave")->withdrawals_added, 0) << "a second import adds nothing";
+}
+
+TEST(Exchange, ValuesBelowThePhysicalFloorInAFileAreDataErrors) {
+  const std::string head =
+      "format,fdm-calib,1\nmachine,fdm1600,m,254,254,254,300,70\nmaterial,p400-abs,\n"
+      "nozzle,t12,0.3048,0.1016,0.4064,0.3048,1.016\n"
+      "profile,p,fdm1600,p400-abs,t12,270,70,20.32,raster\n"
+      "run,r1,2026-01-01T00:00:00Z,alice,270,70,raster,default,\n";
+  for (const auto& [line, message] : std::vector<std::pair<std::string, std::string>>{
+           {"measurement,r1,0.127,1,1e-320,,,,2026-01-01T00:00:00Z,bob\n",
+            "line 7: road width 1e-320 mm is below the physical floor of 0.05 mm"},
+           {"measurement,r1,0.127,1e-9,0.4,,,,2026-01-01T00:00:00Z,bob\n",
+            "line 7: flow rate 1e-09 mm3/s is below the physical floor of 0.001 mm3/s"},
+           {"measurement,r1,0.127,1,0.4,,,,2026-01-01T00:00:00Z,bob\nwithdrawal,r1,2,"
+            "2026-01-02T00:00:00Z,bob,typo\n",
+            "line 8: the withdrawal names measurement 2 of run 'r1'"},
+           {"measurement,r1,0.127,1,0.4,,,,2026-01-01T00:00:00Z,bob\nwithdrawal,r1,1,"
+            "2026-01-02T00:00:00Z,bob,\n",
+            "line 7: a withdrawal needs its operator and reason"},
+       }) {
+    Result<ExchangeDocument> r = ParseExchangeCsv(head + line, "in.csv");
+    ASSERT_FALSE(r) << line;
+    EXPECT_EQ(r.error().code(), StatusCode::kDataError);
+    EXPECT_NE(r.error().message().find(message), std::string::npos)
+        << "wanted '" << message << "' in: " << r.error().message();
+  }
+}
+
+TEST(Exchange, ImportConflictsAreDataErrors) {
+  TempDir dir;
+  Result<CalibrationDb> a = CalibrationDb::Open(dir.File("a.sqlite"));
+  ASSERT_TRUE(a);
+  Populate(*a);
+  ExchangeDocument doc = *a->Export(kProfile);
+  doc.nozzle.tip_diameter = Length::Mm(0.5);
+  Result<CalibrationDb> b = CalibrationDb::Open(dir.File("b.sqlite"));
+  ASSERT_TRUE(b);
+  Result<ImportSummary> sum = b->Import(doc, "carol");
+  ASSERT_FALSE(sum);
+  EXPECT_EQ(sum.error().code(), StatusCode::kDataError);
+  EXPECT_NE(sum.error().message().find("nozzle 't12' in the file differs from the database's "
+                                       "(tip diameter)"),
+            std::string::npos)
+      << sum.error().message();
+  doc = *a->Export(kProfile);
+  doc.runs[0].measurements[0].width = Length::Mm(40);
+  sum = b->Import(doc, "carol");
+  ASSERT_FALSE(sum);
+  EXPECT_EQ(sum.error().code(), StatusCode::kDataError) << sum.error().message();
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ TEST(Migration, FromTheFirstSchemaToTheCurrentKeepsTheData) {
 
   Result<CalibrationDb> db = CalibrationDb::Open(path);
   ASSERT_TRUE(db) << db.error().message();
-  EXPECT_EQ(db->schema_version(), 3);
+  EXPECT_EQ(db->schema_version(), 4);
   RawDb raw(path);
   EXPECT_EQ(raw.Text("PRAGMA integrity_check"), "ok");
   EXPECT_EQ(raw.Text("PRAGMA foreign_key_check"), "");
@@ -100,7 +100,7 @@ TEST(Migration, FromTheFirstSchemaToTheCurrentKeepsTheData) {
   ASSERT_TRUE(h);
   ASSERT_EQ(h->size(), 1u);
   EXPECT_EQ((*h)[0].action, "migrate");
-  EXPECT_EQ((*h)[0].details, "{\"from\":1,\"to\":3}");
+  EXPECT_EQ((*h)[0].details, "{\"from\":1,\"to\":4}");
   Measurement m;
   m.thickness = Length::Mm(0.127);
   m.flow_mm3_per_s = 1.0;
@@ -126,7 +126,7 @@ TEST(Migration, EachStepKeepsTheDataOfTheStepBefore) {
   EXPECT_EQ(raw.Int("SELECT count(*) FROM activations"), 1);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE name = 'audit_log'"), 0);
   ASSERT_TRUE(CalibrationDb::Open(path));
-  EXPECT_EQ(raw.Int("PRAGMA user_version"), 3);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), 4);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM curve_knots"), 7);
   // Opening again migrates nothing more.
   ASSERT_TRUE(CalibrationDb::Open(path));

@@ -1,10 +1,13 @@
-// Several processes on one database file: a reader beside a writer, two writers, and a writer
-// killed in the middle of a transaction.
+// Several processes on one database file: a reader beside a writer, two writers, a writer killed
+// in the middle of a transaction, an init killed halfway, and readers of other users.
+#include <grp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <dirent.h>
 
 #include <chrono>
 #include <random>
@@ -39,6 +42,7 @@ std::vector<Measurement> Batch(int n, const std::string& tag) {
 int64_t MakeRun(const std::string& path) {
   Result<CalibrationDb> db = CalibrationDb::Open(path);
   EXPECT_TRUE(db) << db.error().message();
+  if (!db) return 0;
   Result<CalibrationRun> run = db->CreateRun(kProfile, FlowSetting::kDefault, "alice", "");
   EXPECT_TRUE(run);
   return run ? run->id : 0;
@@ -194,6 +198,127 @@ TEST(Processes, AWriterKilledMidTransactionLeavesTheWholeChangeOrNone) {
   ASSERT_TRUE(db) << db.error().message();
   EXPECT_TRUE(db->AddMeasurements(run, Batch(3, "after"), "alice"));
   EXPECT_EQ(RawDb(path).Text("PRAGMA integrity_check"), "ok");
+}
+
+TEST(Processes, InitKilledHalfwayLeavesNoDatabaseOrAWholeOne) {
+  TempDir dir;
+  // How long one init takes here, to spread the kills over it.
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(CalibrationDb::Open(dir.File("timing.sqlite")));
+  const auto init_us =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)
+          .count();
+  constexpr int kRounds = 24;
+  int killed = 0;
+  for (int round = 0; round < kRounds; ++round) {
+    const std::string path = dir.File("c" + std::to_string(round) + ".sqlite");
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
+    const pid_t child = Spawn([&] {
+      (void)!::write(ready[1], "x", 1);
+      return CalibrationDb::Open(path) ? 0 : 2;
+    });
+    ASSERT_GT(child, 0);
+    ::close(ready[1]);
+    char c;
+    ASSERT_EQ(::read(ready[0], &c, 1), 1);
+    ::close(ready[0]);
+    std::this_thread::sleep_for(std::chrono::microseconds(init_us * round / kRounds));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    if (WIFSIGNALED(status)) ++killed;
+    // All or nothing: no schema, or the schema with its defaults.
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && st.st_size > 0) {
+      RawDb raw(path);
+      const int64_t version = raw.Int("PRAGMA user_version");
+      EXPECT_TRUE(version == 0 || version == 4) << "round " << round << ": version " << version;
+      if (version == 4) {
+        EXPECT_EQ(raw.Int("SELECT count(*) FROM profiles"), 1) << "round " << round;
+        EXPECT_EQ(raw.Int("SELECT count(*) FROM activations"), 1) << "round " << round;
+      }
+    }
+    // The next init finishes the job, and the default profile takes runs.
+    Result<CalibrationDb> db = CalibrationDb::Open(path);
+    ASSERT_TRUE(db) << "round " << round << ": " << db.error().message();
+    EXPECT_TRUE(db->CreateRun(kProfile, FlowSetting::kDefault, "alice", "")) << "round " << round;
+  }
+  EXPECT_GE(killed, kRounds / 2) << "the kills came after init had finished";
+}
+
+// Runs `body` as user `uid` (group `uid` too) in a child process.
+pid_t SpawnAs(uid_t uid, const std::function<int()>& body) {
+  return Spawn([&] {
+    if (::setgroups(0, nullptr) != 0 || ::setgid(uid) != 0 || ::setuid(uid) != 0) return 90;
+    return body();
+  });
+}
+
+// What a reader does: the active model, the history and an export. 0 when all worked.
+int ReadEverything(const std::string& path) {
+  OpenOptions ro;
+  ro.mode = OpenMode::kReadOnly;
+  Result<CalibrationDb> db = CalibrationDb::Open(path, ro);
+  if (!db) return 10;
+  if (!LoadFlowModel(*db, kProfile)) return 11;
+  if (!db->History({})) return 12;
+  if (!db->Export(kProfile)) return 13;
+  return 0;
+}
+
+// Names of the files in `dir` owned by `uid`.
+std::string FilesOwnedBy(const std::string& dir, uid_t uid) {
+  std::string out;
+  DIR* d = ::opendir(dir.c_str());
+  while (dirent* e = d ? ::readdir(d) : nullptr) {
+    struct stat st {};
+    if (::stat((dir + "/" + e->d_name).c_str(), &st) == 0 && st.st_uid == uid &&
+        S_ISREG(st.st_mode)) {
+      out += std::string(e->d_name) + " ";
+    }
+  }
+  if (d) ::closedir(d);
+  return out;
+}
+
+constexpr uid_t kOwner = 4242;   // the database's owner
+constexpr uid_t kReader = 4343;  // another user who reads it
+
+TEST(Processes, AnotherUsersReaderLeavesNothingTheOwnerCannotUse) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to act as two users";
+  TempDir dir;
+  ASSERT_EQ(::chmod(dir.path().c_str(), 01777), 0);  // a shared folder, like /tmp
+  const std::string path = dir.File("c.sqlite");
+  ASSERT_EQ(ExitCode(SpawnAs(kOwner, [&] { return CalibrationDb::Open(path) ? 0 : 2; })), 0);
+  // With the writer's -wal and -shm in place, and without them (a database last written by a
+  // program that removed them).
+  for (bool remove_side_files : {false, true}) {
+    if (remove_side_files) {
+      ::unlink((path + "-wal").c_str());
+      ::unlink((path + "-shm").c_str());
+    }
+    EXPECT_EQ(ExitCode(SpawnAs(kReader, [&] { return ReadEverything(path); })), 0);
+    EXPECT_EQ(FilesOwnedBy(dir.path(), kReader), "") << "the reader created files";
+    EXPECT_EQ(ExitCode(SpawnAs(kOwner, [&] { return MakeRun(path) > 0 ? 0 : 3; })), 0)
+        << "the owner cannot write after another user read";
+  }
+}
+
+TEST(Processes, ADatabaseInAFolderTheReaderCannotWriteIsReadable) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to act as a user without write access";
+  TempDir dir;
+  ASSERT_EQ(::chmod(dir.path().c_str(), 0755), 0);  // root's folder: read-only for the reader
+  const std::string path = dir.File("c.sqlite");
+  ASSERT_GT(MakeRun(path), 0);
+  for (bool remove_side_files : {false, true}) {
+    if (remove_side_files) {
+      ::unlink((path + "-wal").c_str());
+      ::unlink((path + "-shm").c_str());
+    }
+    EXPECT_EQ(ExitCode(SpawnAs(kReader, [&] { return ReadEverything(path); })), 0)
+        << (remove_side_files ? "without" : "with") << " -wal and -shm";
+  }
 }
 
 }  // namespace

@@ -39,8 +39,9 @@ class TempDir {
 // A plain SQLite connection to a database file, independent of CalibrationDb.
 class RawDb {
  public:
-  explicit RawDb(const std::string& path) {
-    sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr);
+  explicit RawDb(const std::string& path, bool create = false) {
+    sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0),
+                    nullptr);
   }
   ~RawDb() { sqlite3_close_v2(db_); }
   RawDb(const RawDb&) = delete;

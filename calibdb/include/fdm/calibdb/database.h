@@ -2,14 +2,26 @@
 // nozzles, profiles, calibration runs and their measurements, fits flow curves from them, and
 // keeps every fit and every activation (a profile uses the fit activated last; older fits stay
 // for history). Every change is one transaction that also appends to the audit log, so a change
-// is either wholly in the file or not at all, even if the process dies halfway.
+// is either wholly in the file or not at all, even if the process dies halfway. Measurements are
+// never changed or deleted: a wrong one is withdrawn (with who, when and why) and fits leave it
+// out.
 //
-// The file is opened in WAL mode with foreign keys on and a busy timeout: readers never block a
-// writer or each other, and writers in other processes are waited for (up to the timeout)
-// instead of failing. Values are validated before anything is written; a refused change writes
-// nothing. Failures are Status: NotFound for an unknown profile, run or fit, InvalidArgument for
-// a value outside its range (the message names the value and the range), Unavailable when the
-// database stayed busy past the timeout.
+// Opening looks at the file before anything writes to it (database_file.h): another program's
+// SQLite database, or a file that is not SQLite, is refused unchanged, and only OpenMode::kCreate
+// turns a missing or empty file into a calibration database. A writer keeps the file in WAL mode
+// with foreign keys on and a busy timeout: readers never block a writer or each other, and
+// writers in other processes are waited for (up to the timeout) instead of failing. A reader
+// (OpenMode::kReadOnly) writes nothing and never creates a -wal or -shm file that the owner of
+// the database could not write, so it works in a folder it cannot write and beside another
+// user's writer.
+//
+// Values are validated before anything is written; a refused change writes nothing. Failures
+// are Status: InvalidArgument for an argument outside its range (the message names the value
+// and the range or physical floor), NotFound for an unknown profile, run, fit or measurement or
+// a missing database, DataError for a file or an import document that is not what it must be
+// (another program's database, a conflict with what is stored, a value below a floor in a
+// file), FailedPrecondition for a schema newer than this program (or older, when read only),
+// Unavailable when the database stayed busy past the timeout.
 //
 // Thread-safety: one CalibrationDb is one connection and must be used by one thread at a time.
 // Open one per thread or process; any number may share the file.
@@ -31,10 +43,23 @@
 
 namespace fdm::calibdb {
 
+enum class OpenMode {
+  // Reads only: no write, no pragma that changes the file, no -wal or -shm file created that the
+  // owner could not use. The schema must be current (FailedPrecondition otherwise, naming the
+  // command that migrates it); a missing or empty file is NotFound.
+  kReadOnly,
+  // Reads and writes a calibration database, migrating an older schema first; a missing or
+  // empty file is NotFound.
+  kReadWrite,
+  // kReadWrite, and a missing or empty file (0 bytes, or SQLite with no tables and no
+  // application id) becomes a calibration database: the schema and, with seed_defaults, the
+  // defaults in one transaction. A database whose defaults are missing gets them.
+  kCreate,
+};
+
 struct OpenOptions {
-  // Create the file when it does not exist; otherwise a missing file is NotFound.
-  bool create = true;
-  // A newly created database gets the defaults (defaults.h).
+  OpenMode mode = OpenMode::kCreate;
+  // A created database gets the defaults (defaults.h).
   bool seed_defaults = true;
   // How long to wait for another process's write lock before giving up with Unavailable.
   std::chrono::milliseconds busy_timeout{5000};
@@ -61,9 +86,10 @@ struct HistoryFilter {
 
 class CalibrationDb {
  public:
-  // Opens (and by default creates) the database at `path`, migrating it to the current schema.
-  // DataError when the file is not a calibration database, FailedPrecondition when its schema is
-  // newer than this program.
+  // Opens the database at `path` as `options.mode` says, migrating it to the current schema
+  // unless read only. DataError (the file left unchanged) when the file is not a calibration
+  // database, NotFound when it is missing, empty or a directory, FailedPrecondition when its
+  // schema is newer than this program.
   static Result<CalibrationDb> Open(const std::string& path, const OpenOptions& options = {});
 
   CalibrationDb(CalibrationDb&&) noexcept;
@@ -75,6 +101,7 @@ class CalibrationDb {
   int schema_version() const;
 
   // Reference data. Each returns the new row's id; a duplicate name is InvalidArgument.
+  // Listed by name.
   Result<int64_t> AddMachine(const Machine& machine, std::string_view actor);
   Result<int64_t> AddMaterial(const Material& material, std::string_view actor);
   Result<int64_t> AddNozzle(const Nozzle& nozzle, std::string_view actor);
@@ -102,10 +129,16 @@ class CalibrationDb {
   Result<std::vector<int64_t>> AddMeasurements(int64_t run_id,
                                                const std::vector<Measurement>& measurements,
                                                std::string_view actor);
+  // The run's measurements, withdrawn ones included (with their Withdrawal).
   Result<std::vector<Measurement>> ListMeasurements(int64_t run_id);
+  // Withdraws a measurement: it stays, with who withdrew it, when and why, and fits leave it out
+  // from now on. Returns false, and writes nothing, when it already is withdrawn. NotFound for
+  // an unknown measurement; InvalidArgument for an empty or too long reason.
+  Result<bool> WithdrawMeasurement(int64_t measurement_id, std::string_view reason,
+                                   std::string_view actor);
 
-  // Fits curves to the measurements of the requested runs of `profile` and stores them as a new
-  // fit, not active. Returns the stored fit with its residuals.
+  // Fits curves to the measurements (not withdrawn) of the requested runs of `profile` and
+  // stores them as a new fit, not active. Returns the stored fit with its residuals.
   Result<FitRecord> Fit(std::string_view profile, const FitRequest& request,
                         std::string_view actor);
   // Makes `fit_id` the fit its profile uses from now on; earlier fits stay. Returns false, and
@@ -124,12 +157,15 @@ class CalibrationDb {
   Result<ExchangeDocument> Export(std::string_view profile);
   // Adds what `document` holds, in one transaction. Machine, material, nozzle and profile are
   // matched by name (and must agree with what is stored), runs and fits by uid (those already
-  // present are skipped, so importing a file twice changes nothing). Imported fits are not
-  // activated.
+  // present are skipped, so importing a file twice changes nothing); withdrawals are added to
+  // the measurements they name, in new and present runs alike. Imported fits are not activated.
+  // DataError when the document contradicts the database or holds a value out of range.
   Result<ImportSummary> Import(const ExchangeDocument& document, std::string_view actor);
 
- private:
+  // The connection and its row-level operations; defined and used only inside the library.
   struct Impl;
+
+ private:
   explicit CalibrationDb(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -45,6 +45,7 @@ struct ImportSummary {
   bool profile_added = false;
   int runs_added = 0, runs_skipped = 0;
   int measurements_added = 0;
+  int withdrawals_added = 0;
   int fits_added = 0, fits_skipped = 0;
 };
 

@@ -77,6 +77,14 @@ struct CalibrationRun {
   int64_t measurements = 0;  // how many are recorded (filled when read)
 };
 
+// Why and by whom a measurement was withdrawn. Measurements are never changed or deleted; a
+// withdrawn one stays for history and is left out of every later fit.
+struct Withdrawal {
+  std::string at;
+  std::string operator_name;
+  std::string reason;
+};
+
 struct Measurement {
   int64_t id = 0;
   int64_t run_id = 0;
@@ -88,11 +96,13 @@ struct Measurement {
   std::string quality;          // remarks: curl, gaps, delamination
   std::string measured_at;
   std::string operator_name;
+  std::optional<Withdrawal> withdrawal;  // set when it has been withdrawn
 };
 
 // Where a fit's curves came from.
 enum class FitOrigin { kDefault, kFit, kImport, kMigrated };
 std::string_view FitOriginName(FitOrigin origin);  // "default", "fit", "import", "migrated"
+// The inverse of FitOriginName; anything else is InvalidArgument naming the text.
 Result<FitOrigin> ParseFitOrigin(std::string_view text);
 
 struct StoredCurve {
