@@ -1,5 +1,6 @@
 // CalibrationDb::Export and CalibrationDb::Import: one profile with everything recorded for it,
 // out to an ExchangeDocument and back in, in one transaction.
+#include <algorithm>
 #include <map>
 
 #include <fmt/format.h>
@@ -120,9 +121,11 @@ class Importer {
           return Status::DataError("run " + run.uid + " is in the database under profile '" +
                                    find_run.Text(1) + "'");
         }
-        run_ids_[run.uid] = find_run.Int(0);
+        const int64_t id = find_run.Int(0);
+        run_ids_[run.uid] = id;
         ++sum_.runs_skipped;
-        FDM_RETURN_IF_ERROR(Withdrawals(er, find_run.Int(0)));
+        FDM_RETURN_IF_ERROR(NewMeasurementsOfPresentRun(er, id));
+        FDM_RETURN_IF_ERROR(Withdrawals(er, id));
         continue;
       }
       if (!Same(run.parameters.liquefier_c, profile_.liquefier_c) ||
@@ -132,24 +135,45 @@ class Importer {
                                  FormatParameterSet(run.parameters) + ", which is not profile '" +
                                  profile_.name + "'s setting");
       }
-      for (size_t i = 0; i < er.measurements.size(); ++i) {
-        Status s = CheckMeasurement(er.measurements[i], profile_.nozzle);
-        if (!s.ok()) {
-          return Status::DataError(
-              fmt::format("run {}, measurement {}: {}", run.uid, i + 1, s.message()));
-        }
-      }
       FDM_ASSIGN_OR_RETURN(const int64_t id, im_.InsertRun(run, profile_.id));
       run_ids_[run.uid] = id;
-      if (!er.measurements.empty()) {
-        FDM_ASSIGN_OR_RETURN(const std::vector<int64_t> ms,
-                             im_.InsertMeasurements(id, er.measurements, actor_));
-        sum_.measurements_added += static_cast<int>(ms.size());
-      }
+      FDM_RETURN_IF_ERROR(AddMeasurements(er, 0, id));
       FDM_RETURN_IF_ERROR(Withdrawals(er, id));
       ++sum_.runs_added;
     }
     return Status::Ok();
+  }
+
+  // Checks and inserts the file's measurements of `er` from `first` on into run `run_id`.
+  Status AddMeasurements(const ExchangeRun& er, size_t first, int64_t run_id) {
+    if (first >= er.measurements.size()) return Status::Ok();
+    for (size_t i = first; i < er.measurements.size(); ++i) {
+      Status s = CheckMeasurement(er.measurements[i], profile_.nozzle);
+      if (!s.ok()) {
+        return Status::DataError(
+            fmt::format("run {}, measurement {}: {}", er.run.uid, i + 1, s.message()));
+      }
+    }
+    const std::vector<Measurement> added(er.measurements.begin() + static_cast<ptrdiff_t>(first),
+                                         er.measurements.end());
+    FDM_ASSIGN_OR_RETURN(const std::vector<int64_t> ids,
+                         im_.InsertMeasurements(run_id, added, actor_));
+    sum_.measurements_added += static_cast<int>(ids.size());
+    return Status::Ok();
+  }
+
+  // A run the database has: the measurements both hold must agree (they are append-only, so
+  // they are in the same order), and those the file has beyond the stored ones are added.
+  Status NewMeasurementsOfPresentRun(const ExchangeRun& er, int64_t run_id) {
+    FDM_ASSIGN_OR_RETURN(const std::vector<Measurement> stored, im_.LoadMeasurements(run_id));
+    for (size_t i = 0; i < std::min(stored.size(), er.measurements.size()); ++i) {
+      if (!SameMeasurement(er.measurements[i], stored[i])) {
+        return Status::DataError(fmt::format(
+            "run {}, measurement {}: the file's measurement differs from the database's",
+            er.run.uid, i + 1));
+      }
+    }
+    return AddMeasurements(er, stored.size(), run_id);
   }
 
   // The file's withdrawals of run `run_id`, matched to its stored measurements by position.

@@ -215,14 +215,13 @@ Status ReadRun(const Json& v, const std::string& path, ParsedDocument& p) {
   FDM_RETURN_IF_ERROR(EnumMember(r, "build_style", ParseBuildStyle, run.parameters.style));
   FDM_RETURN_IF_ERROR(EnumMember(r, "flow_setting", ParseFlowSetting, run.parameters.flow));
   FDM_RETURN_IF_ERROR(r.Str("notes", run.notes, false));
-  Result<const Json*> ms = r.Member("measurements", Json::value_t::array, false);
-  if (!ms) return ms.error();
+  FDM_ASSIGN_OR_RETURN(const Json* ms, r.Member("measurements", Json::value_t::array, false));
   std::vector<std::string> where;
-  if (*ms) {
-    for (size_t i = 0; i < (*ms)->size(); ++i) {
+  if (ms) {
+    for (size_t i = 0; i < ms->size(); ++i) {
       const std::string mp = path + ".measurements[" + std::to_string(i) + "]";
       Measurement m;
-      FDM_RETURN_IF_ERROR(ReadMeasurement((*ms)->at(i), mp, m));
+      FDM_RETURN_IF_ERROR(ReadMeasurement(ms->at(i), mp, m));
       er.measurements.push_back(std::move(m));
       where.push_back(mp);
     }
@@ -255,11 +254,10 @@ Status ReadCurve(const Json& v, const std::string& path, RawCurve& c) {
     }
     c.coefficients = ContinuousCoefficients{*k0, *k1, *c0, *c1};
   }
-  Result<const Json*> knots = r.Member("knots", Json::value_t::array, false);
-  if (!knots) return knots.error();
-  if (*knots) {
-    for (size_t i = 0; i < (*knots)->size(); ++i) {
-      ObjectReader kr((*knots)->at(i), path + ".knots[" + std::to_string(i) + "]");
+  FDM_ASSIGN_OR_RETURN(const Json* knots, r.Member("knots", Json::value_t::array, false));
+  if (knots) {
+    for (size_t i = 0; i < knots->size(); ++i) {
+      ObjectReader kr(knots->at(i), path + ".knots[" + std::to_string(i) + "]");
       FDM_RETURN_IF_ERROR(kr.Check({"flow_mm3_per_s", "road_width_mm"}));
       FlowKnot k;
       FDM_RETURN_IF_ERROR(kr.Num("flow_mm3_per_s", k.flow_mm3_per_s));
@@ -289,23 +287,20 @@ Status ReadFit(const Json& v, const std::string& path, ParsedDocument& p) {
   FDM_RETURN_IF_ERROR(r.OptNum("rms_residual_mm", fit.rms_mm));
   FDM_RETURN_IF_ERROR(r.Int("points", fit.points, false));
   FDM_RETURN_IF_ERROR(r.Bool("active", fit.active));
-  Result<const Json*> runs = r.Member("run_uids", Json::value_t::array, false);
-  if (!runs) return runs.error();
-  if (*runs) {
-    for (size_t i = 0; i < (*runs)->size(); ++i) {
-      const Json& u = (*runs)->at(i);
+  FDM_ASSIGN_OR_RETURN(const Json* runs, r.Member("run_uids", Json::value_t::array, false));
+  if (runs) {
+    for (size_t i = 0; i < runs->size(); ++i) {
+      const Json& u = runs->at(i);
       if (!u.is_string()) {
         return Status::DataError(path + ".run_uids[" + std::to_string(i) + "]: expected a string");
       }
       fit.run_uids.push_back(u.get<std::string>());
     }
   }
-  Result<const Json*> curves = r.Member("curves", Json::value_t::array);
-  if (!curves) return curves.error();
-  for (size_t i = 0; i < (*curves)->size(); ++i) {
+  FDM_ASSIGN_OR_RETURN(const Json* curves, r.Member("curves", Json::value_t::array));
+  for (size_t i = 0; i < curves->size(); ++i) {
     RawCurve c;
-    FDM_RETURN_IF_ERROR(
-        ReadCurve((*curves)->at(i), path + ".curves[" + std::to_string(i) + "]", c));
+    FDM_RETURN_IF_ERROR(ReadCurve(curves->at(i), path + ".curves[" + std::to_string(i) + "]", c));
     rf.curves.push_back(std::move(c));
   }
   p.fits.push_back(std::move(rf));
@@ -332,26 +327,23 @@ Status ReadDocument(const Json& root, ParsedDocument& p) {
                              {"material", 1},
                              {"nozzle", 2},
                              {"profile", 3}}) {
-    Result<const Json*> m = r.Member(key, Json::value_t::object);
-    if (!m) return m.error();
-    Status s = reader == 0   ? ReadMachine(**m, p.doc.machine)
-               : reader == 1 ? ReadMaterial(**m, p.doc.material)
-               : reader == 2 ? ReadNozzle(**m, p.doc.nozzle)
-                             : ReadProfile(**m, p.doc.profile);
+    FDM_ASSIGN_OR_RETURN(const Json* m, r.Member(key, Json::value_t::object));
+    Status s = reader == 0   ? ReadMachine(*m, p.doc.machine)
+               : reader == 1 ? ReadMaterial(*m, p.doc.material)
+               : reader == 2 ? ReadNozzle(*m, p.doc.nozzle)
+                             : ReadProfile(*m, p.doc.profile);
     FDM_RETURN_IF_ERROR(s);
   }
-  Result<const Json*> runs = r.Member("runs", Json::value_t::array, false);
-  if (!runs) return runs.error();
-  if (*runs) {
-    for (size_t i = 0; i < (*runs)->size(); ++i) {
-      FDM_RETURN_IF_ERROR(ReadRun((*runs)->at(i), "runs[" + std::to_string(i) + "]", p));
+  FDM_ASSIGN_OR_RETURN(const Json* runs, r.Member("runs", Json::value_t::array, false));
+  if (runs) {
+    for (size_t i = 0; i < runs->size(); ++i) {
+      FDM_RETURN_IF_ERROR(ReadRun(runs->at(i), "runs[" + std::to_string(i) + "]", p));
     }
   }
-  Result<const Json*> fits = r.Member("fits", Json::value_t::array, false);
-  if (!fits) return fits.error();
-  if (*fits) {
-    for (size_t i = 0; i < (*fits)->size(); ++i) {
-      FDM_RETURN_IF_ERROR(ReadFit((*fits)->at(i), "fits[" + std::to_string(i) + "]", p));
+  FDM_ASSIGN_OR_RETURN(const Json* fits, r.Member("fits", Json::value_t::array, false));
+  if (fits) {
+    for (size_t i = 0; i < fits->size(); ++i) {
+      FDM_RETURN_IF_ERROR(ReadFit(fits->at(i), "fits[" + std::to_string(i) + "]", p));
     }
   }
   return Status::Ok();

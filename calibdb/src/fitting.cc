@@ -138,13 +138,12 @@ Result<FittedCurves> FitContinuous(const std::vector<Group>& groups, const FitOp
       ++row;
     }
   }
-  Result<Eigen::VectorXd> x = Solve(a, b, "continuous fit");
-  if (!x) return x.error();
+  FDM_ASSIGN_OR_RETURN(Eigen::VectorXd x, Solve(a, b, "continuous fit"));
   ContinuousCoefficients k;
-  k.k0 = (*x)(0);
-  k.c0_mm = (*x)(1);
-  k.k1_per_mm = one_thickness ? 0.0 : (*x)(2);
-  k.c1 = one_thickness ? kStadium : (*x)(3);
+  k.k0 = (x)(0);
+  k.c0_mm = (x)(1);
+  k.k1_per_mm = one_thickness ? 0.0 : (x)(2);
+  k.c1 = one_thickness ? kStadium : (x)(3);
 
   FittedCurves out;
   out.model = FlowModelKind::kContinuous;
@@ -201,11 +200,10 @@ Result<FlowCurve> FitPiecewiseGroup(const Group& g, const FitOptions& options) {
     for (int j = 1; j < s; ++j) a(r, j + 1) = std::max(0.0, x - knots_lq[j]);
     b(r) = g.points[r]->width.mm();
   }
-  Result<Eigen::VectorXd> c = Solve(a, b, LayerName(g.h_mm));
-  if (!c) return c.error();
+  FDM_ASSIGN_OR_RETURN(Eigen::VectorXd c, Solve(a, b, LayerName(g.h_mm)));
   auto eval = [&](double x) {
-    double w = (*c)(0) + (*c)(1) * x;
-    for (int j = 1; j < s; ++j) w += (*c)(j + 1) * std::max(0.0, x - knots_lq[j]);
+    double w = (c)(0) + (c)(1) * x;
+    for (int j = 1; j < s; ++j) w += (c)(j + 1) * std::max(0.0, x - knots_lq[j]);
     return w;
   };
   std::vector<FlowKnot> knots;
@@ -238,10 +236,9 @@ Result<FittedCurves> FitPiecewise(const std::vector<Group>& groups, const FitOpt
   out.model = FlowModelKind::kPiecewiseLog;
   double sum_sq = 0.0;
   for (const Group& g : groups) {
-    Result<FlowCurve> curve = FitPiecewiseGroup(g, options);
-    if (!curve) return curve.error();
-    AddResidual(*curve, g, out, sum_sq);
-    out.curves.push_back(std::move(*curve));
+    FDM_ASSIGN_OR_RETURN(FlowCurve curve, FitPiecewiseGroup(g, options));
+    AddResidual(curve, g, out, sum_sq);
+    out.curves.push_back(std::move(curve));
   }
   out.points = n;
   out.rms_mm = std::sqrt(sum_sq / n);

@@ -93,8 +93,7 @@ Result<bool> Statement::Step() {
 }
 
 Status Statement::Run() {
-  Result<bool> r = Step();
-  if (!r) return r.error();
+  FDM_RETURN_IF_ERROR(Step());
   sqlite3_reset(stmt_);
   return Status::Ok();
 }
@@ -171,21 +170,17 @@ Result<Statement> Connection::Prepare(std::string_view sql) {
 }
 
 Result<int64_t> Connection::QueryInt(std::string_view sql) {
-  Result<Statement> stmt = Prepare(sql);
-  if (!stmt) return stmt.error();
-  Result<bool> row = stmt->Step();
-  if (!row) return row.error();
-  if (!*row) return Status::NotFound("query returned no row");
-  return stmt->Int(0);
+  FDM_ASSIGN_OR_RETURN(Statement stmt, Prepare(sql));
+  FDM_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return Status::NotFound("query returned no row");
+  return stmt.Int(0);
 }
 
 Result<std::string> Connection::QueryText(std::string_view sql) {
-  Result<Statement> stmt = Prepare(sql);
-  if (!stmt) return stmt.error();
-  Result<bool> row = stmt->Step();
-  if (!row) return row.error();
-  if (!*row) return Status::NotFound("query returned no row");
-  return stmt->Text(0);
+  FDM_ASSIGN_OR_RETURN(Statement stmt, Prepare(sql));
+  FDM_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return Status::NotFound("query returned no row");
+  return stmt.Text(0);
 }
 
 int64_t Connection::LastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }

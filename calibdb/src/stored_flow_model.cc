@@ -57,29 +57,25 @@ Result<const FlowCurve*> StoredFlowModel::Find(Length thickness) const {
 }
 
 Result<slicer::WidthRange> StoredFlowModel::RoadWidthRange(Length thickness) const {
-  Result<const FlowCurve*> c = Find(thickness);
-  if (!c) return c.error();
-  return slicer::WidthRange{(*c)->min_width(), (*c)->max_width()};
+  FDM_ASSIGN_OR_RETURN(const FlowCurve* c, Find(thickness));
+  return slicer::WidthRange{c->min_width(), c->max_width()};
 }
 
 Result<double> StoredFlowModel::FlowRate(Length thickness, Length width) const {
-  Result<const FlowCurve*> c = Find(thickness);
-  if (!c) return c.error();
-  return (*c)->FlowRate(width);
+  FDM_ASSIGN_OR_RETURN(const FlowCurve* c, Find(thickness));
+  return c->FlowRate(width);
 }
 
 Result<Length> StoredFlowModel::RoadWidth(Length thickness, double flow_mm3_per_s) const {
-  Result<const FlowCurve*> c = Find(thickness);
-  if (!c) return c.error();
-  return (*c)->RoadWidth(flow_mm3_per_s);
+  FDM_ASSIGN_OR_RETURN(const FlowCurve* c, Find(thickness));
+  return c->RoadWidth(flow_mm3_per_s);
 }
 
 Result<std::unique_ptr<StoredFlowModel>> LoadFlowModel(CalibrationDb& db,
                                                        const std::string& profile) {
-  Result<FitRecord> fit = db.ActiveFit(profile);
-  if (!fit) return fit.error();
+  FDM_ASSIGN_OR_RETURN(FitRecord fit, db.ActiveFit(profile));
   std::vector<FlowCurve> curves;
-  for (StoredCurve& c : fit->curves) curves.push_back(std::move(c.curve));
+  for (StoredCurve& c : fit.curves) curves.push_back(std::move(c.curve));
   return StoredFlowModel::FromCurves(profile, std::move(curves));
 }
 

@@ -22,8 +22,8 @@
 #include "fdm/calibdb/stored_flow_model.h"
 #include "fdm/calibdb/thickness_steps.h"
 #include "fdm/common/atomic_file.h"
-#include "fdm/common/json_writer.h"
 #include "fdm/common/input_file.h"
+#include "fdm/common/json_writer.h"
 
 namespace fdm::cli {
 namespace {
@@ -46,9 +46,13 @@ constexpr const char* kUsage =
     "\n"
     "Commands:\n"
     "  init                 create the database with the P400/T12 defaults (if it is missing)\n"
-    "  profiles             list profiles; --add NAME ... makes a new one\n"
+    "                       or migrate it; import creates one too, every other command\n"
+    "                       needs one\n"
+    "  profiles             list profiles, machines, materials, nozzles; --add NAME makes one\n"
+    "  materials            --add NAME adds a material\n"
     "  new-run              record a calibration run and print its test block plan\n"
     "  measure              add a measured road width to a run\n"
+    "  withdraw             withdraw a wrong measurement (kept, left out of later fits)\n"
     "  fit                  fit flow curves to a profile's measurements (stored, not active)\n"
     "  activate             make a fit the one its profile uses\n"
     "  show                 a profile, a run (--run) or a fit (--fit)\n"
@@ -68,15 +72,20 @@ struct Context {
   std::string name;  // "fdmctl calib measure"
 };
 
+// Prints a failed command's Status and returns its exit code; a wrong command line (an
+// InvalidArgument) points at --help.
 int Fail(const Context& ctx, const Status& s) {
-  std::fprintf(stderr, "%s: %s\n", ctx.name.c_str(), s.message().c_str());
+  if (s.code() == StatusCode::kInvalidArgument) {
+    std::fprintf(stderr, "%s: %s (see %s --help)\n", ctx.name.c_str(), s.message().c_str(),
+                 ctx.name.c_str());
+  } else {
+    std::fprintf(stderr, "%s: %s\n", ctx.name.c_str(), s.message().c_str());
+  }
   return ExitCodeFor(s);
 }
 
 int Usage(const Context& ctx, const std::string& message) {
-  std::fprintf(stderr, "%s: %s (see %s --help)\n", ctx.name.c_str(), message.c_str(),
-               ctx.name.c_str());
-  return kExitUsage;
+  return Fail(ctx, Status::InvalidArgument(message));
 }
 
 std::string LoginName() {
@@ -85,18 +94,24 @@ std::string LoginName() {
   return "unknown";
 }
 
-Result<CalibrationDb> OpenDb(const Context& ctx, bool create) {
+// Opens the database: read only for the commands that only read, read-write for those that
+// change it, and creating only for init and import.
+Result<CalibrationDb> OpenDb(const Context& ctx, calibdb::OpenMode mode) {
   calibdb::OpenOptions options;
-  options.create = create;
+  options.mode = mode;
   options.actor = ctx.actor;
   Result<CalibrationDb> db = CalibrationDb::Open(ctx.db_path, options);
   if (!db && db.error().code() == StatusCode::kNotFound) {
-    return Status::NotFound(ctx.db_path +
-                            ": no calibration database here (create one with 'fdmctl calib "
-                            "init', or name it with --db FILE or FDM_CALIB_DB)");
+    return Status::NotFound(db.error().message() +
+                            " (create one with 'fdmctl calib init', or name it with --db FILE or "
+                            "FDM_CALIB_DB)");
   }
   return db;
 }
+
+constexpr calibdb::OpenMode kRead = calibdb::OpenMode::kReadOnly;
+constexpr calibdb::OpenMode kWrite = calibdb::OpenMode::kReadWrite;
+constexpr calibdb::OpenMode kCreate = calibdb::OpenMode::kCreate;
 
 // "2.3mm3/s", "0.00014in3/s".
 Result<double> ParseFlow(std::string_view text) {
@@ -179,21 +194,20 @@ std::vector<calibdb::ThicknessStep> StepsOf(const calibdb::FitRecord& fit) {
 
 // ---- the commands --------------------------------------------------------------------------
 
-int Init(Context& ctx) {
-  Result<CalibrationDb> db = OpenDb(ctx, true);
-  if (!db) return Fail(ctx, db.error());
+Status Init(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kCreate));
   if (ctx.json) {
     JsonWriter w;
-    w.BeginObject().Member("db", ctx.db_path).Member("schema_version", db->schema_version());
+    w.BeginObject().Member("db", ctx.db_path).Member("schema_version", db.schema_version());
     PrintJson(w.EndObject());
   } else {
     std::printf("calibration database %s, schema version %d\n", ctx.db_path.c_str(),
-                db->schema_version());
+                db.schema_version());
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int AddProfile(Context& ctx, CalibrationDb& db) {
+Status AddProfile(Context& ctx, CalibrationDb& db) {
   const Args& a = ctx.args;
   calibdb::ProfileSpec spec = calibdb::DefaultProfileSpec();
   spec.name = *a.Get("add");
@@ -203,46 +217,43 @@ int AddProfile(Context& ctx, CalibrationDb& db) {
   for (auto [flag, target] : {std::pair<const char*, double*>{"liquefier", &spec.liquefier_c},
                               {"chamber", &spec.chamber_c}}) {
     Result<std::string> text = Required(a, flag);
-    if (!text) return Usage(ctx, text.error().message());
+    if (!text) return Status::InvalidArgument(text.error().message());
     Result<double> t = ParseTemperature(*text);
-    if (!t) return Usage(ctx, "--" + std::string(flag) + ": " + t.error().message());
+    if (!t) return Status::InvalidArgument("--" + std::string(flag) + ": " + t.error().message());
     *target = *t;
   }
   Result<std::string> style = Required(a, "style");
-  if (!style) return Usage(ctx, style.error().message());
+  if (!style) return Status::InvalidArgument(style.error().message());
   Result<calibdb::BuildStyle> s = calibdb::ParseBuildStyle(*style);
-  if (!s) return Usage(ctx, "--style: " + s.error().message());
+  if (!s) return Status::InvalidArgument("--style: " + s.error().message());
   spec.style = *s;
   if (auto v = a.Get("speed")) {
     Result<double> speed = ParseSpeed(*v);
-    if (!speed) return Usage(ctx, "--speed: " + speed.error().message());
+    if (!speed) return Status::InvalidArgument("--speed: " + speed.error().message());
     spec.head_speed_mm_per_s = *speed;
   }
-  Result<calibdb::Profile> p = db.AddProfile(spec, ctx.actor);
-  if (!p) return Fail(ctx, p.error());
+  FDM_ASSIGN_OR_RETURN(calibdb::Profile p, db.AddProfile(spec, ctx.actor));
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Key("profile");
-    WriteProfileJson(w, *p);
+    WriteProfileJson(w, p);
     PrintJson(w.EndObject());
   } else {
     std::printf("profile %s added (no curves yet: run a calibration, fit, activate)\n%s",
-                p->name.c_str(), FormatProfile(*p, ctx.unit).c_str());
+                p.name.c_str(), FormatProfile(p, ctx.unit).c_str());
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int Profiles(Context& ctx) {
+Status Profiles(Context& ctx) {
   const bool adding = ctx.args.Has("add");
-  Result<CalibrationDb> db = OpenDb(ctx, adding);
-  if (!db) return Fail(ctx, db.error());
-  if (adding) return AddProfile(ctx, *db);
-  Result<std::vector<calibdb::Profile>> profiles = db->ListProfiles();
-  if (!profiles) return Fail(ctx, profiles.error());
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, adding ? kWrite : kRead));
+  if (adding) return AddProfile(ctx, db);
+  FDM_ASSIGN_OR_RETURN(std::vector<calibdb::Profile> profiles, db.ListProfiles());
   JsonWriter w;
   w.BeginObject().Key("profiles").BeginArray();
-  for (const calibdb::Profile& p : *profiles) {
-    Result<calibdb::FitRecord> active = db->ActiveFit(p.name);
+  for (const calibdb::Profile& p : profiles) {
+    Result<calibdb::FitRecord> active = db.ActiveFit(p.name);
     if (ctx.json) {
       WriteProfileJson(w, p);
       continue;
@@ -257,100 +268,143 @@ int Profiles(Context& ctx) {
       std::printf("  no active fit\n");
     }
   }
-  if (ctx.json) PrintJson(w.EndArray().EndObject());
-  return kExitOk;
+  FDM_ASSIGN_OR_RETURN(const std::vector<calibdb::Machine> machines, db.ListMachines());
+  FDM_ASSIGN_OR_RETURN(const std::vector<calibdb::Material> materials, db.ListMaterials());
+  FDM_ASSIGN_OR_RETURN(const std::vector<calibdb::Nozzle> nozzles, db.ListNozzles());
+  if (ctx.json) {
+    w.EndArray().Key("machines").BeginArray();
+    for (const calibdb::Machine& m : machines) WriteMachineJson(w, m);
+    w.EndArray().Key("materials").BeginArray();
+    for (const calibdb::Material& m : materials) WriteMaterialJson(w, m);
+    w.EndArray().Key("nozzles").BeginArray();
+    for (const calibdb::Nozzle& n : nozzles) WriteNozzleJson(w, n);
+    PrintJson(w.EndArray().EndObject());
+  } else {
+    std::printf("%s", FormatReference(machines, materials, nozzles, ctx.unit).c_str());
+  }
+  return Status::Ok();
 }
 
-int NewRun(Context& ctx) {
+Status AddMaterial(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(std::string name, Required(ctx.args, "add"));
+  const calibdb::Material material{0, name, ctx.args.Get("description").value_or("")};
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  FDM_ASSIGN_OR_RETURN(const int64_t id, db.AddMaterial(material, ctx.actor));
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("material_id", id).Member("name", name);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("material %s added\n", name.c_str());
+  }
+  return Status::Ok();
+}
+
+Status Withdraw(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(const int64_t id, ParseId(ctx.args, "measurement"));
+  FDM_ASSIGN_OR_RETURN(const std::string reason, Required(ctx.args, "reason"));
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  FDM_ASSIGN_OR_RETURN(const bool changed, db.WithdrawMeasurement(id, reason, ctx.actor));
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("measurement_id", id).Member("changed", changed);
+    PrintJson(w.EndObject());
+  } else if (changed) {
+    std::printf("measurement %lld withdrawn (%s); later fits leave it out\n",
+                static_cast<long long>(id), reason.c_str());
+  } else {
+    std::printf("measurement %lld already is withdrawn; nothing changed\n",
+                static_cast<long long>(id));
+  }
+  return Status::Ok();
+}
+
+Status NewRun(Context& ctx) {
   Result<std::string> profile = Required(ctx.args, "profile");
-  if (!profile) return Usage(ctx, profile.error().message());
+  if (!profile) return Status::InvalidArgument(profile.error().message());
   calibdb::FlowSetting flow = calibdb::FlowSetting::kDefault;
   if (auto f = ctx.args.Get("flow")) {
     Result<calibdb::FlowSetting> parsed = calibdb::ParseFlowSetting(*f);
-    if (!parsed) return Usage(ctx, "--flow: " + parsed.error().message());
+    if (!parsed) return Status::InvalidArgument("--flow: " + parsed.error().message());
     flow = *parsed;
   }
-  Result<CalibrationDb> db = OpenDb(ctx, true);
-  if (!db) return Fail(ctx, db.error());
-  Result<calibdb::CalibrationRun> run =
-      db->CreateRun(*profile, flow, ctx.actor, ctx.args.Get("notes").value_or(""));
-  if (!run) return Fail(ctx, run.error());
-  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run->parameters);
-  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(*db, run->profile);
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  FDM_ASSIGN_OR_RETURN(calibdb::CalibrationRun run,
+                       db.CreateRun(*profile, flow, ctx.actor, ctx.args.Get("notes").value_or("")));
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run.parameters);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run.profile);
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Key("run");
-    WriteRunJson(w, *run);
+    WriteRunJson(w, run);
     w.Key("plan");
     WritePlanJson(w, plan, model.get());
     PrintJson(w.EndObject());
   } else {
-    std::printf("%s%s", FormatRun(*run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str());
+    std::printf("%s%s", FormatRun(run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str());
     std::printf(
         "record widths with: fdmctl calib measure --run %lld --thickness T --flow Q "
         "--width W\n",
-        static_cast<long long>(run->id));
+        static_cast<long long>(run.id));
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int Measure(Context& ctx) {
+Status Measure(Context& ctx) {
   const Args& a = ctx.args;
   Result<int64_t> run = ParseId(a, "run");
-  if (!run) return Usage(ctx, run.error().message());
+  if (!run) return Status::InvalidArgument(run.error().message());
   calibdb::Measurement m;
   for (auto [flag, target] :
        {std::pair<const char*, Length*>{"thickness", &m.thickness}, {"width", &m.width}}) {
     Result<std::string> text = Required(a, flag);
-    if (!text) return Usage(ctx, text.error().message());
+    if (!text) return Status::InvalidArgument(text.error().message());
     Result<Length> l = ParseLength(*text);
-    if (!l) return Usage(ctx, "--" + std::string(flag) + ": " + l.error().message());
+    if (!l) return Status::InvalidArgument("--" + std::string(flag) + ": " + l.error().message());
     *target = *l;
   }
   Result<std::string> flow_text = Required(a, "flow");
-  if (!flow_text) return Usage(ctx, flow_text.error().message());
+  if (!flow_text) return Status::InvalidArgument(flow_text.error().message());
   Result<double> flow = ParseFlow(*flow_text);
-  if (!flow) return Usage(ctx, "--flow: " + flow.error().message());
+  if (!flow) return Status::InvalidArgument("--flow: " + flow.error().message());
   m.flow_mm3_per_s = *flow;
   if (auto z = a.Get("z")) {
     Result<Length> l = ParseLength(*z);
-    if (!l) return Usage(ctx, "--z: " + l.error().message());
+    if (!l) return Status::InvalidArgument("--z: " + l.error().message());
     m.z = *l;
   }
   m.position = a.Get("position").value_or("");
   m.quality = a.Get("quality").value_or("");
-  Result<CalibrationDb> db = OpenDb(ctx, false);
-  if (!db) return Fail(ctx, db.error());
-  Result<std::vector<int64_t>> ids = db->AddMeasurements(*run, {m}, ctx.actor);
-  if (!ids) return Fail(ctx, ids.error());
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  FDM_ASSIGN_OR_RETURN(std::vector<int64_t> ids, db.AddMeasurements(*run, {m}, ctx.actor));
   if (ctx.json) {
     JsonWriter w;
-    w.BeginObject().Member("measurement_id", ids->front()).Member("run_id", *run);
+    w.BeginObject().Member("measurement_id", ids.front()).Member("run_id", *run);
     PrintJson(w.EndObject());
   } else {
     std::printf("measurement %lld added to run %lld: %s layer, %s, width %s\n",
-                static_cast<long long>(ids->front()), static_cast<long long>(*run),
+                static_cast<long long>(ids.front()), static_cast<long long>(*run),
                 Len(m.thickness, ctx.unit).c_str(), Flow(m.flow_mm3_per_s, ctx.unit).c_str(),
                 Len(m.width, ctx.unit).c_str());
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int FitCommand(Context& ctx) {
+Status FitCommand(Context& ctx) {
   const Args& a = ctx.args;
   Result<std::string> profile = Required(a, "profile");
-  if (!profile) return Usage(ctx, profile.error().message());
+  if (!profile) return Status::InvalidArgument(profile.error().message());
   calibdb::FitRequest request;
   if (auto m = a.Get("model")) {
     Result<calibdb::FlowModelKind> kind = calibdb::ParseFlowModelKind(*m);
-    if (!kind) return Usage(ctx, "--model: " + kind.error().message());
+    if (!kind) return Status::InvalidArgument("--model: " + kind.error().message());
     request.model = *kind;
   }
   if (auto s = a.Get("segments")) {
     int n = 0;
     auto [end, ec] = std::from_chars(s->data(), s->data() + s->size(), n);
     if (s->empty() || ec != std::errc() || end != s->data() + s->size() || n < 1 || n > 8) {
-      return Usage(ctx, "--segments: '" + *s + "' is not a whole number from 1 to 8");
+      return Status::InvalidArgument("--segments: '" + *s + "' is not a whole number from 1 to 8");
     }
     request.segments = n;
   }
@@ -361,113 +415,103 @@ int FitCommand(Context& ctx) {
       int64_t id = 0;
       auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), id);
       if (item.empty() || ec != std::errc() || end != item.data() + item.size() || id <= 0) {
-        return Usage(ctx, "--runs: '" + item + "' is not a run id (write e.g. --runs 1,3)");
+        return Status::InvalidArgument("--runs: '" + item +
+                                       "' is not a run id (write e.g. --runs 1,3)");
       }
       request.run_ids.push_back(id);
       pos = comma + 1;
     }
   }
   request.notes = a.Get("notes").value_or("");
-  Result<CalibrationDb> db = OpenDb(ctx, false);
-  if (!db) return Fail(ctx, db.error());
-  Result<calibdb::FitRecord> fit = db->Fit(*profile, request, ctx.actor);
-  if (!fit) return Fail(ctx, fit.error());
-  const std::vector<calibdb::ThicknessStep> steps = StepsOf(*fit);
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.Fit(*profile, request, ctx.actor));
+  const std::vector<calibdb::ThicknessStep> steps = StepsOf(fit);
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Key("fit");
-    WriteFitJson(w, *fit);
+    WriteFitJson(w, fit);
     w.Key("steps");
     WriteStepsJson(w, steps);
     PrintJson(w.EndObject());
   } else {
-    std::printf("%s%s", FormatFit(*fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
+    std::printf("%s%s", FormatFit(fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
     std::printf(
         "not active yet: the profile keeps its current curves until fdmctl calib activate "
         "--fit %lld\n",
-        static_cast<long long>(fit->id));
+        static_cast<long long>(fit.id));
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int Activate(Context& ctx) {
+Status Activate(Context& ctx) {
   Result<int64_t> fit_id = ParseId(ctx.args, "fit");
-  if (!fit_id) return Usage(ctx, fit_id.error().message());
-  Result<CalibrationDb> db = OpenDb(ctx, false);
-  if (!db) return Fail(ctx, db.error());
-  Result<bool> changed = db->Activate(*fit_id, ctx.actor);
-  if (!changed) return Fail(ctx, changed.error());
-  Result<calibdb::FitRecord> fit = db->GetFit(*fit_id);
-  if (!fit) return Fail(ctx, fit.error());
+  if (!fit_id) return Status::InvalidArgument(fit_id.error().message());
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  FDM_ASSIGN_OR_RETURN(bool changed, db.Activate(*fit_id, ctx.actor));
+  FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(*fit_id));
   if (ctx.json) {
     JsonWriter w;
-    w.BeginObject().Member("fit_id", *fit_id).Member("profile", fit->profile);
-    PrintJson(w.Member("changed", *changed).EndObject());
-  } else if (*changed) {
+    w.BeginObject().Member("fit_id", *fit_id).Member("profile", fit.profile);
+    PrintJson(w.Member("changed", changed).EndObject());
+  } else if (changed) {
     std::printf("fit %lld is now the active fit of profile %s\n", static_cast<long long>(*fit_id),
-                fit->profile.c_str());
+                fit.profile.c_str());
   } else {
     std::printf("fit %lld already is the active fit of profile %s; nothing changed\n",
-                static_cast<long long>(*fit_id), fit->profile.c_str());
+                static_cast<long long>(*fit_id), fit.profile.c_str());
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int ShowRun(Context& ctx, CalibrationDb& db, int64_t id) {
-  Result<calibdb::CalibrationRun> run = db.GetRun(id);
-  if (!run) return Fail(ctx, run.error());
-  Result<std::vector<calibdb::Measurement>> ms = db.ListMeasurements(id);
-  if (!ms) return Fail(ctx, ms.error());
-  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run->parameters);
-  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run->profile);
+Status ShowRun(Context& ctx, CalibrationDb& db, int64_t id) {
+  FDM_ASSIGN_OR_RETURN(calibdb::CalibrationRun run, db.GetRun(id));
+  FDM_ASSIGN_OR_RETURN(std::vector<calibdb::Measurement> ms, db.ListMeasurements(id));
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run.parameters);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run.profile);
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Key("run");
-    WriteRunJson(w, *run);
+    WriteRunJson(w, run);
     w.Key("plan");
     WritePlanJson(w, plan, model.get());
     w.Key("measurements").BeginArray();
-    for (const calibdb::Measurement& m : *ms) WriteMeasurementJson(w, m);
+    for (const calibdb::Measurement& m : ms) WriteMeasurementJson(w, m);
     PrintJson(w.EndArray().EndObject());
   } else {
-    std::printf("%s%s%s", FormatRun(*run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str(),
-                FormatMeasurements(*ms, ctx.unit).c_str());
+    std::printf("%s%s%s", FormatRun(run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str(),
+                FormatMeasurements(ms, ctx.unit).c_str());
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int ShowFit(Context& ctx, CalibrationDb& db, int64_t id) {
-  Result<calibdb::FitRecord> fit = db.GetFit(id);
-  if (!fit) return Fail(ctx, fit.error());
-  const std::vector<calibdb::ThicknessStep> steps = StepsOf(*fit);
+Status ShowFit(Context& ctx, CalibrationDb& db, int64_t id) {
+  FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(id));
+  const std::vector<calibdb::ThicknessStep> steps = StepsOf(fit);
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Key("fit");
-    WriteFitJson(w, *fit);
+    WriteFitJson(w, fit);
     w.Key("steps");
     WriteStepsJson(w, steps);
     PrintJson(w.EndObject());
   } else {
-    std::printf("%s%s", FormatFit(*fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
+    std::printf("%s%s", FormatFit(fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
-  Result<calibdb::Profile> p = db.GetProfile(name);
-  if (!p) return Fail(ctx, p.error());
-  Result<std::vector<calibdb::FitRecord>> fits = db.ListFits(name);
-  if (!fits) return Fail(ctx, fits.error());
-  Result<std::vector<calibdb::CalibrationRun>> runs = db.ListRuns(name);
-  if (!runs) return Fail(ctx, runs.error());
+Status ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
+  FDM_ASSIGN_OR_RETURN(calibdb::Profile p, db.GetProfile(name));
+  FDM_ASSIGN_OR_RETURN(std::vector<calibdb::FitRecord> fits, db.ListFits(name));
+  FDM_ASSIGN_OR_RETURN(std::vector<calibdb::CalibrationRun> runs, db.ListRuns(name));
   const calibdb::FitRecord* active = nullptr;
-  for (const calibdb::FitRecord& f : *fits) {
+  for (const calibdb::FitRecord& f : fits) {
     if (f.active) active = &f;
   }
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Key("profile");
-    WriteProfileJson(w, *p);
+    WriteProfileJson(w, p);
     w.Key("active_fit");
     if (active) {
       WriteFitJson(w, *active);
@@ -475,17 +519,17 @@ int ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
       w.Null();
     }
     w.Key("fits").BeginArray();
-    for (const calibdb::FitRecord& f : *fits) {
+    for (const calibdb::FitRecord& f : fits) {
       w.BeginObject().Member("id", f.id).Member("model", calibdb::FlowModelKindName(f.model));
       w.Member("origin", calibdb::FitOriginName(f.origin)).Member("active", f.active);
       w.Member("created_at", f.created_at).EndObject();
     }
     w.EndArray().Key("runs").BeginArray();
-    for (const calibdb::CalibrationRun& r : *runs) WriteRunJson(w, r);
+    for (const calibdb::CalibrationRun& r : runs) WriteRunJson(w, r);
     PrintJson(w.EndArray().EndObject());
-    return kExitOk;
+    return Status::Ok();
   }
-  std::printf("%s", FormatProfile(*p, ctx.unit).c_str());
+  std::printf("%s", FormatProfile(p, ctx.unit).c_str());
   if (active) {
     std::printf("\nactive %s%s", FormatFit(*active, ctx.unit).c_str(),
                 FormatSteps(StepsOf(*active), ctx.unit).c_str());
@@ -493,55 +537,54 @@ int ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
     std::printf("\nno active fit\n");
   }
   std::printf("\nfits:\n");
-  for (const calibdb::FitRecord& f : *fits) {
+  for (const calibdb::FitRecord& f : fits) {
     std::printf("  %-5lld %-14s %-8s %s%s\n", static_cast<long long>(f.id),
                 std::string(calibdb::FlowModelKindName(f.model)).c_str(),
                 std::string(calibdb::FitOriginName(f.origin)).c_str(), f.created_at.c_str(),
                 f.active ? "  ACTIVE" : "");
   }
   std::printf("runs:\n");
-  if (runs->empty()) std::printf("  none\n");
-  for (const calibdb::CalibrationRun& r : *runs) {
+  if (runs.empty()) std::printf("  none\n");
+  for (const calibdb::CalibrationRun& r : runs) {
     std::printf("  %-5lld %-28s %s by %s, %lld measurements\n", static_cast<long long>(r.id),
                 calibdb::FormatParameterSet(r.parameters).c_str(), r.created_at.c_str(),
                 r.operator_name.c_str(), static_cast<long long>(r.measurements));
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
-int Show(Context& ctx) {
+Status Show(Context& ctx) {
   const Args& a = ctx.args;
   const int chosen = a.Has("profile") + a.Has("run") + a.Has("fit");
-  if (chosen != 1) return Usage(ctx, "name exactly one of --profile, --run or --fit");
-  Result<CalibrationDb> db = OpenDb(ctx, false);
-  if (!db) return Fail(ctx, db.error());
+  if (chosen != 1) return Status::InvalidArgument("name exactly one of --profile, --run or --fit");
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
   if (a.Has("run")) {
     Result<int64_t> id = ParseId(a, "run");
-    return id ? ShowRun(ctx, *db, *id) : Usage(ctx, id.error().message());
+    FDM_RETURN_IF_ERROR(id);
+    return ShowRun(ctx, db, *id);
   }
   if (a.Has("fit")) {
     Result<int64_t> id = ParseId(a, "fit");
-    return id ? ShowFit(ctx, *db, *id) : Usage(ctx, id.error().message());
+    FDM_RETURN_IF_ERROR(id);
+    return ShowFit(ctx, db, *id);
   }
-  return ShowProfile(ctx, *db, *a.Get("profile"));
+  return ShowProfile(ctx, db, *a.Get("profile"));
 }
 
-int History(Context& ctx) {
+Status History(Context& ctx) {
   calibdb::HistoryFilter filter;
   filter.profile = ctx.args.Get("profile").value_or("");
   if (auto l = ctx.args.Get("limit")) {
     auto [end, ec] = std::from_chars(l->data(), l->data() + l->size(), filter.limit);
     if (l->empty() || ec != std::errc() || end != l->data() + l->size() || filter.limit < 1) {
-      return Usage(ctx, "--limit: '" + *l + "' is not a positive whole number");
+      return Status::InvalidArgument("--limit: '" + *l + "' is not a positive whole number");
     }
   }
-  Result<CalibrationDb> db = OpenDb(ctx, false);
-  if (!db) return Fail(ctx, db.error());
-  Result<std::vector<calibdb::AuditEntry>> entries = db->History(filter);
-  if (!entries) return Fail(ctx, entries.error());
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(std::vector<calibdb::AuditEntry> entries, db.History(filter));
   JsonWriter w;
   w.BeginObject().Key("history").BeginArray();
-  for (const calibdb::AuditEntry& e : *entries) {
+  for (const calibdb::AuditEntry& e : entries) {
     if (ctx.json) {
       w.BeginObject().Member("id", e.id).Member("at", e.at).Member("operator", e.operator_name);
       w.Member("action", e.action).Member("entity", e.entity).Key("entity_id");
@@ -558,7 +601,7 @@ int History(Context& ctx) {
                 e.entity_id ? (" " + std::to_string(*e.entity_id)).c_str() : "", e.details.c_str());
   }
   if (ctx.json) PrintJson(w.EndArray().EndObject());
-  return kExitOk;
+  return Status::Ok();
 }
 
 Result<calibdb::ExchangeFormat> FormatFor(const Args& a, const std::string& file) {
@@ -569,55 +612,45 @@ Result<calibdb::ExchangeFormat> FormatFor(const Args& a, const std::string& file
   return calibdb::ExchangeFormat::kJson;
 }
 
-int Export(Context& ctx) {
+Status Export(Context& ctx) {
   Result<std::string> profile = Required(ctx.args, "profile");
-  if (!profile) return Usage(ctx, profile.error().message());
+  if (!profile) return Status::InvalidArgument(profile.error().message());
   const std::string out = ctx.args.Get("out").value_or("");
   Result<calibdb::ExchangeFormat> format = FormatFor(ctx.args, out);
-  if (!format) return Usage(ctx, "--format: " + format.error().message());
-  Result<CalibrationDb> db = OpenDb(ctx, false);
-  if (!db) return Fail(ctx, db.error());
-  Result<calibdb::ExchangeDocument> doc = db->Export(*profile);
-  if (!doc) return Fail(ctx, doc.error());
+  if (!format) return Status::InvalidArgument("--format: " + format.error().message());
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(calibdb::ExchangeDocument doc, db.Export(*profile));
   const std::string text = *format == calibdb::ExchangeFormat::kCsv
-                               ? calibdb::FormatExchangeCsv(*doc)
-                               : calibdb::FormatExchangeJson(*doc);
+                               ? calibdb::FormatExchangeCsv(doc)
+                               : calibdb::FormatExchangeJson(doc);
   if (out.empty() || out == "-") {
     std::fputs(text.c_str(), stdout);
-    return kExitOk;
+    return Status::Ok();
   }
-  Status s = WriteFileAtomically(out, text);
-  if (!s.ok()) return Fail(ctx, s);
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(out, text));
   std::fprintf(stderr, "exported profile %s (%zu runs, %zu fits) to %s\n", profile->c_str(),
-               doc->runs.size(), doc->fits.size(), out.c_str());
-  return kExitOk;
+               doc.runs.size(), doc.fits.size(), out.c_str());
+  return Status::Ok();
 }
 
-int Import(Context& ctx) {
-  if (ctx.args.positional().size() != 1) return Usage(ctx, "name one file to import");
+Status Import(Context& ctx) {
+  if (ctx.args.positional().size() != 1) return Status::InvalidArgument("name one file to import");
   const std::string file = ctx.args.positional().front();
-  Result<InputFile> bytes = InputFile::Read(file, kTableInputLimitBytes);
-  if (!bytes) return Fail(ctx, bytes.error());
+  FDM_ASSIGN_OR_RETURN(InputFile bytes, InputFile::Read(file, kTableInputLimitBytes));
   Result<calibdb::ExchangeDocument> doc = Status::Internal("unset");
   if (auto f = ctx.args.Get("format")) {
     Result<calibdb::ExchangeFormat> format = calibdb::ParseExchangeFormat(*f);
-    if (!format) return Usage(ctx, "--format: " + format.error().message());
+    if (!format) return Status::InvalidArgument("--format: " + format.error().message());
     doc = *format == calibdb::ExchangeFormat::kCsv
-              ? calibdb::ParseExchangeCsv(bytes->bytes(), file)
-              : calibdb::ParseExchangeJson(bytes->bytes(), file);
+              ? calibdb::ParseExchangeCsv(bytes.bytes(), file)
+              : calibdb::ParseExchangeJson(bytes.bytes(), file);
   } else {
-    doc = calibdb::ParseExchange(bytes->bytes(), file);
+    doc = calibdb::ParseExchange(bytes.bytes(), file);
   }
-  if (!doc) return Fail(ctx, doc.error());
-  Result<CalibrationDb> db = OpenDb(ctx, true);
-  if (!db) return Fail(ctx, db.error());
-  Result<calibdb::ImportSummary> sum = db->Import(*doc, ctx.actor);
-  if (!sum) {
-    // A file that contradicts the database is bad input, not bad usage.
-    Status s = sum.error();
-    if (s.code() == StatusCode::kInvalidArgument) s = Status::DataError(s.message());
-    return Fail(ctx, s.WithContext(file));
-  }
+  FDM_RETURN_IF_ERROR(doc);
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kCreate));
+  Result<calibdb::ImportSummary> sum = db.Import(*doc, ctx.actor);
+  if (!sum) return sum.error().WithContext(file);
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject()
@@ -625,21 +658,23 @@ int Import(Context& ctx) {
         .Member("profile_added", sum->profile_added);
     w.Member("runs_added", sum->runs_added).Member("runs_skipped", sum->runs_skipped);
     w.Member("measurements_added", sum->measurements_added);
+    w.Member("withdrawals_added", sum->withdrawals_added);
     w.Member("fits_added", sum->fits_added).Member("fits_skipped", sum->fits_skipped);
     PrintJson(w.EndObject());
   } else {
     std::printf(
         "imported %s into %s: profile %s%s, %d runs added (%d already present), %d "
-        "measurements, %d fits added (%d already present); imported fits are not active\n",
+        "measurements, %d withdrawals, %d fits added (%d already present); imported fits are "
+        "not active\n",
         file.c_str(), ctx.db_path.c_str(), doc->profile.name.c_str(),
         sum->profile_added ? " (new)" : "", sum->runs_added, sum->runs_skipped,
-        sum->measurements_added, sum->fits_added, sum->fits_skipped);
+        sum->measurements_added, sum->withdrawals_added, sum->fits_added, sum->fits_skipped);
   }
-  return kExitOk;
+  return Status::Ok();
 }
 
 struct Subcommand {
-  std::function<int(Context&)> run;
+  std::function<Status(Context&)> run;
   std::vector<FlagSpec> flags;
   const char* help;
 };
@@ -683,6 +718,19 @@ const std::map<std::string, Subcommand>& Subcommands() {
          {"quality", true, "remarks on quality: curl, gaps, delamination", "TEXT"}},
         "Usage: fdmctl calib measure --run ID --thickness L --flow Q --width W [OPTIONS]\n\n"
         "Adds one measured road to a run.\n"}},
+      {"withdraw",
+       {Withdraw,
+        {{"measurement", true, "the measurement withdrawn (required)", "ID"},
+         {"reason", true, "why, kept with the withdrawal (required)", "TEXT"}},
+        "Usage: fdmctl calib withdraw --measurement ID --reason TEXT\n\n"
+        "Withdraws a measurement: it stays, with who, when and why, and later fits leave it\n"
+        "out. Measurements are never changed or deleted.\n"}},
+      {"materials",
+       {AddMaterial,
+        {{"add", true, "the new material's name (required)", "NAME"},
+         {"description", true, "what it is, e.g. 'Stratasys P400 ABS'", "TEXT"}},
+        "Usage: fdmctl calib materials --add NAME [--description TEXT]\n\n"
+        "Adds a material for new profiles; 'fdmctl calib profiles' lists them.\n"}},
       {"fit",
        {FitCommand,
         {{"profile", true, "the profile fitted (required)", "NAME"},
@@ -772,7 +820,8 @@ int RunCalib(const std::vector<std::string>& argv) {
   }
   ctx.actor = ctx.args.Get("operator").value_or(LoginName());
   if (ctx.actor.empty()) return Usage(ctx, "--operator must not be empty");
-  return it->second.run(ctx);
+  const Status s = it->second.run(ctx);
+  return s.ok() ? kExitOk : Fail(ctx, s);
 }
 
 }  // namespace fdm::cli

@@ -1,7 +1,6 @@
 #include "calib_output.h"
 
-#include <cstdarg>
-#include <cstdio>
+#include <fmt/format.h>
 
 namespace fdm::cli {
 namespace {
@@ -10,22 +9,12 @@ using calibdb::FlowModelKind;
 
 constexpr double kMm3PerIn3 = kMillimetresPerInch * kMillimetresPerInch * kMillimetresPerInch;
 
-std::string Printf(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string Printf(const char* format, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
-
 std::string Pad(std::string s, size_t width) {
   if (s.size() < width) s.resize(width, ' ');
   return s;
 }
 
-std::string Temp(double c) { return Printf("%g C", c); }
+std::string Temp(double c) { return fmt::format("{:g} C", c); }
 
 }  // namespace
 
@@ -34,8 +23,8 @@ std::string Len(Length length, LengthUnit unit, int extra_decimals) {
 }
 
 std::string Flow(double flow_mm3_per_s, LengthUnit unit) {
-  if (unit == LengthUnit::kInch) return Printf("%.3ein3/s", flow_mm3_per_s / kMm3PerIn3);
-  return Printf("%.4gmm3/s", flow_mm3_per_s);
+  if (unit == LengthUnit::kInch) return fmt::format("{:.3e}in3/s", flow_mm3_per_s / kMm3PerIn3);
+  return fmt::format("{:.4g}mm3/s", flow_mm3_per_s);
 }
 
 std::string FormatProfile(const calibdb::Profile& p, LengthUnit unit) {
@@ -92,9 +81,35 @@ std::string FormatMeasurements(const std::vector<calibdb::Measurement>& ms, Leng
   for (const calibdb::Measurement& m : ms) {
     std::string note = m.position;
     if (!m.quality.empty()) note += (note.empty() ? "" : "; ") + m.quality;
+    if (m.withdrawal) {
+      note += (note.empty() ? "" : "; ") + std::string("WITHDRAWN ") + m.withdrawal->at + " by " +
+              m.withdrawal->operator_name + ": " + m.withdrawal->reason;
+    }
     out += "  " + Pad(std::to_string(m.id), 7) + Pad(Len(m.thickness, unit), 11) +
            Pad(Flow(m.flow_mm3_per_s, unit), 15) + Pad(Len(m.width, unit), 11) +
            Pad(m.z ? Len(*m.z, unit) : "-", 11) + note + "\n";
+  }
+  return out;
+}
+
+std::string FormatReference(const std::vector<calibdb::Machine>& machines,
+                            const std::vector<calibdb::Material>& materials,
+                            const std::vector<calibdb::Nozzle>& nozzles, LengthUnit unit) {
+  std::string out = "\nmachines:\n";
+  for (const calibdb::Machine& m : machines) {
+    out += fmt::format("  {} {} ({} x {} x {}, liquefier up to {}, chamber up to {})\n",
+                       Pad(m.name, 12), m.model, Len(m.envelope_x, unit), Len(m.envelope_y, unit),
+                       Len(m.envelope_z, unit), Temp(m.max_liquefier_c), Temp(m.max_chamber_c));
+  }
+  out += "materials:\n";
+  for (const calibdb::Material& m : materials) {
+    out += "  " + Pad(m.name, 12) + " " + m.description + "\n";
+  }
+  out += "nozzles:\n";
+  for (const calibdb::Nozzle& n : nozzles) {
+    out += fmt::format("  {} tip {}, layers {} to {}, roads {} to {}\n", Pad(n.name, 12),
+                       Len(n.tip_diameter, unit), Len(n.min_layer, unit), Len(n.max_layer, unit),
+                       Len(n.min_road_width, unit), Len(n.max_road_width, unit));
   }
   return out;
 }
@@ -120,9 +135,9 @@ std::string FormatFit(const calibdb::FitRecord& fit, LengthUnit unit) {
   }
   if (fit.model == FlowModelKind::kContinuous && !fit.curves.empty()) {
     const calibdb::ContinuousCoefficients& k = fit.curves.front().curve.coefficients();
-    out += Printf(
-        "  w = (Q / (h v)) (k0 + k1 h) + c0 + c1 h with k0 = %.6g, k1 = %.6g/mm, "
-        "c0 = %.6gmm, c1 = %.6g\n",
+    out += fmt::format(
+        "  w = (Q / (h v)) (k0 + k1 h) + c0 + c1 h with k0 = {:.6g}, k1 = {:.6g}/mm, "
+        "c0 = {:.6g}mm, c1 = {:.6g}\n",
         k.k0, k.k1_per_mm, k.c0_mm, k.c1);
   }
   out +=
@@ -156,11 +171,11 @@ std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, Length
       out += "no flow rate common to both curves\n";
       continue;
     }
-    out += Printf(
-        "step %+.*f%s at %s, max |step| %s over %s to %s\n", unit == LengthUnit::kInch ? 5 : 4,
-        s.step_at_mid.In(unit), std::string(LengthUnitSymbol(unit)).c_str(),
-        Flow(s.mid_flow_mm3_per_s, unit).c_str(), Len(s.max_abs_step, unit, 1).c_str(),
-        Flow(s.min_flow_mm3_per_s, unit).c_str(), Flow(s.max_flow_mm3_per_s, unit).c_str());
+    out +=
+        fmt::format("step {:+.{}f}{} at {}, max |step| {} over {} to {}\n", s.step_at_mid.In(unit),
+                    unit == LengthUnit::kInch ? 5 : 4, LengthUnitSymbol(unit),
+                    Flow(s.mid_flow_mm3_per_s, unit), Len(s.max_abs_step, unit, 1),
+                    Flow(s.min_flow_mm3_per_s, unit), Flow(s.max_flow_mm3_per_s, unit));
   }
   return out;
 }
@@ -222,7 +237,33 @@ void WriteMeasurementJson(JsonWriter& w, const calibdb::Measurement& m) {
     w.Null();
   }
   w.Member("quality", m.quality).Member("measured_at", m.measured_at);
-  w.Member("operator", m.operator_name).EndObject();
+  w.Member("operator", m.operator_name).Key("withdrawal");
+  if (m.withdrawal) {
+    w.BeginObject().Member("at", m.withdrawal->at).Member("operator", m.withdrawal->operator_name);
+    w.Member("reason", m.withdrawal->reason).EndObject();
+  } else {
+    w.Null();
+  }
+  w.EndObject();
+}
+
+void WriteMachineJson(JsonWriter& w, const calibdb::Machine& m) {
+  w.BeginObject().Member("id", m.id).Member("name", m.name).Member("model", m.model);
+  w.Member("envelope_x_mm", m.envelope_x.mm()).Member("envelope_y_mm", m.envelope_y.mm());
+  w.Member("envelope_z_mm", m.envelope_z.mm()).Member("max_liquefier_c", m.max_liquefier_c);
+  w.Member("max_chamber_c", m.max_chamber_c).EndObject();
+}
+
+void WriteMaterialJson(JsonWriter& w, const calibdb::Material& m) {
+  w.BeginObject().Member("id", m.id).Member("name", m.name);
+  w.Member("description", m.description).EndObject();
+}
+
+void WriteNozzleJson(JsonWriter& w, const calibdb::Nozzle& n) {
+  w.BeginObject().Member("id", n.id).Member("name", n.name);
+  w.Member("tip_diameter_mm", n.tip_diameter.mm()).Member("min_layer_mm", n.min_layer.mm());
+  w.Member("max_layer_mm", n.max_layer.mm()).Member("min_road_width_mm", n.min_road_width.mm());
+  w.Member("max_road_width_mm", n.max_road_width.mm()).EndObject();
 }
 
 void WriteFitJson(JsonWriter& w, const calibdb::FitRecord& fit) {

@@ -26,6 +26,10 @@ std::string FormatPlan(const calibdb::CalibrationBlockPlan& plan, const slicer::
                        LengthUnit unit);
 std::string FormatMeasurements(const std::vector<calibdb::Measurement>& ms, LengthUnit unit);
 std::string FormatFit(const calibdb::FitRecord& fit, LengthUnit unit);
+// The machines, materials and nozzles profiles can be made of.
+std::string FormatReference(const std::vector<calibdb::Machine>& machines,
+                            const std::vector<calibdb::Material>& materials,
+                            const std::vector<calibdb::Nozzle>& nozzles, LengthUnit unit);
 std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, LengthUnit unit);
 
 // JSON members and values.
@@ -34,6 +38,9 @@ void WriteRunJson(JsonWriter& w, const calibdb::CalibrationRun& r);
 void WritePlanJson(JsonWriter& w, const calibdb::CalibrationBlockPlan& plan,
                    const slicer::FlowModel* model);
 void WriteMeasurementJson(JsonWriter& w, const calibdb::Measurement& m);
+void WriteMachineJson(JsonWriter& w, const calibdb::Machine& m);
+void WriteMaterialJson(JsonWriter& w, const calibdb::Material& m);
+void WriteNozzleJson(JsonWriter& w, const calibdb::Nozzle& n);
 void WriteFitJson(JsonWriter& w, const calibdb::FitRecord& fit);
 void WriteStepsJson(JsonWriter& w, const std::vector<calibdb::ThicknessStep>& steps);
 

@@ -179,5 +179,106 @@ json_check "same database through the environment" "d['run']['id'] == $run"
 echo "garbage that is not sqlite, long enough to fill a header, padding padding padding" > "$tmp/junk.sqlite"
 expect 65 "not a database" -- "$fdmctl" calib profiles --db "$tmp/junk.sqlite"
 
+# Another program's SQLite database is refused before anything touches it.
+py_sqlite() { python3 -c "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); c.executescript(sys.argv[2]); c.commit(); c.close()" "$@"; }
+py_query() { python3 -c "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); print(c.execute(sys.argv[2]).fetchone()[0])" "$@"; }
+py_sqlite "$tmp/o.db" "create table users(id)"
+sum_before=$(sha256sum "$tmp/o.db")
+for cmd in "show --profile $profile" "init" "new-run --profile $profile" "history"; do
+  expect 65 "another program's database: $cmd" -- "$fdmctl" calib $cmd --db "$tmp/o.db"
+  contains "$tmp/o.db: not an fdmd calibration database: it is another program's SQLite database"
+  contains "users"
+done
+[[ "$(sha256sum "$tmp/o.db")" == "$sum_before" && ! -e "$tmp/o.db-wal" ]] && passes=$((passes + 1)) || { echo "FAIL: the other program's database changed"; failures=$((failures + 1)); }
+[[ "$(py_query "$tmp/o.db" "pragma journal_mode")" == "delete" ]] && passes=$((passes + 1)) || { echo "FAIL: the other program's database left rollback mode"; failures=$((failures + 1)); }
+
+# Only init (and import) create a database; readers leave an empty file alone.
+: > "$tmp/empty.sqlite"
+py_sqlite "$tmp/blank.sqlite" "create table t(x); drop table t"
+blank_sum=$(sha256sum "$tmp/blank.sqlite")
+for f in empty blank; do
+  for cmd in "show --profile $profile" "history" "export --profile $profile" "profiles" "new-run --profile $profile"; do
+    expect 66 "$cmd on an $f file" -- "$fdmctl" calib $cmd --db "$tmp/$f.sqlite"
+    contains "an empty file, not a calibration database yet"
+    contains "fdmctl calib init"
+  done
+done
+[[ ! -s "$tmp/empty.sqlite" && "$(sha256sum "$tmp/blank.sqlite")" == "$blank_sum" ]] && passes=$((passes + 1)) || { echo "FAIL: a read wrote to an empty file"; failures=$((failures + 1)); }
+expect 0 "init takes an empty file" -- "$fdmctl" calib init --db "$tmp/empty.sqlite"
+expect 0 "and it works" -- "$fdmctl" calib new-run --profile $profile --db "$tmp/empty.sqlite"
+
+# A value below the physical floor is refused and says the floor.
+expect 64 "denormal width" -- c measure --run "$run" --thickness 0.005in --flow 1mm3/s --width 1e-320mm
+contains "road width 1e-320 mm is below the physical floor of 0.05 mm"
+expect 64 "tiny flow" -- c measure --run "$run" --thickness 0.005in --flow 1e-9mm3/s --width 0.014in
+contains "below the physical floor of 0.001 mm3/s"
+
+# Withdrawing a measurement: kept, shown, left out of fits, carried by export and import.
+expect 0 "a bad measurement" -- c measure --run "$run" --thickness 0.005in --flow 1.2mm3/s --width 0.05in --json
+bad=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['measurement_id'])")
+expect 0 "fit with it" -- c fit --profile p400-t12-290-50-raster --json
+points_with=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['fit']['points'])")
+expect 64 "withdraw without a reason" -- c withdraw --measurement "$bad"
+contains "--reason is required"
+expect 66 "withdraw an unknown measurement" -- c withdraw --measurement 99999 --reason typo
+contains "no measurement 99999"
+expect 0 "withdraw" -- c withdraw --measurement "$bad" --reason "caliper on the wrong road" --operator kim
+contains "measurement $bad withdrawn"
+expect 0 "withdraw again" -- c withdraw --measurement "$bad" --reason again
+contains "already is withdrawn; nothing changed"
+expect 0 "the run shows the withdrawal" -- c show --run "$run"
+contains "WITHDRAWN"
+contains "caliper on the wrong road"
+expect 0 "fit without it" -- c fit --profile p400-t12-290-50-raster --json
+json_check "the withdrawn measurement is left out" "d['fit']['points'] == $points_with - 1"
+expect 0 "history shows the withdrawal" -- c history --limit 3
+contains "withdraw-measurement"
+expect 0 "export with the withdrawal" -- c export --profile p400-t12-290-50-raster --out "$tmp/w.csv"
+grep -q '^withdrawal,.*caliper on the wrong road' "$tmp/w.csv" && passes=$((passes + 1)) || { echo "FAIL: no withdrawal line in the export"; failures=$((failures + 1)); }
+expect 0 "import with the withdrawal" -- "$fdmctl" calib import "$tmp/w.csv" --db "$tmp/fresh-json.sqlite" --json
+json_check "the withdrawal is added to the present run" "d['withdrawals_added'] == 1"
+
+# A byte-order mark at the start of an imported file is accepted, in both formats.
+for fmt in json csv; do
+  printf '\xef\xbb\xbf' | cat - "$tmp/e.$fmt" > "$tmp/bom.$fmt"
+  expect 0 "import $fmt with a byte-order mark" -- "$fdmctl" calib import "$tmp/bom.$fmt" --db "$tmp/bom-$fmt.sqlite"
+  contains "3 runs added"
+done
+
+# Exit codes by meaning.
+expect 66 "import a directory" -- "$fdmctl" calib import "$tmp" --db "$tmp/fresh-json.sqlite"
+contains "directory"
+expect 66 "a directory as the database" -- "$fdmctl" calib show --profile $profile --db "$tmp"
+
+# Reference data: listed with the profiles; materials can be added.
+expect 0 "add a material" -- c materials --add petg --description "a copolyester"
+contains "material petg added"
+expect 0 "profiles list machines, materials and nozzles" -- c profiles
+contains "machines:"
+contains "fdm1600"
+contains "petg"
+contains "nozzles:"
+expect 64 "a material twice" -- c materials --add petg
+contains "a material named 'petg' exists"
+
+# Readers of another user: nothing created that the owner cannot use, and a folder the reader
+# cannot write is readable.
+if [[ $(id -u) -eq 0 ]] && command -v setpriv >/dev/null; then
+  as() { local u=$1; shift; setpriv --reuid="$u" --regid="$u" --clear-groups "$@"; }
+  shared=$tmp/shared; mkdir -m 1777 "$shared"
+  chmod 755 "$tmp"
+  as 4242 "$fdmctl" calib init --db "$shared/c.sqlite" >/dev/null
+  expect 0 "another user's show" -- as 4343 "$fdmctl" calib show --profile $profile --db "$shared/c.sqlite"
+  rm -f "$shared/c.sqlite-wal" "$shared/c.sqlite-shm"  # as a database last written without them
+  expect 0 "another user's show without -wal and -shm" -- as 4343 "$fdmctl" calib show --profile $profile --db "$shared/c.sqlite"
+  [[ -z "$(find "$shared" -user 4343)" ]] && passes=$((passes + 1)) || { echo "FAIL: the reader created files: $(find "$shared" -user 4343)"; failures=$((failures + 1)); }
+  expect 0 "the owner still writes" -- as 4242 "$fdmctl" calib new-run --profile $profile --db "$shared/c.sqlite"
+  ro=$tmp/ro; mkdir -m 755 "$ro"; cp "$db" "$ro/c.sqlite"
+  for cmd in "show --profile $profile" "history" "export --profile $profile" "profiles"; do
+    expect 0 "$cmd in a read-only folder" -- as 4343 "$fdmctl" calib $cmd --db "$ro/c.sqlite"
+  done
+  expect 74 "a write in a read-only folder" -- as 4343 "$fdmctl" calib new-run --profile $profile --db "$ro/c.sqlite"
+fi
+
 echo "calib cli: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]

@@ -157,8 +157,9 @@ class CalibrationDb {
   Result<ExchangeDocument> Export(std::string_view profile);
   // Adds what `document` holds, in one transaction. Machine, material, nozzle and profile are
   // matched by name (and must agree with what is stored), runs and fits by uid (those already
-  // present are skipped, so importing a file twice changes nothing); withdrawals are added to
-  // the measurements they name, in new and present runs alike. Imported fits are not activated.
+  // present are skipped, so importing a file twice changes nothing); a present run gets the
+  // measurements the file holds beyond the stored ones (those both hold must agree), and
+  // withdrawals are added to the measurements they name. Imported fits are not activated.
   // DataError when the document contradicts the database or holds a value out of range.
   Result<ImportSummary> Import(const ExchangeDocument& document, std::string_view actor);
 
