@@ -445,5 +445,21 @@ TEST_F(DatabaseTest, MaterialsAreAddedAndListedWithTheMachinesAndNozzles) {
   EXPECT_EQ((*h)[0].details, "{\"name\":\"petg\"}");
 }
 
+TEST_F(DatabaseTest, AStoredFitOfUnknownOriginIsADataErrorNotAGuess) {
+  RawDb raw(path_);
+  // Another writer (or a newer program) stored an origin this program does not know.
+  ASSERT_EQ(raw.Exec("PRAGMA ignore_check_constraints = ON; INSERT INTO flow_fits (uid, "
+                     "profile_id, model, origin, created_at, operator) VALUES ('f-odd', 1, "
+                     "'continuous', 'guessed', '2026-01-01T00:00:00Z', 'x')"),
+            "");
+  const int64_t id = raw.Int("SELECT id FROM flow_fits WHERE uid = 'f-odd'");
+  Result<FitRecord> fit = db_->GetFit(id);
+  ASSERT_FALSE(fit);
+  EXPECT_EQ(fit.error().code(), StatusCode::kDataError);
+  EXPECT_NE(fit.error().message().find("stored flow_fits.origin: unknown fit origin 'guessed'"),
+            std::string::npos)
+      << fit.error().message();
+}
+
 }  // namespace
 }  // namespace fdm::calibdb

@@ -381,5 +381,35 @@ TEST(Exchange, ImportConflictsAreDataErrors) {
   EXPECT_EQ(sum.error().code(), StatusCode::kDataError) << sum.error().message();
 }
 
+TEST(Exchange, APresentRunGetsTheMeasurementsTheFileHasBeyondTheStoredOnes) {
+  TempDir dir;
+  Result<CalibrationDb> a = CalibrationDb::Open(dir.File("a.sqlite"));
+  ASSERT_TRUE(a);
+  Populate(*a);
+  Result<CalibrationDb> b = CalibrationDb::Open(dir.File("b.sqlite"));
+  ASSERT_TRUE(b);
+  ASSERT_TRUE(b->Import(*a->Export(kProfile), "dave"));
+  const CalibrationRun run = a->ListRuns(kProfile)->front();
+  Measurement later = a->ListMeasurements(run.id)->front();
+  later.id = 0;
+  later.measured_at.clear();
+  ASSERT_TRUE(a->AddMeasurements(run.id, {later}, "bob"));
+  Result<ImportSummary> sum = b->Import(*a->Export(kProfile), "dave");
+  ASSERT_TRUE(sum) << sum.error().message();
+  EXPECT_EQ(sum->runs_skipped, 1);
+  EXPECT_EQ(sum->measurements_added, 1);
+  EXPECT_EQ(b->ListRuns(kProfile)->front().measurements, 17);
+  // A file whose common measurements disagree with the database's is refused.
+  ExchangeDocument changed = *a->Export(kProfile);
+  changed.runs[0].measurements[3].width =
+      Length::Mm(changed.runs[0].measurements[3].width.mm() + 0.1);
+  Result<ImportSummary> refused = b->Import(changed, "dave");
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code(), StatusCode::kDataError);
+  EXPECT_NE(refused.error().message().find("measurement 4: the file's measurement differs"),
+            std::string::npos)
+      << refused.error().message();
+}
+
 }  // namespace
 }  // namespace fdm::calibdb
