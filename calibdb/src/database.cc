@@ -152,11 +152,8 @@ Result<std::vector<Machine>> CalibrationDb::ListMachines() {
 }
 
 Result<std::vector<Material>> CalibrationDb::ListMaterials() {
-  FDM_ASSIGN_OR_RETURN(Statement s,
-                       impl_->Prepare("SELECT id, name, description FROM materials ORDER BY name"));
-  return Collect<Material>(s, [](const Statement& st) {
-    return Material{st.Int(0), st.Text(1), st.Text(2)};
-  });
+  FDM_ASSIGN_OR_RETURN(Statement s, impl_->Prepare(std::string(kMaterialSelect) + "ORDER BY name"));
+  return Collect<Material>(s, ReadMaterial);
 }
 
 Result<std::vector<Nozzle>> CalibrationDb::ListNozzles() {

@@ -68,31 +68,17 @@ std::string CalibrationDb::Impl::UnknownProfileMessage(std::string_view name) {
 }
 
 Result<Machine> CalibrationDb::Impl::LoadMachine(std::string_view name) {
-  FDM_ASSIGN_OR_RETURN(Statement s, Prepare(std::string(kMachineSelect) + "WHERE name = ?"));
-  s.Bind(1, name);
-  return One<Machine>(
-      s, [](const Statement& st) { return ReadMachine(st, 0); },
-      "no machine named '" + std::string(name) + "'");
+  return LoadByName<Machine>(
+      kMachineSelect, [](const Statement& st) { return ReadMachine(st, 0); }, kMachines, name);
 }
 
 Result<Nozzle> CalibrationDb::Impl::LoadNozzle(std::string_view name) {
-  FDM_ASSIGN_OR_RETURN(Statement s, Prepare(std::string(kNozzleSelect) + "WHERE name = ?"));
-  s.Bind(1, name);
-  return One<Nozzle>(
-      s, [](const Statement& st) { return ReadNozzle(st, 0); },
-      "no nozzle named '" + std::string(name) + "'");
+  return LoadByName<Nozzle>(
+      kNozzleSelect, [](const Statement& st) { return ReadNozzle(st, 0); }, kNozzles, name);
 }
 
 Result<Material> CalibrationDb::Impl::LoadMaterial(std::string_view name) {
-  FDM_ASSIGN_OR_RETURN(Statement s,
-                       Prepare("SELECT id, name, description FROM materials WHERE name = ?"));
-  s.Bind(1, name);
-  return One<Material>(
-      s,
-      [](const Statement& st) {
-        return Material{st.Int(0), st.Text(1), st.Text(2)};
-      },
-      "no material named '" + std::string(name) + "'");
+  return LoadByName<Material>(kMaterialSelect, ReadMaterial, kMaterials, name);
 }
 
 Result<CalibrationRun> CalibrationDb::Impl::LoadRun(int64_t id) {

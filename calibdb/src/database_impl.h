@@ -15,6 +15,7 @@
 
 #include "fdm/calibdb/database.h"
 #include "fdm/common/json_writer.h"
+#include "rows.h"
 #include "sqlite.h"
 
 namespace fdm::calibdb {
@@ -76,6 +77,16 @@ struct CalibrationDb::Impl {
   // Reads a fit's curves and rebuilds (and so re-validates) each FlowCurve.
   Result<std::vector<StoredCurve>> LoadCurves(int64_t fit_id, double head_speed);
   Result<FitRecord> LoadFit(int64_t fit_id);
+
+  // The row of `kind` named `name` through `select` (a SELECT list of rows.h) and `read`, or
+  // NotFound "no machine named 'x'".
+  template <typename T, typename F>
+  Result<T> LoadByName(std::string_view select, F read, const ReferenceTable& kind,
+                       std::string_view name) {
+    FDM_ASSIGN_OR_RETURN(sql::Statement s, Prepare(std::string(select) + "WHERE name = ?"));
+    s.Bind(1, name);
+    return One<T>(s, read, "no " + std::string(kind.noun) + " named '" + std::string(name) + "'");
+  }
 
   // Adds a machine, material or nozzle by name after `check`, with its audit entry, in its own
   // transaction. InvalidArgument for a duplicate name.

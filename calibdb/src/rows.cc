@@ -33,6 +33,8 @@ const std::string_view kNozzleSelect =
     "SELECT id, name, tip_diameter_mm, min_layer_mm, max_layer_mm, min_road_width_mm, "
     "max_road_width_mm FROM nozzles ";
 
+const std::string_view kMaterialSelect = "SELECT id, name, description FROM materials ";
+
 const std::string_view kProfileSelect =
     "SELECT p.id, p.name, p.liquefier_c, p.chamber_c, p.head_speed_mm_per_s, p.build_style, "
     "p.created_at, m.id, m.name, m.model, m.envelope_x_mm, m.envelope_y_mm, m.envelope_z_mm, "
@@ -77,6 +79,8 @@ Nozzle ReadNozzle(const sql::Statement& s, int c) {
   n.max_road_width = Length::Mm(s.Double(c + 6));
   return n;
 }
+
+Material ReadMaterial(const sql::Statement& s) { return Material{s.Int(0), s.Text(1), s.Text(2)}; }
 
 Result<Profile> ReadProfile(const sql::Statement& s) {
   Profile p;

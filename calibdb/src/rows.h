@@ -25,6 +25,7 @@ bool Same(double a, double b);
 // SELECT lists; each reader below names the one it reads, and the caller appends WHERE/ORDER.
 extern const std::string_view kMachineSelect;      // ReadMachine(s, 0)
 extern const std::string_view kNozzleSelect;       // ReadNozzle(s, 0)
+extern const std::string_view kMaterialSelect;     // ReadMaterial
 extern const std::string_view kProfileSelect;      // ReadProfile
 extern const std::string_view kRunSelect;          // ReadRun
 extern const std::string_view kMeasurementSelect;  // ReadMeasurement; `m` is measurements
@@ -33,6 +34,7 @@ extern const std::string_view kMeasurementSelect;  // ReadMeasurement; `m` is me
 // DataError naming the value.
 Machine ReadMachine(const sql::Statement& s, int c);
 Nozzle ReadNozzle(const sql::Statement& s, int c);
+Material ReadMaterial(const sql::Statement& s);
 Result<Profile> ReadProfile(const sql::Statement& s);
 Result<CalibrationRun> ReadRun(const sql::Statement& s);
 Measurement ReadMeasurement(const sql::Statement& s);
