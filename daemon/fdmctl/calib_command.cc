@@ -216,15 +216,13 @@ Status AddProfile(Context& ctx, CalibrationDb& db) {
   if (auto v = a.Get("nozzle")) spec.nozzle = *v;
   for (auto [flag, target] : {std::pair<const char*, double*>{"liquefier", &spec.liquefier_c},
                               {"chamber", &spec.chamber_c}}) {
-    Result<std::string> text = Required(a, flag);
-    if (!text) return Status::InvalidArgument(text.error().message());
-    Result<double> t = ParseTemperature(*text);
+    FDM_ASSIGN_OR_RETURN(std::string text, Required(a, flag));
+    Result<double> t = ParseTemperature(text);
     if (!t) return Status::InvalidArgument("--" + std::string(flag) + ": " + t.error().message());
     *target = *t;
   }
-  Result<std::string> style = Required(a, "style");
-  if (!style) return Status::InvalidArgument(style.error().message());
-  Result<calibdb::BuildStyle> s = calibdb::ParseBuildStyle(*style);
+  FDM_ASSIGN_OR_RETURN(std::string style, Required(a, "style"));
+  Result<calibdb::BuildStyle> s = calibdb::ParseBuildStyle(style);
   if (!s) return Status::InvalidArgument("--style: " + s.error().message());
   spec.style = *s;
   if (auto v = a.Get("speed")) {
@@ -320,8 +318,7 @@ Status Withdraw(Context& ctx) {
 }
 
 Status NewRun(Context& ctx) {
-  Result<std::string> profile = Required(ctx.args, "profile");
-  if (!profile) return Status::InvalidArgument(profile.error().message());
+  FDM_ASSIGN_OR_RETURN(std::string profile, Required(ctx.args, "profile"));
   calibdb::FlowSetting flow = calibdb::FlowSetting::kDefault;
   if (auto f = ctx.args.Get("flow")) {
     Result<calibdb::FlowSetting> parsed = calibdb::ParseFlowSetting(*f);
@@ -330,7 +327,7 @@ Status NewRun(Context& ctx) {
   }
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
   FDM_ASSIGN_OR_RETURN(calibdb::CalibrationRun run,
-                       db.CreateRun(*profile, flow, ctx.actor, ctx.args.Get("notes").value_or("")));
+                       db.CreateRun(profile, flow, ctx.actor, ctx.args.Get("notes").value_or("")));
   const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run.parameters);
   std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run.profile);
   if (ctx.json) {
@@ -352,20 +349,17 @@ Status NewRun(Context& ctx) {
 
 Status Measure(Context& ctx) {
   const Args& a = ctx.args;
-  Result<int64_t> run = ParseId(a, "run");
-  if (!run) return Status::InvalidArgument(run.error().message());
+  FDM_ASSIGN_OR_RETURN(int64_t run, ParseId(a, "run"));
   calibdb::Measurement m;
   for (auto [flag, target] :
        {std::pair<const char*, Length*>{"thickness", &m.thickness}, {"width", &m.width}}) {
-    Result<std::string> text = Required(a, flag);
-    if (!text) return Status::InvalidArgument(text.error().message());
-    Result<Length> l = ParseLength(*text);
+    FDM_ASSIGN_OR_RETURN(std::string text, Required(a, flag));
+    Result<Length> l = ParseLength(text);
     if (!l) return Status::InvalidArgument("--" + std::string(flag) + ": " + l.error().message());
     *target = *l;
   }
-  Result<std::string> flow_text = Required(a, "flow");
-  if (!flow_text) return Status::InvalidArgument(flow_text.error().message());
-  Result<double> flow = ParseFlow(*flow_text);
+  FDM_ASSIGN_OR_RETURN(std::string flow_text, Required(a, "flow"));
+  Result<double> flow = ParseFlow(flow_text);
   if (!flow) return Status::InvalidArgument("--flow: " + flow.error().message());
   m.flow_mm3_per_s = *flow;
   if (auto z = a.Get("z")) {
@@ -376,14 +370,14 @@ Status Measure(Context& ctx) {
   m.position = a.Get("position").value_or("");
   m.quality = a.Get("quality").value_or("");
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
-  FDM_ASSIGN_OR_RETURN(std::vector<int64_t> ids, db.AddMeasurements(*run, {m}, ctx.actor));
+  FDM_ASSIGN_OR_RETURN(std::vector<int64_t> ids, db.AddMeasurements(run, {m}, ctx.actor));
   if (ctx.json) {
     JsonWriter w;
-    w.BeginObject().Member("measurement_id", ids.front()).Member("run_id", *run);
+    w.BeginObject().Member("measurement_id", ids.front()).Member("run_id", run);
     PrintJson(w.EndObject());
   } else {
     std::printf("measurement %lld added to run %lld: %s layer, %s, width %s\n",
-                static_cast<long long>(ids.front()), static_cast<long long>(*run),
+                static_cast<long long>(ids.front()), static_cast<long long>(run),
                 Len(m.thickness, ctx.unit).c_str(), Flow(m.flow_mm3_per_s, ctx.unit).c_str(),
                 Len(m.width, ctx.unit).c_str());
   }
@@ -392,8 +386,7 @@ Status Measure(Context& ctx) {
 
 Status FitCommand(Context& ctx) {
   const Args& a = ctx.args;
-  Result<std::string> profile = Required(a, "profile");
-  if (!profile) return Status::InvalidArgument(profile.error().message());
+  FDM_ASSIGN_OR_RETURN(std::string profile, Required(a, "profile"));
   calibdb::FitRequest request;
   if (auto m = a.Get("model")) {
     Result<calibdb::FlowModelKind> kind = calibdb::ParseFlowModelKind(*m);
@@ -424,7 +417,7 @@ Status FitCommand(Context& ctx) {
   }
   request.notes = a.Get("notes").value_or("");
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
-  FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.Fit(*profile, request, ctx.actor));
+  FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.Fit(profile, request, ctx.actor));
   const std::vector<calibdb::ThicknessStep> steps = StepsOf(fit);
   if (ctx.json) {
     JsonWriter w;
@@ -444,21 +437,20 @@ Status FitCommand(Context& ctx) {
 }
 
 Status Activate(Context& ctx) {
-  Result<int64_t> fit_id = ParseId(ctx.args, "fit");
-  if (!fit_id) return Status::InvalidArgument(fit_id.error().message());
+  FDM_ASSIGN_OR_RETURN(int64_t fit_id, ParseId(ctx.args, "fit"));
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
-  FDM_ASSIGN_OR_RETURN(bool changed, db.Activate(*fit_id, ctx.actor));
-  FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(*fit_id));
+  FDM_ASSIGN_OR_RETURN(bool changed, db.Activate(fit_id, ctx.actor));
+  FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(fit_id));
   if (ctx.json) {
     JsonWriter w;
-    w.BeginObject().Member("fit_id", *fit_id).Member("profile", fit.profile);
+    w.BeginObject().Member("fit_id", fit_id).Member("profile", fit.profile);
     PrintJson(w.Member("changed", changed).EndObject());
   } else if (changed) {
-    std::printf("fit %lld is now the active fit of profile %s\n", static_cast<long long>(*fit_id),
+    std::printf("fit %lld is now the active fit of profile %s\n", static_cast<long long>(fit_id),
                 fit.profile.c_str());
   } else {
     std::printf("fit %lld already is the active fit of profile %s; nothing changed\n",
-                static_cast<long long>(*fit_id), fit.profile.c_str());
+                static_cast<long long>(fit_id), fit.profile.c_str());
   }
   return Status::Ok();
 }
@@ -613,13 +605,12 @@ Result<calibdb::ExchangeFormat> FormatFor(const Args& a, const std::string& file
 }
 
 Status Export(Context& ctx) {
-  Result<std::string> profile = Required(ctx.args, "profile");
-  if (!profile) return Status::InvalidArgument(profile.error().message());
+  FDM_ASSIGN_OR_RETURN(std::string profile, Required(ctx.args, "profile"));
   const std::string out = ctx.args.Get("out").value_or("");
   Result<calibdb::ExchangeFormat> format = FormatFor(ctx.args, out);
   if (!format) return Status::InvalidArgument("--format: " + format.error().message());
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
-  FDM_ASSIGN_OR_RETURN(calibdb::ExchangeDocument doc, db.Export(*profile));
+  FDM_ASSIGN_OR_RETURN(calibdb::ExchangeDocument doc, db.Export(profile));
   const std::string text = *format == calibdb::ExchangeFormat::kCsv
                                ? calibdb::FormatExchangeCsv(doc)
                                : calibdb::FormatExchangeJson(doc);
@@ -628,7 +619,7 @@ Status Export(Context& ctx) {
     return Status::Ok();
   }
   FDM_RETURN_IF_ERROR(WriteFileAtomically(out, text));
-  std::fprintf(stderr, "exported profile %s (%zu runs, %zu fits) to %s\n", profile->c_str(),
+  std::fprintf(stderr, "exported profile %s (%zu runs, %zu fits) to %s\n", profile.c_str(),
                doc.runs.size(), doc.fits.size(), out.c_str());
   return Status::Ok();
 }
