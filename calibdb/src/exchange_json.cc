@@ -363,6 +363,19 @@ std::string Position(std::string_view text, size_t offset) {
   return "line " + std::to_string(line) + ", column " + std::to_string(column);
 }
 
+// nlohmann's message without its "[json.exception.parse_error.101] " name and, for a parse
+// error, without its "parse error at line 1, column 38: " (the position is told in the project's
+// own form).
+std::string WithoutExceptionName(std::string what, bool parse_error) {
+  if (!what.empty() && what.front() == '[') {
+    if (const size_t close = what.find("] "); close != std::string::npos) what.erase(0, close + 2);
+  }
+  if (parse_error) {
+    if (const size_t colon = what.find(": "); colon != std::string::npos) what.erase(0, colon + 2);
+  }
+  return what;
+}
+
 // Refuses nesting deeper than kMaxJsonDepth before the parser sees the text, so that a hostile
 // file ("[[[[...") costs neither memory nor time for it. Brackets inside strings do not count.
 Status CheckNesting(std::string_view text) {
@@ -413,11 +426,10 @@ Result<Json> ParseJsonText(std::string_view text) {
     if (!problem.empty()) return Status::DataError(problem);
     return root;
   } catch (const Json::parse_error& e) {
-    std::string what = e.what();
-    if (const size_t colon = what.find(": "); colon != std::string::npos) {
-      what = what.substr(colon + 2);
-    }
-    return Status::DataError(Position(text, e.byte > 0 ? e.byte - 1 : 0) + ": " + what);
+    return Status::DataError(Position(text, e.byte > 0 ? e.byte - 1 : 0) + ": " +
+                             WithoutExceptionName(e.what(), true));
+  } catch (const Json::exception& e) {  // a number too large for a double, and the like
+    return Status::DataError(WithoutExceptionName(e.what(), false));
   }
 }
 

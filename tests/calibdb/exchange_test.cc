@@ -250,6 +250,7 @@ TEST(Exchange, MalformedInputNamesTheLineOrMemberAndTheProblem) {
       {"{\"a\": " + std::string(64, '[') + std::string(64, ']') + "}",
        "line 1, column 70: nesting deeper than 64 levels"},
       {"{\"a\": \"\xff\"}", "ill-formed UTF-8"},
+      {"{\"a\": 56781e830}", "number overflow parsing '56781e830'"},
       {"{\"a\": \"\\ud800\"}", "surrogate U+D800..U+DBFF must be followed by U+DC00..U+DFFF"},
   };
   for (const auto& [text, message] : cases) {
