@@ -103,8 +103,11 @@ Result<CalibrationDb> CalibrationDb::Open(const std::string& path, const OpenOpt
   }
   // The -wal and -shm files stay when the last connection closes, so a reader never has to
   // create them (see OpenReader); SQLite gives them the database file's owner and mode.
+  // A journal size limit makes the last writer to close truncate the kept -wal to zero bytes
+  // after its checkpoint, so the next open has no stale frames to recover and copy again.
   int persist = 1;
   sqlite3_file_control(db.get(), "main", SQLITE_FCNTL_PERSIST_WAL, &persist);
+  if (Status s = db.Exec("PRAGMA journal_size_limit = 4194304"); !s.ok()) return ctx(s);
   if (Status s = db.Exec("PRAGMA synchronous = FULL"); !s.ok()) return ctx(s);
   // PRAGMA foreign_keys is ignored inside a transaction, so it is switched here.
   if (Status s = db.Exec("PRAGMA foreign_keys = OFF"); !s.ok()) return ctx(s);
