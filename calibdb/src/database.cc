@@ -41,7 +41,36 @@ Status Uninitialised(const std::string& path, DatabaseFile::Kind kind) {
                               : path + ": an empty file, not a calibration database yet");
 }
 
+// A writer's connection: WAL, durable commits, and side files that outlive it.
+Status SetUpWriter(sql::Connection& db) {
+  FDM_ASSIGN_OR_RETURN(const std::string mode, db.QueryText("PRAGMA journal_mode = WAL"));
+  if (mode != "wal") {
+    return Status::IoError("cannot switch the database to WAL mode (got '" + mode + "')");
+  }
+  // The -wal and -shm files stay when the last connection closes, so a reader never has to
+  // create them (see OpenReader); SQLite gives them the database file's owner and mode.
+  // A journal size limit makes the last writer to close truncate the kept -wal to zero bytes
+  // after its checkpoint, so the next open has no stale frames to recover and copy again.
+  int persist = 1;
+  sqlite3_file_control(db.get(), "main", SQLITE_FCNTL_PERSIST_WAL, &persist);
+  FDM_RETURN_IF_ERROR(db.Exec("PRAGMA journal_size_limit = 4194304"));
+  return db.Exec("PRAGMA synchronous = FULL");
+}
+
 }  // namespace
+
+Status CalibrationDb::Impl::MigrateAndSeed(int target, bool seed, std::string_view actor) {
+  // Migration and defaults are one transaction: a process killed halfway leaves the file as it
+  // found it. The version is read inside it: another process may have migrated meanwhile.
+  FDM_ASSIGN_OR_RETURN(Transaction tx, Transaction::Begin(db, Transaction::Kind::kImmediate));
+  FDM_ASSIGN_OR_RETURN(const int found, ReadSchemaVersion(db));
+  if (found < target) FDM_RETURN_IF_ERROR(Migrate(db, found, target, Now(), actor));
+  version = std::max(found, target);
+  if (seed && version == kCurrentSchemaVersion) {
+    FDM_RETURN_IF_ERROR(SeedDefaultsIfMissing(actor).WithContext("storing the defaults"));
+  }
+  return tx.Commit();
+}
 
 CalibrationDb::CalibrationDb(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 CalibrationDb::CalibrationDb(CalibrationDb&&) noexcept = default;
@@ -97,39 +126,12 @@ Result<CalibrationDb> CalibrationDb::Open(const std::string& path, const OpenOpt
     return CalibrationDb(std::move(impl));
   }
 
-  FDM_ASSIGN_OR_RETURN(const std::string mode, db.QueryText("PRAGMA journal_mode = WAL"));
-  if (mode != "wal") {
-    return Status::IoError(path + ": cannot switch the database to WAL mode (got '" + mode + "')");
-  }
-  // The -wal and -shm files stay when the last connection closes, so a reader never has to
-  // create them (see OpenReader); SQLite gives them the database file's owner and mode.
-  // A journal size limit makes the last writer to close truncate the kept -wal to zero bytes
-  // after its checkpoint, so the next open has no stale frames to recover and copy again.
-  int persist = 1;
-  sqlite3_file_control(db.get(), "main", SQLITE_FCNTL_PERSIST_WAL, &persist);
-  if (Status s = db.Exec("PRAGMA journal_size_limit = 4194304"); !s.ok()) return ctx(s);
-  if (Status s = db.Exec("PRAGMA synchronous = FULL"); !s.ok()) return ctx(s);
-  // PRAGMA foreign_keys is ignored inside a transaction, so it is switched here.
+  if (Status s = SetUpWriter(db); !s.ok()) return ctx(s);
+  // PRAGMA foreign_keys is ignored inside a transaction, so it is switched around it.
   if (Status s = db.Exec("PRAGMA foreign_keys = OFF"); !s.ok()) return ctx(s);
-  {
-    // Migration and defaults are one transaction: a process killed halfway leaves the file as
-    // it found it. The version is read again inside: another process may have migrated.
-    Result<Transaction> tx = Transaction::Begin(db, Transaction::Kind::kImmediate);
-    if (!tx) return ctx(tx.error());
-    Result<int> version = ReadSchemaVersion(db);
-    if (!version) return ctx(version.error());
-    if (*version < target) {
-      if (Status s = Migrate(db, *version, target, impl->Now(), options.actor); !s.ok()) {
-        return ctx(s);
-      }
-    }
-    impl->version = std::max(*version, target);
-    if (create && options.seed_defaults && impl->version == kCurrentSchemaVersion) {
-      if (Status s = impl->SeedDefaultsIfMissing(options.actor); !s.ok()) {
-        return ctx(s.WithContext("storing the defaults"));
-      }
-    }
-    if (Status s = tx->Commit(); !s.ok()) return ctx(s);
+  if (Status s = impl->MigrateAndSeed(target, create && options.seed_defaults, options.actor);
+      !s.ok()) {
+    return ctx(s);
   }
   if (Status s = db.Exec("PRAGMA foreign_keys = ON"); !s.ok()) return ctx(s);
   return CalibrationDb(std::move(impl));

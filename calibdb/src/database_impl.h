@@ -102,6 +102,9 @@ struct CalibrationDb::Impl {
                             Result<int64_t> (Impl::*insert)(const T&),
                             std::string (*differs)(const T&, const T&), bool& added);
 
+  // Migrates to `target` and, with `seed`, adds missing defaults, all in one transaction; sets
+  // `version`. REQUIRES: foreign keys off (a migration may rebuild a table).
+  Status MigrateAndSeed(int target, bool seed, std::string_view actor);
   // The defaults (defaults.h), when the database has no machine yet.
   Status SeedDefaultsIfMissing(std::string_view actor);
 };
