@@ -1,5 +1,7 @@
 // fdmctl calib: the calibration database from the command line. Records calibration runs and
-// their measurements, fits flow curves, activates them, and shows, exports and imports them.
+// their measurements (and withdraws wrong ones), fits flow curves, activates them, and shows,
+// exports and imports them. Commands that only read open the database read only; only init and
+// import create one.
 #include <pwd.h>
 #include <unistd.h>
 

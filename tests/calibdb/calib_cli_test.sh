@@ -203,6 +203,12 @@ for f in empty blank; do
     contains "fdmctl calib init"
   done
 done
+py_sqlite "$tmp/other-app.sqlite" "pragma application_id = 1234"
+other_sum=$(sha256sum "$tmp/other-app.sqlite")
+expect 65 "show on an empty database of another application" -- "$fdmctl" calib show --profile $profile --db "$tmp/other-app.sqlite"
+contains "application id 0x000004d2"
+expect 65 "init on an empty database of another application" -- "$fdmctl" calib init --db "$tmp/other-app.sqlite"
+[[ "$(sha256sum "$tmp/other-app.sqlite")" == "$other_sum" ]] && passes=$((passes + 1)) || { echo "FAIL: the other application's empty database changed"; failures=$((failures + 1)); }
 [[ ! -s "$tmp/empty.sqlite" && "$(sha256sum "$tmp/blank.sqlite")" == "$blank_sum" ]] && passes=$((passes + 1)) || { echo "FAIL: a read wrote to an empty file"; failures=$((failures + 1)); }
 expect 0 "init takes an empty file" -- "$fdmctl" calib init --db "$tmp/empty.sqlite"
 expect 0 "and it works" -- "$fdmctl" calib new-run --profile $profile --db "$tmp/empty.sqlite"
