@@ -76,7 +76,8 @@ std::string SqliteFileUri(const std::string& path, const std::string& query) {
 
 Result<DatabaseFile> InspectDatabaseFile(const std::string& path) {
   DatabaseFile out;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO at the path must not block the open (it is refused below).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) {
     if (errno == ENOENT) return out;
     return Status::NotFound(fmt::format("{}: cannot be read: {}", path, std::strerror(errno)));

@@ -111,6 +111,11 @@ TEST(Open, AMissingFileIsCreatedOnlyInCreateMode) {
     EXPECT_EQ(db.error().code(), StatusCode::kNotFound);
     EXPECT_FALSE(Exists(path));
   }
+  const std::string fifo = dir.File("fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  Result<CalibrationDb> fifo_db = CalibrationDb::Open(fifo, Mode(OpenMode::kReadOnly));
+  ASSERT_FALSE(fifo_db) << "a FIFO is not a database, and opening it must not block";
+  EXPECT_EQ(fifo_db.error().code(), StatusCode::kNotFound);
   Result<CalibrationDb> dir_db = CalibrationDb::Open(dir.path(), Mode(OpenMode::kCreate));
   ASSERT_FALSE(dir_db);
   EXPECT_EQ(dir_db.error().code(), StatusCode::kNotFound);
