@@ -17,8 +17,7 @@ Status StatusFromCode(int rc, sqlite3* db, std::string_view context) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
       return Status::Unavailable(message + " (the database is busy; try again)");
-    case SQLITE_CONSTRAINT:
-      return Status::InvalidArgument(std::move(message));
+    case SQLITE_CONSTRAINT:  // the schema refused the data: a CHECK, a trigger, a key
     case SQLITE_CORRUPT:
     case SQLITE_NOTADB:
     case SQLITE_FORMAT:
@@ -94,8 +93,7 @@ Result<bool> Statement::Step() {
 }
 
 Status Statement::Run() {
-  Result<bool> r = Step();
-  if (!r) return r.error();
+  FDM_RETURN_IF_ERROR(Step());
   sqlite3_reset(stmt_);
   return Status::Ok();
 }
@@ -172,21 +170,17 @@ Result<Statement> Connection::Prepare(std::string_view sql) {
 }
 
 Result<int64_t> Connection::QueryInt(std::string_view sql) {
-  Result<Statement> stmt = Prepare(sql);
-  if (!stmt) return stmt.error();
-  Result<bool> row = stmt->Step();
-  if (!row) return row.error();
-  if (!*row) return Status::NotFound("query returned no row");
-  return stmt->Int(0);
+  FDM_ASSIGN_OR_RETURN(Statement stmt, Prepare(sql));
+  FDM_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return Status::NotFound("query returned no row");
+  return stmt.Int(0);
 }
 
 Result<std::string> Connection::QueryText(std::string_view sql) {
-  Result<Statement> stmt = Prepare(sql);
-  if (!stmt) return stmt.error();
-  Result<bool> row = stmt->Step();
-  if (!row) return row.error();
-  if (!*row) return Status::NotFound("query returned no row");
-  return stmt->Text(0);
+  FDM_ASSIGN_OR_RETURN(Statement stmt, Prepare(sql));
+  FDM_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return Status::NotFound("query returned no row");
+  return stmt.Text(0);
 }
 
 int64_t Connection::LastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }
