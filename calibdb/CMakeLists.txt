@@ -16,6 +16,7 @@ add_library(fdm_calibdb
   src/flow_curve.cc
   src/fitting.cc
   src/thickness_steps.cc
+  src/residuals.cc
   src/defaults.cc
   src/rows.cc
   src/database_impl.cc

@@ -1,5 +1,9 @@
 #include "fdm/calibdb/calibration_block.h"
 
+#include <cmath>
+
+#include <fmt/format.h>
+
 namespace fdm::calibdb {
 namespace {
 
@@ -17,6 +21,22 @@ std::vector<Length> CalibrationBlockThicknesses() {
   std::vector<Length> out;
   for (const BandSpec& b : kBands) out.push_back(Length::In(b.thickness_in));
   return out;
+}
+
+Result<Length> BlockLayerFor(Length typed) {
+  const std::vector<Length> layers = CalibrationBlockThicknesses();
+  const Length* nearest = &layers.front();
+  for (const Length& h : layers) {
+    if (std::fabs(h.mm() - typed.mm()) < std::fabs(nearest->mm() - typed.mm())) nearest = &h;
+  }
+  if (std::isfinite(typed.mm()) &&
+      std::fabs(nearest->mm() - typed.mm()) <= kBlockLayerToleranceMm) {
+    return *nearest;
+  }
+  return Status::InvalidArgument(fmt::format(
+      "layer thickness {:g}mm ({:.5f}in) is not a layer of the calibration block (0.0050, 0.0075, "
+      "0.0100 or 0.0150 in, each to within {:g}mm): did you mean {:.4f}mm ({:.4f}in)?",
+      typed.mm(), typed.in(), kBlockLayerToleranceMm, nearest->mm(), nearest->in()));
 }
 
 Length RoadWidthFor(Length thickness, FlowSetting flow) {

@@ -1,9 +1,15 @@
 #include "fdm/calibdb/database.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
 
 #include "database_file.h"
 #include "database_impl.h"
+#include "fdm/calibdb/calibration_block.h"
+#include "fdm/calibdb/residuals.h"
+#include "fdm/calibdb/stored_flow_model.h"
 #include "rows.h"
 #include "schema.h"
 #include "sqlite.h"
@@ -229,16 +235,20 @@ Result<std::vector<int64_t>> CalibrationDb::AddMeasurements(
                        Transaction::Begin(impl_->db, Transaction::Kind::kImmediate));
   FDM_ASSIGN_OR_RETURN(const CalibrationRun run, impl_->LoadRun(run_id));
   FDM_ASSIGN_OR_RETURN(const Profile profile, impl_->LoadProfile(run.profile));
-  for (size_t i = 0; i < measurements.size(); ++i) {
-    Status s = CheckMeasurement(measurements[i], profile.nozzle);
+  // Each thickness is stored as the block layer it stands for, not as typed, so 0.19mm and
+  // 0.0075in are one thickness for every later fit.
+  std::vector<Measurement> stored = measurements;
+  for (size_t i = 0; i < stored.size(); ++i) {
+    Status s = CheckMeasurement(stored[i], profile.nozzle);
+    if (s.ok()) s = CheckMeasuredWidth(stored[i], profile.nozzle);
     if (!s.ok()) {
-      return measurements.size() == 1
+      return stored.size() == 1
                  ? s
-                 : s.WithContext(fmt::format("measurement {} of {}", i + 1, measurements.size()));
+                 : s.WithContext(fmt::format("measurement {} of {}", i + 1, stored.size()));
     }
+    stored[i].thickness = *BlockLayerFor(stored[i].thickness);
   }
-  FDM_ASSIGN_OR_RETURN(std::vector<int64_t> ids,
-                       impl_->InsertMeasurements(run_id, measurements, actor));
+  FDM_ASSIGN_OR_RETURN(std::vector<int64_t> ids, impl_->InsertMeasurements(run_id, stored, actor));
   JsonWriter d(false);
   d.BeginObject().Member("run_uid", run.uid).Member("count", static_cast<int64_t>(ids.size()));
   d.Member("first_id", ids.front()).Member("last_id", ids.back()).EndObject();
@@ -300,6 +310,7 @@ Result<FitRecord> CalibrationDb::Fit(std::string_view profile, const FitRequest&
                          Collect<int64_t>(s, [](const Statement& st) { return st.Int(0); }));
   }
   std::vector<FitPoint> points;
+  std::vector<Measurement> measured;
   std::vector<int64_t> used_runs;
   for (int64_t id : run_ids) {
     FDM_ASSIGN_OR_RETURN(const CalibrationRun run, impl_->LoadRun(id));
@@ -311,7 +322,11 @@ Result<FitRecord> CalibrationDb::Fit(std::string_view profile, const FitRequest&
     bool used = false;
     for (const Measurement& m : ms) {
       if (m.withdrawal) continue;
-      points.push_back({m.thickness, m.flow_mm3_per_s, m.width});
+      // Rows written before thicknesses were stored as their block layer (or imported as
+      // typed) are grouped by the layer they stand for.
+      Result<Length> layer = BlockLayerFor(m.thickness);
+      points.push_back({layer ? *layer : m.thickness, m.flow_mm3_per_s, m.width});
+      measured.push_back(m);
       used = true;
     }
     if (used) used_runs.push_back(id);
@@ -326,6 +341,23 @@ Result<FitRecord> CalibrationDb::Fit(std::string_view profile, const FitRequest&
   options.head_speed_mm_per_s = p.head_speed_mm_per_s;
   Result<FittedCurves> fitted = FitFlowCurves(points, options);
   if (!fitted) return fitted.error().WithContext("profile '" + p.name + "'");
+  std::vector<int64_t> left_out;
+  if (request.exclude_flagged) {
+    left_out = ComputeResiduals(fitted->curves, measured).flagged_ids;
+    if (!left_out.empty()) {
+      std::vector<FitPoint> kept;
+      for (size_t i = 0; i < measured.size(); ++i) {
+        if (std::find(left_out.begin(), left_out.end(), measured[i].id) == left_out.end()) {
+          kept.push_back(points[i]);
+        }
+      }
+      fitted = FitFlowCurves(kept, options);
+      if (!fitted) {
+        return fitted.error().WithContext(fmt::format(
+            "profile '{}' without the {} flagged measurements", p.name, left_out.size()));
+      }
+    }
+  }
   FitRecord fit;
   fit.uid = NewUid();
   fit.profile = p.name;
@@ -334,6 +366,12 @@ Result<FitRecord> CalibrationDb::Fit(std::string_view profile, const FitRequest&
   fit.created_at = impl_->Now();
   fit.operator_name = std::string(actor);
   fit.notes = request.notes;
+  if (!left_out.empty()) {
+    fit.notes += fmt::format(
+        "{}left out as outliers (modified z-score above {:g}): "
+        "measurements {}",
+        fit.notes.empty() ? "" : "; ", kOutlierZ, fmt::join(left_out, ", "));
+  }
   fit.rms_mm = fitted->rms_mm;
   fit.points = fitted->points;
   for (size_t i = 0; i < fitted->curves.size(); ++i) {
@@ -345,10 +383,32 @@ Result<FitRecord> CalibrationDb::Fit(std::string_view profile, const FitRequest&
   d.Member("points", fit.points).Member("rms_residual_mm", fitted->rms_mm);
   d.Key("runs").BeginArray();
   for (int64_t r : used_runs) d.Int(r);
+  d.EndArray().Key("left_out").BeginArray();
+  for (int64_t m : left_out) d.Int(m);
   d.EndArray().EndObject();
   FDM_RETURN_IF_ERROR(impl_->Audit(actor, "store-fit", "flow_fits", fit_id, p.id, d.str()));
   FDM_RETURN_IF_ERROR(tx.Commit());
-  return impl_->LoadFit(fit_id);
+  FDM_ASSIGN_OR_RETURN(FitRecord stored, impl_->LoadFit(fit_id));
+  stored.left_out = std::move(left_out);
+  return stored;
+}
+
+Result<std::vector<Measurement>> CalibrationDb::FitMeasurements(int64_t fit_id) {
+  FDM_ASSIGN_OR_RETURN(Transaction tx, Transaction::Begin(impl_->db, Transaction::Kind::kDeferred));
+  FDM_RETURN_IF_ERROR(impl_->LoadFit(fit_id));
+  FDM_ASSIGN_OR_RETURN(
+      Statement s, impl_->Prepare("SELECT run_id FROM fit_runs WHERE fit_id = ? ORDER BY run_id"));
+  s.Bind(1, fit_id);
+  FDM_ASSIGN_OR_RETURN(const std::vector<int64_t> runs,
+                       Collect<int64_t>(s, [](const Statement& st) { return st.Int(0); }));
+  std::vector<Measurement> out;
+  for (int64_t run : runs) {
+    FDM_ASSIGN_OR_RETURN(std::vector<Measurement> ms, impl_->LoadMeasurements(run));
+    for (Measurement& m : ms) {
+      if (!m.withdrawal) out.push_back(std::move(m));
+    }
+  }
+  return out;
 }
 
 Result<bool> CalibrationDb::Activate(int64_t fit_id, std::string_view actor) {
@@ -358,6 +418,16 @@ Result<bool> CalibrationDb::Activate(int64_t fit_id, std::string_view actor) {
                        Transaction::Begin(impl_->db, Transaction::Kind::kImmediate));
   FDM_ASSIGN_OR_RETURN(const FitRecord fit, impl_->LoadFit(fit_id));
   if (fit.active) return false;
+  // Activate only what the slicer can load.
+  std::vector<FlowCurve> curves;
+  for (const StoredCurve& c : fit.curves) curves.push_back(c.curve);
+  Result<std::unique_ptr<StoredFlowModel>> model =
+      StoredFlowModel::FromCurves(fit.profile, std::move(curves));
+  if (!model) {
+    return Status::FailedPrecondition(
+        fmt::format("fit {} cannot be activated: the slicer could not load it: {}", fit_id,
+                    model.error().message()));
+  }
   FDM_ASSIGN_OR_RETURN(const Profile p, impl_->LoadProfile(fit.profile));
   FDM_ASSIGN_OR_RETURN(const std::optional<int64_t> previous, impl_->ActiveFitId(p.id));
   FDM_RETURN_IF_ERROR(impl_->InsertActivation(p.id, fit_id, actor));

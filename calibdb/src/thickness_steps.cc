@@ -1,41 +1,46 @@
 #include "fdm/calibdb/thickness_steps.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace fdm::calibdb {
 namespace {
 
-constexpr int kSamples = 33;  // flows sampled across the common range, ends included
+struct Bias {
+  int points = 0;
+  double mean_mm = 0.0;
+};
 
-double Step(const FlowCurve& lo, const FlowCurve& hi, Length boundary, double q) {
-  return hi.WidthAtThicknessMm(boundary, q) - lo.WidthAtThicknessMm(boundary, q);
+// The mean residual of the points at `curve`'s thickness.
+Bias BiasOf(const FlowCurve& curve, const std::vector<FitPoint>& points) {
+  Bias b;
+  double sum = 0.0;
+  for (const FitPoint& p : points) {
+    if (std::fabs(p.thickness.mm() - curve.thickness().mm()) > kSameThicknessMm) continue;
+    sum += p.width.mm() - curve.WidthAtThicknessMm(p.thickness, p.flow_mm3_per_s);
+    ++b.points;
+  }
+  if (b.points > 0) b.mean_mm = sum / b.points;
+  return b;
 }
 
 }  // namespace
 
-std::vector<ThicknessStep> ThicknessSteps(const std::vector<FlowCurve>& curves) {
+std::vector<ThicknessStep> ThicknessSteps(const std::vector<FlowCurve>& curves,
+                                          const std::vector<FitPoint>& points) {
   std::vector<ThicknessStep> out;
   for (size_t i = 0; i + 1 < curves.size(); ++i) {
-    const FlowCurve& lo = curves[i];
-    const FlowCurve& hi = curves[i + 1];
+    const Bias lo = BiasOf(curves[i], points);
+    const Bias hi = BiasOf(curves[i + 1], points);
     ThicknessStep s;
-    s.lower = lo.thickness();
-    s.upper = hi.thickness();
-    s.boundary = Length::Mm(std::sqrt(s.lower.mm() * s.upper.mm()));
-    s.min_flow_mm3_per_s = std::max(lo.min_flow_mm3_per_s(), hi.min_flow_mm3_per_s());
-    s.max_flow_mm3_per_s = std::min(lo.max_flow_mm3_per_s(), hi.max_flow_mm3_per_s());
-    s.common_flow = s.max_flow_mm3_per_s >= s.min_flow_mm3_per_s;
-    if (s.common_flow) {
-      s.mid_flow_mm3_per_s = std::sqrt(s.min_flow_mm3_per_s * s.max_flow_mm3_per_s);
-      s.step_at_mid = Length::Mm(Step(lo, hi, s.boundary, s.mid_flow_mm3_per_s));
-      double worst = 0.0;
-      const double ratio = s.max_flow_mm3_per_s / s.min_flow_mm3_per_s;
-      for (int k = 0; k < kSamples; ++k) {
-        const double q = s.min_flow_mm3_per_s * std::pow(ratio, k / (kSamples - 1.0));
-        worst = std::max(worst, std::fabs(Step(lo, hi, s.boundary, q)));
-      }
-      s.max_abs_step = Length::Mm(worst);
+    s.lower = curves[i].thickness();
+    s.upper = curves[i + 1].thickness();
+    s.lower_points = lo.points;
+    s.upper_points = hi.points;
+    s.measured = lo.points > 0 && hi.points > 0;
+    if (s.measured) {
+      s.lower_bias = Length::Mm(lo.mean_mm);
+      s.upper_bias = Length::Mm(hi.mean_mm);
+      s.step = Length::Mm(hi.mean_mm - lo.mean_mm);
     }
     out.push_back(s);
   }

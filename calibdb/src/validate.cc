@@ -139,15 +139,7 @@ Status CheckProfile(const ProfileSpec& p, const Machine& machine) {
 }
 
 Status CheckMeasurement(const Measurement& m, const Nozzle& nozzle) {
-  const std::vector<Length> block = CalibrationBlockThicknesses();
-  bool in_block = false;
-  for (Length h : block)
-    in_block = in_block || std::fabs(h.mm() - m.thickness.mm()) <= kSameThicknessMm;
-  if (!std::isfinite(m.thickness.mm()) || !in_block) {
-    return Status::InvalidArgument(
-        "layer thickness " + DescribeLength(m.thickness) +
-        " is not a layer of the calibration block (0.0050, 0.0075, 0.0100 or 0.0150 in)");
-  }
+  FDM_RETURN_IF_ERROR(BlockLayerFor(m.thickness));
   if (m.thickness.mm() < nozzle.min_layer.mm() - kSameThicknessMm ||
       m.thickness.mm() > nozzle.max_layer.mm() + kSameThicknessMm) {
     return Status::InvalidArgument("layer thickness " + DescribeLength(m.thickness) +
@@ -173,6 +165,29 @@ Status CheckMeasurement(const Measurement& m, const Nozzle& nozzle) {
     }
     FDM_RETURN_IF_ERROR(CheckText("withdrawal operator", m.withdrawal->operator_name, 100));
     FDM_RETURN_IF_ERROR(CheckText("withdrawal reason", m.withdrawal->reason, 1000));
+  }
+  return Status::Ok();
+}
+
+Status CheckMeasuredWidth(const Measurement& m, const Nozzle& nozzle) {
+  const double w = m.width.mm();
+  if (w < nozzle.tip_diameter.mm()) {
+    return Status::InvalidArgument("road width " + DescribeLength(m.width) +
+                                   " is narrower than nozzle '" + nozzle.name + "''s bore " +
+                                   DescribeLength(nozzle.tip_diameter) +
+                                   ": no road is laid narrower than its tip");
+  }
+  if (w < m.thickness.mm()) {
+    return Status::InvalidArgument("road width " + DescribeLength(m.width) +
+                                   " is narrower than its layer " + DescribeLength(m.thickness) +
+                                   ": a road is at least as wide as it is tall");
+  }
+  const Length max = Length::Mm(kMaxWidthPerVendorMax * nozzle.max_road_width.mm());
+  if (w > max.mm()) {
+    return Status::InvalidArgument(fmt::format(
+        "road width {} is wider than {:g} times nozzle '{}''s widest road ({}): a unit or a "
+        "digit typed wrong?",
+        DescribeLength(m.width), kMaxWidthPerVendorMax, nozzle.name, DescribeLength(max)));
   }
   return Status::Ok();
 }

@@ -44,6 +44,12 @@ Status CheckProfile(const ProfileSpec& spec, const Machine& machine);
 // z inside the block, text fields within their limits. Timestamps and operator are checked when
 // not empty, and so is a withdrawal (time, operator and reason all required).
 Status CheckMeasurement(const Measurement& m, const Nozzle& nozzle);
+// A road width a gauge can read on a road `nozzle` laid: not narrower than the tip's bore or the
+// layer (a road is at least as wide as it is tall), not wider than kMaxWidthPerVendorMax times
+// the vendor's widest road. Checked when a measurement is entered, not on import (older exports
+// hold what was accepted then).
+inline constexpr double kMaxWidthPerVendorMax = 3.0;
+Status CheckMeasuredWidth(const Measurement& m, const Nozzle& nozzle);
 // A curve's width range and knots against the floors.
 Status CheckCurveFloors(const FlowCurve& curve);
 

@@ -21,6 +21,7 @@
 #include "fdm/calibdb/database.h"
 #include "fdm/calibdb/defaults.h"
 #include "fdm/calibdb/exchange.h"
+#include "fdm/calibdb/residuals.h"
 #include "fdm/calibdb/stored_flow_model.h"
 #include "fdm/calibdb/thickness_steps.h"
 #include "fdm/common/atomic_file.h"
@@ -188,10 +189,48 @@ std::unique_ptr<calibdb::StoredFlowModel> ActiveModel(CalibrationDb& db,
   return m ? std::move(*m) : nullptr;
 }
 
-std::vector<calibdb::ThicknessStep> StepsOf(const calibdb::FitRecord& fit) {
+// What a fit's residuals and steps are shown against: the measurements of its runs, less those
+// it left out as outliers.
+struct FitEvidence {
+  calibdb::ResidualReport residuals;
+  std::vector<calibdb::ThicknessStep> steps;
+};
+
+Result<FitEvidence> EvidenceOf(CalibrationDb& db, const calibdb::FitRecord& fit) {
+  FDM_ASSIGN_OR_RETURN(const std::vector<calibdb::Measurement> ms, db.FitMeasurements(fit.id));
   std::vector<calibdb::FlowCurve> curves;
   for (const calibdb::StoredCurve& c : fit.curves) curves.push_back(c.curve);
-  return calibdb::ThicknessSteps(curves);
+  FitEvidence e;
+  e.residuals = calibdb::ComputeResiduals(curves, ms);
+  std::vector<calibdb::FitPoint> points;
+  for (const calibdb::MeasurementResidual& r : e.residuals.rows) {
+    if (std::find(fit.left_out.begin(), fit.left_out.end(), r.measurement_id) !=
+        fit.left_out.end()) {
+      continue;
+    }
+    points.push_back({r.thickness, r.flow_mm3_per_s, r.width});
+  }
+  e.steps = calibdb::ThicknessSteps(curves, points);
+  return e;
+}
+
+Status PrintFit(const Context& ctx, CalibrationDb& db, const calibdb::FitRecord& fit) {
+  FDM_ASSIGN_OR_RETURN(const FitEvidence e, EvidenceOf(db, fit));
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("fit");
+    WriteFitJson(w, fit);
+    w.Key("residuals");
+    WriteResidualsJson(w, e.residuals, fit.left_out);
+    w.Key("steps");
+    WriteStepsJson(w, e.steps);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("%s%s%s", FormatFit(fit, ctx.unit).c_str(),
+                FormatResiduals(e.residuals, fit.left_out, ctx.unit).c_str(),
+                FormatSteps(e.steps, ctx.unit).c_str());
+  }
+  return Status::Ok();
 }
 
 // ---- the commands --------------------------------------------------------------------------
@@ -402,7 +441,12 @@ Status FitCommand(Context& ctx) {
       return Status::InvalidArgument("--segments: '" + *s + "' is not a whole number from 1 to 8");
     }
     request.segments = n;
+    if (request.model != calibdb::FlowModelKind::kPiecewiseLog) {
+      return Status::InvalidArgument(
+          "--segments applies to --model piecewise_log only; the continuous model has none");
+    }
   }
+  request.exclude_flagged = a.Has("exclude-flagged");
   if (auto runs = a.Get("runs")) {
     for (size_t pos = 0; pos <= runs->size();) {
       size_t comma = std::min(runs->find(',', pos), runs->size());
@@ -420,16 +464,8 @@ Status FitCommand(Context& ctx) {
   request.notes = a.Get("notes").value_or("");
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
   FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.Fit(profile, request, ctx.actor));
-  const std::vector<calibdb::ThicknessStep> steps = StepsOf(fit);
-  if (ctx.json) {
-    JsonWriter w;
-    w.BeginObject().Key("fit");
-    WriteFitJson(w, fit);
-    w.Key("steps");
-    WriteStepsJson(w, steps);
-    PrintJson(w.EndObject());
-  } else {
-    std::printf("%s%s", FormatFit(fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
+  FDM_RETURN_IF_ERROR(PrintFit(ctx, db, fit));
+  if (!ctx.json) {
     std::printf(
         "not active yet: the profile keeps its current curves until fdmctl calib activate "
         "--fit %lld\n",
@@ -480,18 +516,7 @@ Status ShowRun(Context& ctx, CalibrationDb& db, int64_t id) {
 
 Status ShowFit(Context& ctx, CalibrationDb& db, int64_t id) {
   FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(id));
-  const std::vector<calibdb::ThicknessStep> steps = StepsOf(fit);
-  if (ctx.json) {
-    JsonWriter w;
-    w.BeginObject().Key("fit");
-    WriteFitJson(w, fit);
-    w.Key("steps");
-    WriteStepsJson(w, steps);
-    PrintJson(w.EndObject());
-  } else {
-    std::printf("%s%s", FormatFit(fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
-  }
-  return Status::Ok();
+  return PrintFit(ctx, db, fit);
 }
 
 Status ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
@@ -525,8 +550,8 @@ Status ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
   }
   std::printf("%s", FormatProfile(p, ctx.unit).c_str());
   if (active) {
-    std::printf("\nactive %s%s", FormatFit(*active, ctx.unit).c_str(),
-                FormatSteps(StepsOf(*active), ctx.unit).c_str());
+    std::printf("\nactive ");
+    FDM_RETURN_IF_ERROR(PrintFit(ctx, db, *active));
   } else {
     std::printf("\nno active fit\n");
   }
@@ -730,7 +755,10 @@ const std::map<std::string, Subcommand>& Subcommands() {
          {"model", true, "continuous (default) or piecewise_log", "MODEL"},
          {"segments", true, "piecewise_log: logarithmic pieces per thickness (default 1)", "N"},
          {"runs", true, "only these runs, e.g. 1,3 (default: all of the profile)", "IDS"},
-         {"notes", true, "free text kept with the fit", "TEXT"}},
+         {"notes", true, "free text kept with the fit", "TEXT"},
+         {"exclude-flagged", false,
+          "fit again without the measurements flagged as outliers (modified z-score above 3.5)",
+          ""}},
         "Usage: fdmctl calib fit --profile NAME [--model continuous|piecewise_log]\n\n"
         "Fits flow curves to the profile's measurements and stores them, not active. Prints\n"
         "the residuals and the width step between adjacent thicknesses at equal flow.\n"}},

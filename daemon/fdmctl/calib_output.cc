@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace fdm::cli {
 namespace {
 
@@ -164,18 +166,61 @@ std::string FormatFit(const calibdb::FitRecord& fit, LengthUnit unit) {
 std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, LengthUnit unit) {
   if (steps.empty()) return "  (one thickness: no steps)\n";
   std::string out =
-      "  width step between adjacent thicknesses at equal flow (at the boundary sqrt(h1 h2)):\n";
+      "  width step between adjacent thicknesses at equal commanded width (mean residual of the "
+      "upper minus the lower):\n";
   for (const calibdb::ThicknessStep& s : steps) {
     out += "  " + Len(s.lower, unit) + " -> " + Len(s.upper, unit) + "  ";
-    if (!s.common_flow) {
-      out += "no flow rate common to both curves\n";
+    if (!s.measured) {
+      out += "no measurements at both thicknesses: no step to state\n";
       continue;
     }
+    out += fmt::format("step {:+.{}f}{} (mean residuals {} over {} points, {} over {})\n",
+                       s.step.In(unit), unit == LengthUnit::kInch ? 5 : 4, LengthUnitSymbol(unit),
+                       Len(s.lower_bias, unit, 1), s.lower_points, Len(s.upper_bias, unit, 1),
+                       s.upper_points);
+  }
+  return out;
+}
+
+namespace {
+bool Contains(const std::vector<int64_t>& ids, int64_t id) {
+  return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+}  // namespace
+
+std::string FormatResiduals(const calibdb::ResidualReport& r, const std::vector<int64_t>& left_out,
+                            LengthUnit unit) {
+  if (r.rows.empty()) return "";
+  const std::string u(LengthUnitSymbol(unit));
+  std::string out = fmt::format(
+      "  residuals (measured - fitted); flagged beyond {:g} robust deviations, |r - median| > "
+      "{}:\n",
+      calibdb::kOutlierZ, Len(r.bound, unit, 1));
+  out += "  " + Pad("id", 7) + Pad("thickness (" + u + ")", 16) +
+         Pad("flow (" + std::string(unit == LengthUnit::kInch ? "in3/s" : "mm3/s") + ")", 15) +
+         Pad("width (" + u + ")", 13) + Pad("fitted (" + u + ")", 14) +
+         Pad("residual (" + u + ")", 16) + "z\n";
+  for (const calibdb::MeasurementResidual& m : r.rows) {
+    std::string row = "  " + Pad(std::to_string(m.measurement_id), 7) +
+                      Pad(Len(m.thickness, unit), 16) + Pad(Flow(m.flow_mm3_per_s, unit), 15) +
+                      Pad(Len(m.width, unit), 13);
+    if (!m.fitted) {
+      out += row + "no curve at this thickness\n";
+      continue;
+    }
+    row +=
+        Pad(Len(m.predicted, unit), 14) +
+        Pad(fmt::format("{:+.{}f}", m.residual.In(unit), unit == LengthUnit::kInch ? 5 : 4), 16) +
+        fmt::format("{:+.1f}", m.z);
+    if (m.flagged)
+      row += Contains(left_out, m.measurement_id) ? "  FLAGGED, left out" : "  FLAGGED";
+    out += row + "\n";
+  }
+  if (!r.flagged_ids.empty()) {
+    out += "  flagged as outliers: measurements";
+    for (int64_t id : r.flagged_ids) out += " " + std::to_string(id);
     out +=
-        fmt::format("step {:+.{}f}{} at {}, max |step| {} over {} to {}\n", s.step_at_mid.In(unit),
-                    unit == LengthUnit::kInch ? 5 : 4, LengthUnitSymbol(unit),
-                    Flow(s.mid_flow_mm3_per_s, unit), Len(s.max_abs_step, unit, 1),
-                    Flow(s.min_flow_mm3_per_s, unit), Flow(s.max_flow_mm3_per_s, unit));
+        left_out.empty() ? " (check them; withdraw a wrong one, or fit --exclude-flagged)\n" : "\n";
   }
   return out;
 }
@@ -311,17 +356,37 @@ void WriteStepsJson(JsonWriter& w, const std::vector<calibdb::ThicknessStep>& st
   w.BeginArray();
   for (const calibdb::ThicknessStep& s : steps) {
     w.BeginObject().Member("lower_mm", s.lower.mm()).Member("upper_mm", s.upper.mm());
-    w.Member("boundary_mm", s.boundary.mm()).Member("common_flow", s.common_flow);
-    if (s.common_flow) {
-      w.Member("min_flow_mm3_per_s", s.min_flow_mm3_per_s);
-      w.Member("max_flow_mm3_per_s", s.max_flow_mm3_per_s);
-      w.Member("mid_flow_mm3_per_s", s.mid_flow_mm3_per_s);
-      w.Member("step_at_mid_mm", s.step_at_mid.mm());
-      w.Member("max_abs_step_mm", s.max_abs_step.mm());
+    w.Member("measured", s.measured).Member("lower_points", s.lower_points);
+    w.Member("upper_points", s.upper_points);
+    if (s.measured) {
+      w.Member("lower_mean_residual_mm", s.lower_bias.mm());
+      w.Member("upper_mean_residual_mm", s.upper_bias.mm()).Member("step_mm", s.step.mm());
     }
     w.EndObject();
   }
   w.EndArray();
+}
+
+void WriteResidualsJson(JsonWriter& w, const calibdb::ResidualReport& r,
+                        const std::vector<int64_t>& left_out) {
+  w.BeginObject().Member("median_mm", r.median.mm()).Member("mad_mm", r.mad.mm());
+  w.Member("bound_mm", r.bound.mm()).Member("z_limit", calibdb::kOutlierZ);
+  w.Key("flagged").BeginArray();
+  for (int64_t id : r.flagged_ids) w.Int(id);
+  w.EndArray().Key("left_out").BeginArray();
+  for (int64_t id : left_out) w.Int(id);
+  w.EndArray().Key("measurements").BeginArray();
+  for (const calibdb::MeasurementResidual& m : r.rows) {
+    w.BeginObject().Member("measurement_id", m.measurement_id);
+    w.Member("layer_thickness_mm", m.thickness.mm()).Member("flow_mm3_per_s", m.flow_mm3_per_s);
+    w.Member("road_width_mm", m.width.mm()).Member("fitted", m.fitted);
+    if (m.fitted) {
+      w.Member("predicted_width_mm", m.predicted.mm()).Member("residual_mm", m.residual.mm());
+      w.Member("z", m.z).Member("flagged", m.flagged);
+    }
+    w.EndObject();
+  }
+  w.EndArray().EndObject();
 }
 
 }  // namespace fdm::cli

@@ -7,6 +7,7 @@
 
 #include "fdm/calibdb/calibration_block.h"
 #include "fdm/calibdb/records.h"
+#include "fdm/calibdb/residuals.h"
 #include "fdm/calibdb/thickness_steps.h"
 #include "fdm/common/json_writer.h"
 #include "fdm/common/units.h"
@@ -31,6 +32,9 @@ std::string FormatReference(const std::vector<calibdb::Machine>& machines,
                             const std::vector<calibdb::Material>& materials,
                             const std::vector<calibdb::Nozzle>& nozzles, LengthUnit unit);
 std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, LengthUnit unit);
+// Each measurement's residual, flagged outliers named; `left_out` are marked as left out.
+std::string FormatResiduals(const calibdb::ResidualReport& r, const std::vector<int64_t>& left_out,
+                            LengthUnit unit);
 
 // JSON members and values.
 void WriteProfileJson(JsonWriter& w, const calibdb::Profile& p);
@@ -43,5 +47,7 @@ void WriteMaterialJson(JsonWriter& w, const calibdb::Material& m);
 void WriteNozzleJson(JsonWriter& w, const calibdb::Nozzle& n);
 void WriteFitJson(JsonWriter& w, const calibdb::FitRecord& fit);
 void WriteStepsJson(JsonWriter& w, const std::vector<calibdb::ThicknessStep>& steps);
+void WriteResidualsJson(JsonWriter& w, const calibdb::ResidualReport& r,
+                        const std::vector<int64_t>& left_out);
 
 }  // namespace fdm::cli

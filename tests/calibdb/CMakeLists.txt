@@ -7,6 +7,7 @@ add_executable(calibdb_test
   flow_curve_test.cc
   fitting_test.cc
   thickness_steps_test.cc
+  residuals_test.cc
   defaults_test.cc
   database_test.cc
   migration_test.cc

@@ -46,7 +46,7 @@ contains "$profile"
 contains "active fit 1 (continuous, default"
 expect 0 "show the defaults" -- c show --profile $profile
 contains "DEFAULTS, not measurements"
-contains "step +0.00000in"
+contains "no measurements at both thicknesses: no step to state"
 
 # A 290/50 raster profile, the thesis' best setting.
 expect 0 "add profile" -- c profiles --add p400-t12-290-50-raster --liquefier 290 --chamber 50 --style raster
@@ -71,7 +71,7 @@ json_check "plan has 36/24/18/12 layers" \
 # Measurements: about what a stadium road with a slightly wider spread gives, in both units.
 n=0
 for h in 0.005 0.0075 0.010 0.015; do
-  for w in 0.015 0.020 0.026 0.032; do
+  for w in 0.016 0.020 0.026 0.032; do
     q=$(python3 -c "h=$h*25.4; w=$w*25.4; print('%.4f' % (20.32*(w*h-0.2146*h*h)*(0.96+0.4*h)))")
     wm=$(python3 -c "print('%.5f' % ($w + 0.0002*(($n % 3) - 1)))")
     expect 0 "measure $h $w" -- c measure --run "$run" --thickness "${h}in" --flow "${q}mm3/s" --width "${wm}in" --position "north face" --operator kim
@@ -104,12 +104,15 @@ json_check "17 measurements" "len(d['measurements']) == 17"
 expect 0 "fit continuous" -- c fit --profile p400-t12-290-50-raster --operator justin
 contains "continuous, fit, not active"
 contains "rms resid."
-contains "width step between adjacent thicknesses at equal flow"
-contains "0.0050in -> 0.0075in  step +0.00000in"
+contains "width step between adjacent thicknesses at equal commanded width"
+contains "residual (in)"
+lacks "FLAGGED"
 fit=$(echo "$out" | sed -n 's/^fit \([0-9]*\) of profile.*/\1/p')
 expect 0 "fit piecewise, json" -- c fit --profile p400-t12-290-50-raster --model piecewise_log --json
-json_check "piecewise steps are not zero" \
-  "d['fit']['model'] == 'piecewise_log' and len(d['steps']) == 3 and max(s['max_abs_step_mm'] for s in d['steps']) > 1e-3 and not d['fit']['active']"
+json_check "piecewise steps are measured" \
+  "d['fit']['model'] == 'piecewise_log' and len(d['steps']) == 3 and all(s['measured'] and abs(s['step_mm']) < 0.02 for s in d['steps']) and not d['fit']['active']"
+expect 64 "segments with the continuous model" -- c fit --profile p400-t12-290-50-raster --segments 2
+contains "--segments applies to --model piecewise_log only"
 expect 64 "bad model" -- c fit --profile p400-t12-290-50-raster --model cubic
 contains "unknown flow model 'cubic'"
 expect 66 "fit unknown profile" -- c fit --profile nope
@@ -126,8 +129,8 @@ contains "active fit $fit"
 contains "ACTIVE"
 contains "290/50-raster-adjusted"
 expect 0 "show fit json" -- c show --fit "$fit" --json
-json_check "active continuous fit with 4 curves" \
-  "d['fit']['active'] and d['fit']['model'] == 'continuous' and len(d['fit']['curves']) == 4 and all(abs(s['max_abs_step_mm']) < 1e-9 for s in d['steps'])"
+json_check "active continuous fit with 4 curves and its residuals" \
+  "d['fit']['active'] and d['fit']['model'] == 'continuous' and len(d['fit']['curves']) == 4 and len(d['residuals']['measurements']) == 17 and d['residuals']['flagged'] == []"
 expect 0 "new run uses the active curves for its plan" -- c new-run --profile p400-t12-290-50-raster --units mm
 contains "mm3/s"
 
@@ -243,6 +246,24 @@ expect 0 "export with the withdrawal" -- c export --profile p400-t12-290-50-rast
 grep -q '^withdrawal,.*caliper on the wrong road' "$tmp/w.csv" && passes=$((passes + 1)) || { echo "FAIL: no withdrawal line in the export"; failures=$((failures + 1)); }
 expect 0 "import with the withdrawal" -- "$fdmctl" calib import "$tmp/w.csv" --db "$tmp/fresh-json.sqlite" --json
 json_check "the withdrawal is added to the present run" "d['withdrawals_added'] == 1"
+
+# An outlier is flagged and named, and left out when asked; impossible widths are refused.
+expect 0 "a mistyped width" -- c measure --run "$run" --thickness 0.010in --flow 2.6mm3/s --width 0.0405in --json
+typo=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['measurement_id'])")
+expect 0 "fit flags it" -- c fit --profile p400-t12-290-50-raster
+contains "FLAGGED"
+contains "flagged as outliers: measurements $typo"
+expect 0 "fit --exclude-flagged leaves it out" -- c fit --profile p400-t12-290-50-raster --exclude-flagged --json
+json_check "the flagged measurement is left out" "d['fit']['left_out'] == [$typo] if 'left_out' in d['fit'] else d['residuals']['left_out'] == [$typo]"
+expect 64 "a width narrower than the tip" -- c measure --run "$run" --thickness 0.005in --flow 1mm3/s --width 0.010in
+contains "narrower than nozzle 't12''s bore"
+expect 64 "a width beyond the physical bound" -- c measure --run "$run" --thickness 0.010in --flow 2mm3/s --width 0.2in
+contains "wider than 3 times"
+expect 0 "a metric thickness near a layer is that layer" -- c measure --run "$run" --thickness 0.19mm --flow 2mm3/s --width 0.02in
+contains "0.0075in layer"
+expect 64 "a thickness near no layer gets a suggestion" -- c measure --run "$run" --thickness 0.14mm --flow 2mm3/s --width 0.02in
+contains "did you mean 0.1270mm (0.0050in)?"
+c withdraw --measurement "$typo" --reason "typed 0.0405 for 0.0205" >/dev/null
 
 # A byte-order mark at the start of an imported file is accepted, in both formats.
 for fmt in json csv; do

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "fdm/calibdb/defaults.h"
+#include "fdm/calibdb/stored_flow_model.h"
 #include "fdm/common/atomic_file.h"
 #include "test_util.h"
 
@@ -459,6 +460,84 @@ TEST_F(DatabaseTest, AStoredFitOfUnknownOriginIsADataErrorNotAGuess) {
   EXPECT_NE(fit.error().message().find("stored flow_fits.origin: unknown fit origin 'guessed'"),
             std::string::npos)
       << fit.error().message();
+}
+
+// 0.19mm and 0.00751in are both the 0.0075in layer: stored as that layer, fitted as one curve,
+// and the fit activates and loads as a model the slicer can use.
+TEST_F(DatabaseTest, ThicknessesTypedInEitherUnitAreStoredAsTheirBlockLayer) {
+  const int64_t run = NewRun();
+  const ContinuousCoefficients k = StadiumCoefficients();
+  const double v = 20.32;
+  std::vector<Measurement> ms;
+  const Length typed[] = {Length::Mm(0.19), Length::In(0.0075), Length::In(0.00751)};
+  for (int i = 0; i < 6; ++i) {
+    for (const Length h : {Length::In(0.005), typed[i % 3]}) {
+      Measurement m;
+      m.thickness = h;
+      m.flow_mm3_per_s = 1.5 + 0.25 * i;
+      m.width = Length::Mm(testing::TrueWidth(k, h.mm(), v, m.flow_mm3_per_s));
+      ms.push_back(m);
+    }
+  }
+  ASSERT_TRUE(db_->AddMeasurements(run, ms, "alice"));
+  Result<std::vector<Measurement>> stored = db_->ListMeasurements(run);
+  ASSERT_TRUE(stored);
+  for (const Measurement& m : *stored) {
+    EXPECT_TRUE(m.thickness.mm() == Length::In(0.005).mm() ||
+                m.thickness.mm() == Length::In(0.0075).mm())
+        << m.thickness.mm();
+  }
+  for (FlowModelKind model : {FlowModelKind::kContinuous, FlowModelKind::kPiecewiseLog}) {
+    FitRequest request;
+    request.model = model;
+    Result<FitRecord> fit = db_->Fit(kProfile, request, "alice");
+    ASSERT_TRUE(fit) << fit.error().message();
+    EXPECT_EQ(fit->curves.size(), 2u);
+    ASSERT_TRUE(db_->Activate(fit->id, "alice"));
+    Result<std::unique_ptr<StoredFlowModel>> loaded = LoadFlowModel(*db_, kProfile);
+    ASSERT_TRUE(loaded) << loaded.error().message();
+    EXPECT_TRUE((*loaded)->FlowRate(Length::Mm(0.19), Length::In(0.020)));
+  }
+}
+
+// Near a layer is that layer; farther is refused with the nearest layer suggested.
+TEST_F(DatabaseTest, AThicknessNearNoLayerIsRefusedWithTheNearestSuggested) {
+  const int64_t run = NewRun();
+  Measurement m;
+  m.thickness = Length::Mm(0.13);
+  m.flow_mm3_per_s = 1.2;
+  m.width = Length::In(0.016);
+  ASSERT_TRUE(db_->AddMeasurements(run, {m}, "alice"));
+  m.thickness = Length::Mm(0.14);
+  const std::string before = Snapshot();
+  Result<std::vector<int64_t>> r = db_->AddMeasurements(run, {m}, "alice");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("did you mean 0.1270mm (0.0050in)?"), std::string::npos)
+      << r.error().message();
+  EXPECT_EQ(Snapshot(), before);
+}
+
+// A fit whose curves the slicer could not load (two for one thickness) is not activated.
+TEST_F(DatabaseTest, ActivateRefusesAFitTheSlicerCannotLoad) {
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.Exec("INSERT INTO flow_fits (uid, profile_id, model, origin, created_at, "
+                       "operator) SELECT 'split', profile_id, model, 'import', created_at, 'x' "
+                       "FROM flow_fits WHERE id = 1;"
+                       "INSERT INTO flow_curves (fit_id, layer_thickness_mm, min_width_mm, "
+                       "max_width_mm, k0, k1_per_mm, c0_mm, c1) SELECT 2, layer_thickness_mm + "
+                       "d, min_width_mm, max_width_mm, k0, k1_per_mm, c0_mm, c1 FROM flow_curves, "
+                       "(SELECT 0 AS d UNION ALL SELECT 0.0003) WHERE fit_id = 1"),
+              "");
+  }
+  const std::string before = Snapshot();
+  Result<bool> r = db_->Activate(2, "alice");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("two curves for"), std::string::npos) << r.error().message();
+  EXPECT_EQ(Snapshot(), before);
+  Result<FitRecord> active = db_->ActiveFit(kProfile);
+  ASSERT_TRUE(active);
+  EXPECT_EQ(active->id, 1);
 }
 
 }  // namespace

@@ -90,7 +90,8 @@ inline double TrueWidth(const ContinuousCoefficients& k, double h_mm, double v, 
 }
 
 // Synthetic measurements from `k` at the four block thicknesses, `per_thickness` flows each,
-// spread over widths 0.33 to 0.95 mm, with a deterministic +-noise_mm pattern.
+// spread over widths 0.33 (or 0.03 mm above the layer) to 0.95 mm, with a deterministic +-noise_mm
+// pattern.
 std::vector<FitPoint> SyntheticPoints(const ContinuousCoefficients& k, double v, int per_thickness,
                                       double noise_mm);
 

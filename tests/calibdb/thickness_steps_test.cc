@@ -10,83 +10,87 @@ namespace fdm::calibdb {
 namespace {
 
 constexpr double kV = 20.32;
+const ContinuousCoefficients kStadium = StadiumCoefficients();
 
-// QuickSlice-style tables: every thickness a curve of its own, not quite consistent with the
-// next (each has its own road cross-section at equal flow).
-std::vector<FlowCurve> VendorTables() {
-  std::vector<FlowCurve> out;
-  const double spread[] = {1.00, 1.12, 0.95, 1.08};
-  int i = 0;
-  for (Length h : {Length::In(0.005), Length::In(0.0075), Length::In(0.010), Length::In(0.015)}) {
-    std::vector<FlowKnot> knots;
-    for (double w : {0.30, 0.50, 0.75, 1.02}) {
-      knots.push_back({w * h.mm() * kV / spread[i], w});
+const std::vector<Length> kLayers = {Length::In(0.005), Length::In(0.0075), Length::In(0.010),
+                                     Length::In(0.015)};
+constexpr double kWidthsMm[] = {0.40, 0.52, 0.66, 0.80};
+
+// The machine: stadium roads. Measurements of it at each layer and width.
+std::vector<FitPoint> MachinePoints(double extra_at_0075_mm = 0.0) {
+  std::vector<FitPoint> out;
+  for (Length h : kLayers) {
+    for (double w : kWidthsMm) {
+      const double q = kV * (w * h.mm() - kStadium.c1 * h.mm() * h.mm());
+      const double extra = std::fabs(h.in() - 0.0075) < 1e-9 ? extra_at_0075_mm : 0.0;
+      out.push_back({h, q, Length::Mm(w + extra)});
     }
-    out.push_back(*FlowCurve::PiecewiseLog(h, kV, knots, Length::Mm(0.30), Length::Mm(1.02)));
-    ++i;
   }
   return out;
 }
 
-TEST(ThicknessSteps, ContinuousDefaultsJoinWithoutAStep) {
-  const std::vector<ThicknessStep> steps = ThicknessSteps(DefaultCurves());
+// Vendor-style tables, one per thickness, whose knots are the machine's own (width, flow) pairs,
+// each table's widths shifted by `shift_mm[i]`.
+std::vector<FlowCurve> Tables(const double (&shift_mm)[4]) {
+  std::vector<FlowCurve> out;
+  for (size_t i = 0; i < kLayers.size(); ++i) {
+    const Length h = kLayers[i];
+    std::vector<FlowKnot> knots;
+    for (double w : kWidthsMm) {
+      knots.push_back({kV * (w * h.mm() - kStadium.c1 * h.mm() * h.mm()), w + shift_mm[i]});
+    }
+    out.push_back(*FlowCurve::PiecewiseLog(h, kV, knots, Length::Mm(kWidthsMm[0] + shift_mm[i]),
+                                           Length::Mm(kWidthsMm[3] + shift_mm[i])));
+  }
+  return out;
+}
+
+// Tables that reproduce the machine have no step, although a rounded road's geometry differs
+// between thicknesses (a figure from the curves alone gives about 0.001 in here).
+TEST(ThicknessSteps, TablesThatReproduceTheMachineHaveNoStep) {
+  const std::vector<ThicknessStep> steps = ThicknessSteps(Tables({0, 0, 0, 0}), MachinePoints());
   ASSERT_EQ(steps.size(), 3u);
   for (const ThicknessStep& s : steps) {
-    ASSERT_TRUE(s.common_flow);
-    EXPECT_LT(s.max_abs_step.mm(), 1e-12);
-    EXPECT_NEAR(s.boundary.mm(), std::sqrt(s.lower.mm() * s.upper.mm()), 1e-12);
+    ASSERT_TRUE(s.measured);
+    EXPECT_EQ(s.lower_points, 4);
+    EXPECT_NEAR(s.step.in(), 0.0, 1e-12) << s.lower.in() << " -> " << s.upper.in();
   }
 }
 
-TEST(ThicknessSteps, VendorTablesShowSteps) {
-  const std::vector<ThicknessStep> steps = ThicknessSteps(VendorTables());
+// A table that predicts 0.002 in too narrow at 0.0075 in makes the machine lay 0.002 in wider
+// there than commanded: a step of +0.002 in into that thickness and -0.002 in out of it.
+TEST(ThicknessSteps, ATableThatIsOffAtOneThicknessShowsItsKnownStep) {
+  const double off = -Length::In(0.002).mm();
+  const std::vector<ThicknessStep> steps = ThicknessSteps(Tables({0, off, 0, 0}), MachinePoints());
   ASSERT_EQ(steps.size(), 3u);
-  for (const ThicknessStep& s : steps) {
-    ASSERT_TRUE(s.common_flow);
-    // More than the 0.0035 in sheet of paper the thesis gauged transitions with.
-    EXPECT_GT(s.max_abs_step.in(), 0.0035) << s.lower.in() << " -> " << s.upper.in();
-  }
-  // A consistent table set (one cross-section) has none, so the measure is not just h ratios.
-  // Knots at the same flows with widths scaled by 1/h: w h is the same at every flow.
-  std::vector<FlowCurve> consistent;
-  const Length h0 = Length::In(0.005), h1 = Length::In(0.0075);
-  std::vector<FlowKnot> k0, k1;
-  for (double w : {0.3, 0.6, 1.0}) {
-    k0.push_back({w * h0.mm() * kV, w});
-    k1.push_back({w * h0.mm() * kV, w * h0.mm() / h1.mm()});
-  }
-  consistent.push_back(*FlowCurve::PiecewiseLog(h0, kV, k0, Length::Mm(0.3), Length::Mm(1.0)));
-  consistent.push_back(
-      *FlowCurve::PiecewiseLog(h1, kV, k1, Length::Mm(0.2), Length::Mm(1.0 * h0.mm() / h1.mm())));
-  EXPECT_LT(ThicknessSteps(consistent)[0].max_abs_step.mm(), 1e-9);
+  EXPECT_NEAR(steps[0].step.in(), 0.002, 1e-9);
+  EXPECT_NEAR(steps[1].step.in(), -0.002, 1e-9);
+  EXPECT_NEAR(steps[2].step.in(), 0.0, 1e-9);
+  EXPECT_GT(steps[0].step.in(), 0.0035 / 2);  // more than half the thesis' paper gauge
 }
 
-TEST(ThicknessSteps, OnTheSameMeasurementsTheContinuousFitHasNoStepWherePiecewiseDoes) {
-  const std::vector<FitPoint> points =
-      testing::SyntheticPoints({0.94, 0.5, 0.01, 0.21}, kV, 6, 0.002);
-  Result<FittedCurves> cont = FitFlowCurves(points, {FlowModelKind::kContinuous, 1, kV});
-  Result<FittedCurves> piece = FitFlowCurves(points, {FlowModelKind::kPiecewiseLog, 2, kV});
-  ASSERT_TRUE(cont) << cont.error().message();
-  ASSERT_TRUE(piece) << piece.error().message();
-  const std::vector<ThicknessStep> cs = ThicknessSteps(cont->curves);
-  const std::vector<ThicknessStep> ps = ThicknessSteps(piece->curves);
-  ASSERT_EQ(cs.size(), 3u);
-  ASSERT_EQ(ps.size(), 3u);
-  for (size_t i = 0; i < 3; ++i) {
-    EXPECT_LT(cs[i].max_abs_step.mm(), 1e-12);
-    EXPECT_GT(ps[i].max_abs_step.mm(), 0.005) << i;
+// A continuous fit cannot follow a machine that lays 0.002 in wider at one thickness only; its
+// step is no longer 0 by construction but shows the error it leaves.
+TEST(ThicknessSteps, AContinuousFitShowsTheStepItCannotFollow) {
+  const std::vector<FitPoint> even = MachinePoints();
+  const std::vector<FitPoint> odd = MachinePoints(Length::In(0.002).mm());
+  Result<FittedCurves> fe = FitFlowCurves(even, {FlowModelKind::kContinuous, 1, kV});
+  Result<FittedCurves> fo = FitFlowCurves(odd, {FlowModelKind::kContinuous, 1, kV});
+  ASSERT_TRUE(fe) << fe.error().message();
+  ASSERT_TRUE(fo) << fo.error().message();
+  for (const ThicknessStep& s : ThicknessSteps(fe->curves, even)) {
+    EXPECT_NEAR(s.step.mm(), 0.0, 1e-9);
   }
+  const std::vector<ThicknessStep> so = ThicknessSteps(fo->curves, odd);
+  ASSERT_EQ(so.size(), 3u);
+  EXPECT_GT(so[0].step.in(), 0.001);
+  EXPECT_LT(so[1].step.in(), -0.001);
 }
 
-TEST(ThicknessSteps, CurvesWithoutACommonFlowSaySo) {
-  std::vector<FlowCurve> curves;
-  curves.push_back(*FlowCurve::Continuous(Length::In(0.005), kV, {1, 0, 0, 0}, Length::Mm(0.3),
-                                          Length::Mm(0.35)));
-  curves.push_back(*FlowCurve::Continuous(Length::In(0.015), kV, {1, 0, 0, 0}, Length::Mm(0.8),
-                                          Length::Mm(1.0)));
-  const std::vector<ThicknessStep> steps = ThicknessSteps(curves);
-  ASSERT_EQ(steps.size(), 1u);
-  EXPECT_FALSE(steps[0].common_flow);
+TEST(ThicknessSteps, CurvesWithoutMeasurementsHaveNoStatedStep) {
+  const std::vector<ThicknessStep> steps = ThicknessSteps(DefaultCurves(), {});
+  ASSERT_EQ(steps.size(), 3u);
+  for (const ThicknessStep& s : steps) EXPECT_FALSE(s.measured);
 }
 
 }  // namespace

@@ -43,6 +43,17 @@ struct CalibrationBlockPlan {
 // 0.0150 in.
 std::vector<Length> CalibrationBlockThicknesses();
 
+// A thickness within this of a block layer is that layer: 5 micrometres, half the 0.01 mm step of
+// a metric gauge reading, so a thickness written to two decimals of a millimetre (0.13mm, 0.19mm,
+// 0.25mm, 0.38mm) or to five decimals of an inch finds its layer. The layers are at least
+// 63.5 micrometres apart, so no value is near two.
+inline constexpr double kBlockLayerToleranceMm = 0.005;
+
+// The block layer `typed` stands for, as the block defines it (0.19mm gives 0.0075in exactly).
+// InvalidArgument when no layer is within kBlockLayerToleranceMm, naming the nearest one
+// ("did you mean 0.1270mm (0.0050in)?").
+Result<Length> BlockLayerFor(Length typed);
+
 // The commanded road width for a band. Default flow: the vendor's 0.014 in for the 0.0050 and
 // 0.0075 in layers and the standard 0.020 in for the thicker ones. Adjusted flow: 0.020 in for
 // every band (the thesis found wider roads better on the thin layers; its exact figures were not

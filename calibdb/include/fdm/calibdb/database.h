@@ -77,6 +77,9 @@ struct FitRequest {
   int segments = 1;              // piecewise_log only
   std::vector<int64_t> run_ids;  // empty: every run of the profile
   std::string notes;
+  // Fit once, flag outliers (residuals.h), and fit again without them; the fit's notes and
+  // audit entry name the measurements left out.
+  bool exclude_flagged = false;
 };
 
 struct HistoryFilter {
@@ -138,11 +141,16 @@ class CalibrationDb {
                                    std::string_view actor);
 
   // Fits curves to the measurements (not withdrawn) of the requested runs of `profile` and
-  // stores them as a new fit, not active. Returns the stored fit with its residuals.
+  // stores them as a new fit, not active. Returns the stored fit with its residuals, and in
+  // `left_out` the flagged measurements it left out when request.exclude_flagged.
   Result<FitRecord> Fit(std::string_view profile, const FitRequest& request,
                         std::string_view actor);
+  // The measurements of the runs `fit_id` came from that are not withdrawn now, oldest first:
+  // what its residuals and steps are shown against. Empty for defaults and imported tables.
+  Result<std::vector<Measurement>> FitMeasurements(int64_t fit_id);
   // Makes `fit_id` the fit its profile uses from now on; earlier fits stay. Returns false, and
-  // writes nothing, when it already is the active fit.
+  // writes nothing, when it already is the active fit. FailedPrecondition, writing nothing, when
+  // the slicer could not load the fit as a model (StoredFlowModel::FromCurves refuses it).
   Result<bool> Activate(int64_t fit_id, std::string_view actor);
   Result<FitRecord> GetFit(int64_t fit_id);
   // The profile's fits, oldest first, with `active` set on the one in use.

@@ -125,6 +125,8 @@ struct FitRecord {
   std::vector<std::string> run_uids;  // the runs whose measurements it came from
   std::vector<StoredCurve> curves;    // thinnest first
   bool active = false;                // the profile's current fit
+  // Measurements left out as outliers: set by CalibrationDb::Fit (the notes keep the list).
+  std::vector<int64_t> left_out;
 };
 
 struct AuditEntry {
