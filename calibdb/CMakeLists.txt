@@ -17,6 +17,7 @@ add_library(fdm_calibdb
   src/fitting.cc
   src/thickness_steps.cc
   src/residuals.cc
+  src/measurement_sheet.cc
   src/defaults.cc
   src/rows.cc
   src/database_impl.cc

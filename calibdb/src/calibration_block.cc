@@ -39,6 +39,10 @@ Result<Length> BlockLayerFor(Length typed) {
       typed.mm(), typed.in(), kBlockLayerToleranceMm, nearest->mm(), nearest->in()));
 }
 
+std::vector<Length> CalibrationRoadWidths() {
+  return {Length::In(0.016), Length::In(0.022), Length::In(0.030)};
+}
+
 Length RoadWidthFor(Length thickness, FlowSetting flow) {
   if (flow == FlowSetting::kAdjusted) return Length::In(0.020);
   return thickness.in() < 0.0099 ? Length::In(0.014) : Length::In(0.020);

@@ -228,6 +228,16 @@ Result<std::vector<CalibrationRun>> CalibrationDb::ListRuns(std::string_view pro
 
 Result<std::vector<int64_t>> CalibrationDb::AddMeasurements(
     int64_t run_id, const std::vector<Measurement>& measurements, std::string_view actor) {
+  return AddMeasurements(run_id, measurements, actor, [&](size_t i) {
+    return measurements.size() == 1
+               ? std::string()
+               : fmt::format("measurement {} of {}", i + 1, measurements.size());
+  });
+}
+
+Result<std::vector<int64_t>> CalibrationDb::AddMeasurements(
+    int64_t run_id, const std::vector<Measurement>& measurements, std::string_view actor,
+    const std::function<std::string(size_t)>& describe) {
   FDM_RETURN_IF_ERROR(impl_->RequireWritable());
   if (measurements.empty()) return Status::InvalidArgument("no measurements to add");
   FDM_RETURN_IF_ERROR(CheckActor(actor, "measurements"));
@@ -242,9 +252,8 @@ Result<std::vector<int64_t>> CalibrationDb::AddMeasurements(
     Status s = CheckMeasurement(stored[i], profile.nozzle);
     if (s.ok()) s = CheckMeasuredWidth(stored[i], profile.nozzle);
     if (!s.ok()) {
-      return stored.size() == 1
-                 ? s
-                 : s.WithContext(fmt::format("measurement {} of {}", i + 1, stored.size()));
+      const std::string where = describe(i);
+      return where.empty() ? s : s.WithContext(where);
     }
     stored[i].thickness = *BlockLayerFor(stored[i].thickness);
   }

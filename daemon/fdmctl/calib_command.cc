@@ -14,6 +14,8 @@
 #include <map>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "args.h"
 #include "calib_output.h"
 #include "commands.h"
@@ -21,6 +23,7 @@
 #include "fdm/calibdb/database.h"
 #include "fdm/calibdb/defaults.h"
 #include "fdm/calibdb/exchange.h"
+#include "fdm/calibdb/measurement_sheet.h"
 #include "fdm/calibdb/residuals.h"
 #include "fdm/calibdb/stored_flow_model.h"
 #include "fdm/calibdb/thickness_steps.h"
@@ -54,7 +57,9 @@ constexpr const char* kUsage =
     "  profiles             list profiles, machines, materials, nozzles; --add NAME makes one\n"
     "  materials            --add NAME adds a material\n"
     "  new-run              record a calibration run and print its test block plan\n"
-    "  measure              add a measured road width to a run\n"
+    "  plan                 the test block and the flows to command, recording nothing\n"
+    "  measure              add a measured road width (or a sheet: --file) to a run\n"
+    "  sheet RUN            print a blank measurement sheet for a run's block\n"
     "  withdraw             withdraw a wrong measurement (kept, left out of later fits)\n"
     "  fit                  fit flow curves to a profile's measurements (stored, not active)\n"
     "  activate             make a fit the one its profile uses\n"
@@ -233,6 +238,75 @@ Status PrintFit(const Context& ctx, CalibrationDb& db, const calibdb::FitRecord&
   return Status::Ok();
 }
 
+// The roads to build and measure in each band, with the flow to command for each: from the
+// profile's active fit where it covers the width, else from the stadium-road default at the
+// profile's head speed (derived, not measured). `source` says which.
+std::vector<calibdb::PlannedRoad> PlanRoads(const calibdb::CalibrationBlockPlan& plan,
+                                            const calibdb::StoredFlowModel* model,
+                                            double head_speed_mm_per_s, std::string* source) {
+  std::vector<calibdb::PlannedRoad> roads;
+  bool all_from_model = model != nullptr, any_from_model = false;
+  double base = 0.0;
+  for (size_t b = 0; b < plan.bands.size(); ++b) {
+    const calibdb::LayerBand& band = plan.bands[b];
+    const double top = base + band.layers * band.thickness.mm();
+    for (Length w : calibdb::CalibrationRoadWidths()) {
+      calibdb::PlannedRoad r{band.thickness, w, 0.0, Length::Mm(0.5 * (base + top)),
+                             static_cast<int>(b)};
+      Result<double> q = model ? model->FlowRate(band.thickness, w)
+                               : Result<double>(Status::NotFound("no active fit"));
+      if (q) {
+        r.flow_mm3_per_s = *q;
+        any_from_model = true;
+      } else {
+        all_from_model = false;
+        const calibdb::ContinuousCoefficients k = calibdb::StadiumCoefficients();
+        r.flow_mm3_per_s = (w.mm() - k.c1 * band.thickness.mm()) * band.thickness.mm() *
+                           head_speed_mm_per_s / k.k0;
+      }
+      roads.push_back(r);
+    }
+    base = top;
+  }
+  *source = all_from_model   ? "the profile's active fit"
+            : any_from_model ? "the active fit where it covers the width, else the stadium-road "
+                               "default (derived, not measured)"
+                             : "the stadium-road default (derived, not measured: no active fit "
+                               "covers these widths)";
+  return roads;
+}
+
+std::string FormatRoads(const std::vector<calibdb::PlannedRoad>& roads, LengthUnit unit,
+                        const std::string& source) {
+  const std::string u(LengthUnitSymbol(unit));
+  std::string out = "roads to build and measure in each band (flows from " + source + "):\n";
+  out += fmt::format("  {:<6}{:<16}{:<17}{:<22}{}\n", "band", "thickness (" + u + ")",
+                     "road width (" + u + ")", "command flow (" + FlowUnit(unit) + ")",
+                     "z middle (" + u + ")");
+  for (const calibdb::PlannedRoad& r : roads) {
+    out += fmt::format("  {:<6}{:<16}{:<17}{:<22}{}\n", r.band + 1, Len(r.thickness, unit),
+                       Len(r.width, unit), Flow(r.flow_mm3_per_s, unit), Len(r.z, unit));
+  }
+  return out;
+}
+
+// The run named by the positional argument or --run.
+Result<int64_t> RunArgument(const Args& a) {
+  if (!a.positional().empty()) {
+    if (a.positional().size() > 1 || a.Has("run")) {
+      return Status::InvalidArgument("name one run, as RUN or --run ID");
+    }
+    const std::string& v = a.positional().front();
+    int64_t id = 0;
+    auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), id);
+    if (v.empty() || ec != std::errc() || end != v.data() + v.size() || id <= 0) {
+      return Status::InvalidArgument("run '" + v + "' is not a positive whole number");
+    }
+    return id;
+  }
+  return ParseId(a, "run");
+}
+
 // ---- the commands --------------------------------------------------------------------------
 
 Status Init(Context& ctx) {
@@ -358,14 +432,19 @@ Status Withdraw(Context& ctx) {
   return Status::Ok();
 }
 
-Status NewRun(Context& ctx) {
-  FDM_ASSIGN_OR_RETURN(std::string profile, Required(ctx.args, "profile"));
-  calibdb::FlowSetting flow = calibdb::FlowSetting::kDefault;
-  if (auto f = ctx.args.Get("flow")) {
+// --flow default|adjusted, default when absent.
+Result<calibdb::FlowSetting> FlowSettingFlag(const Args& a) {
+  if (auto f = a.Get("flow")) {
     Result<calibdb::FlowSetting> parsed = calibdb::ParseFlowSetting(*f);
     if (!parsed) return Status::InvalidArgument("--flow: " + parsed.error().message());
-    flow = *parsed;
+    return *parsed;
   }
+  return calibdb::FlowSetting::kDefault;
+}
+
+Status NewRun(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(std::string profile, Required(ctx.args, "profile"));
+  FDM_ASSIGN_OR_RETURN(const calibdb::FlowSetting flow, FlowSettingFlag(ctx.args));
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
   FDM_ASSIGN_OR_RETURN(calibdb::CalibrationRun run,
                        db.CreateRun(profile, flow, ctx.actor, ctx.args.Get("notes").value_or("")));
@@ -379,18 +458,60 @@ Status NewRun(Context& ctx) {
     WritePlanJson(w, plan, model.get());
     PrintJson(w.EndObject());
   } else {
-    std::printf("%s%s", FormatRun(run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str());
+    FDM_ASSIGN_OR_RETURN(const calibdb::Profile p, db.GetProfile(run.profile));
+    std::string source;
+    const std::vector<calibdb::PlannedRoad> roads =
+        PlanRoads(plan, model.get(), p.head_speed_mm_per_s, &source);
+    std::printf("%s%s%s", FormatRun(run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str(),
+                FormatRoads(roads, ctx.unit, source).c_str());
     std::printf(
-        "record widths with: fdmctl calib measure --run %lld --thickness T --flow Q "
-        "--width W\n",
-        static_cast<long long>(run.id));
+        "print a sheet with: fdmctl calib sheet %lld > sheet.csv; fill it in, then: fdmctl calib "
+        "measure %lld --file sheet.csv\n",
+        static_cast<long long>(run.id), static_cast<long long>(run.id));
+  }
+  return Status::Ok();
+}
+
+// measure RUN --file SHEET: every row of a filled-in sheet, all or nothing.
+Status MeasureSheet(Context& ctx, int64_t run, const std::string& file) {
+  for (const char* flag : {"thickness", "flow", "width", "z", "position", "quality"}) {
+    if (ctx.args.Has(flag)) {
+      return Status::InvalidArgument("--" + std::string(flag) +
+                                     " does not go with --file: the sheet holds every value");
+    }
+  }
+  FDM_ASSIGN_OR_RETURN(InputFile bytes, InputFile::Read(file, kTableInputLimitBytes));
+  FDM_ASSIGN_OR_RETURN(const std::vector<calibdb::SheetRow> rows,
+                       calibdb::ParseMeasurementSheet(bytes.bytes(), file));
+  std::vector<calibdb::Measurement> ms;
+  for (const calibdb::SheetRow& r : rows) ms.push_back(r.measurement);
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  Result<std::vector<int64_t>> ids = db.AddMeasurements(
+      run, ms, ctx.actor, [&](size_t i) { return fmt::format("{}: line {}", file, rows[i].line); });
+  if (!ids) {
+    // A value the library refuses is bad data in the file, not a wrong flag.
+    if (ids.error().code() == StatusCode::kInvalidArgument) {
+      return Status::DataError(ids.error().message() + " (nothing was added)");
+    }
+    return ids.error();
+  }
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("run_id", run).Key("measurement_ids").BeginArray();
+    for (int64_t id : *ids) w.Int(id);
+    PrintJson(w.EndArray().EndObject());
+  } else {
+    std::printf("%zu measurements added to run %lld from %s (ids %lld to %lld)\n", ids->size(),
+                static_cast<long long>(run), file.c_str(), static_cast<long long>(ids->front()),
+                static_cast<long long>(ids->back()));
   }
   return Status::Ok();
 }
 
 Status Measure(Context& ctx) {
   const Args& a = ctx.args;
-  FDM_ASSIGN_OR_RETURN(int64_t run, ParseId(a, "run"));
+  FDM_ASSIGN_OR_RETURN(int64_t run, RunArgument(a));
+  if (auto file = a.Get("file")) return MeasureSheet(ctx, run, *file);
   calibdb::Measurement m;
   for (auto [flag, target] :
        {std::pair<const char*, Length*>{"thickness", &m.thickness}, {"width", &m.width}}) {
@@ -490,6 +611,72 @@ Status Activate(Context& ctx) {
     std::printf("fit %lld already is the active fit of profile %s; nothing changed\n",
                 static_cast<long long>(fit_id), fit.profile.c_str());
   }
+  return Status::Ok();
+}
+
+Status PrintPlan(const Context& ctx, const calibdb::CalibrationBlockPlan& plan,
+                 const calibdb::StoredFlowModel* model,
+                 const std::vector<calibdb::PlannedRoad>& roads, const std::string& source) {
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("plan");
+    WritePlanJson(w, plan, model);
+    w.Member("flows_from", source).Key("roads").BeginArray();
+    for (const calibdb::PlannedRoad& r : roads) {
+      w.BeginObject().Member("band", r.band + 1).Member("thickness_mm", r.thickness.mm());
+      w.Member("road_width_mm", r.width.mm()).Member("flow_mm3_per_s", r.flow_mm3_per_s);
+      w.Member("z_mm", r.z.mm()).EndObject();
+    }
+    PrintJson(w.EndArray().EndObject());
+  } else {
+    std::printf("%s%s", FormatPlan(plan, model, ctx.unit).c_str(),
+                FormatRoads(roads, ctx.unit, source).c_str());
+  }
+  return Status::Ok();
+}
+
+// plan --profile P: the block and its roads for a new run, recording nothing.
+Status Plan(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(std::string name, Required(ctx.args, "profile"));
+  FDM_ASSIGN_OR_RETURN(const calibdb::FlowSetting flow, FlowSettingFlag(ctx.args));
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(const calibdb::Profile profile, db.GetProfile(name));
+  const calibdb::ParameterSet set{profile.liquefier_c, profile.chamber_c, profile.style, flow};
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(set);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, name);
+  std::string source;
+  const std::vector<calibdb::PlannedRoad> roads =
+      PlanRoads(plan, model.get(), profile.head_speed_mm_per_s, &source);
+  if (!ctx.json) {
+    std::printf("plan for profile %s, parameter set %s (no run recorded)\n", name.c_str(),
+                calibdb::FormatParameterSet(set).c_str());
+  }
+  return PrintPlan(ctx, plan, model.get(), roads, source);
+}
+
+// sheet RUN: a blank measurement sheet for the run's block.
+Status Sheet(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(const int64_t id, RunArgument(ctx.args));
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(const calibdb::CalibrationRun run, db.GetRun(id));
+  FDM_ASSIGN_OR_RETURN(const calibdb::Profile profile, db.GetProfile(run.profile));
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run.parameters);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run.profile);
+  std::string source;
+  const std::vector<calibdb::PlannedRoad> roads =
+      PlanRoads(plan, model.get(), profile.head_speed_mm_per_s, &source);
+  const std::string text = calibdb::FormatBlankSheet(
+      roads, ctx.unit,
+      fmt::format("measurement sheet for run {} ({}), profile {}, {}; flows from {}", run.id,
+                  run.uid, run.profile, calibdb::FormatParameterSet(run.parameters), source));
+  const std::string out = ctx.args.Get("out").value_or("");
+  if (out.empty() || out == "-") {
+    std::fputs(text.c_str(), stdout);
+    return Status::Ok();
+  }
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(out, text));
+  std::fprintf(stderr, "wrote a sheet of %zu roads for run %lld to %s\n", roads.size(),
+               static_cast<long long>(id), out.c_str());
   return Status::Ok();
 }
 
@@ -725,17 +912,35 @@ const std::map<std::string, Subcommand>& Subcommands() {
         "Usage: fdmctl calib new-run --profile NAME [--flow default|adjusted]\n\n"
         "Records a calibration run now and prints the test block to build: 1.0 x 1.0 x 0.72 in,\n"
         "36 x 0.0050, 24 x 0.0075, 18 x 0.0100, 12 x 0.0150 in layers, bottom to top.\n"}},
+      {"plan",
+       {Plan,
+        {{"profile", true, "the profile to calibrate (required)", "NAME"},
+         {"flow", true, "default or adjusted road widths (default: default)", "SETTING"}},
+        "Usage: fdmctl calib plan --profile NAME [--flow default|adjusted]\n\n"
+        "Prints the test block and the roads to build and measure in each band, with the flow\n"
+        "to command for each, without recording a run.\n"}},
+      {"sheet",
+       {Sheet,
+        {{"run", true, "the run (or name it as RUN)", "ID"},
+         {"out", true, "the file to write (default: standard output)", "FILE"}},
+        "Usage: fdmctl calib sheet RUN [--out FILE] [--units in|mm]\n\n"
+        "Prints a blank measurement sheet (CSV, units in the header) for the run's block: one\n"
+        "row a road, width left to fill in. Read it back with 'fdmctl calib measure RUN "
+        "--file'.\n"}},
       {"measure",
        {Measure,
-        {{"run", true, "the run measured (required)", "ID"},
+        {{"run", true, "the run measured (or name it as RUN)", "ID"},
+         {"file", true, "a filled-in sheet (CSV, units in the header): every row, all or none",
+          "FILE"},
          {"thickness", true, "layer thickness, e.g. 0.005in (required)", "LENGTH"},
          {"flow", true, "commanded flow rate, e.g. 1.3mm3/s (required)", "FLOW"},
          {"width", true, "measured road width, e.g. 0.0142in (required)", "LENGTH"},
          {"z", true, "height on the block where it was measured", "LENGTH"},
          {"position", true, "where on the part, e.g. 'north face'", "TEXT"},
          {"quality", true, "remarks on quality: curl, gaps, delamination", "TEXT"}},
-        "Usage: fdmctl calib measure --run ID --thickness L --flow Q --width W [OPTIONS]\n\n"
-        "Adds one measured road to a run.\n"}},
+        "Usage: fdmctl calib measure RUN --thickness L --flow Q --width W [OPTIONS]\n"
+        "       fdmctl calib measure RUN --file SHEET.csv\n\n"
+        "Adds one measured road to a run, or every row of a sheet (all or none).\n"}},
       {"withdraw",
        {Withdraw,
         {{"measurement", true, "the measurement withdrawn (required)", "ID"},
@@ -823,7 +1028,7 @@ int RunCalib(const std::vector<std::string>& argv) {
     return kExitOk;
   }
   ctx.args = std::move(*args);
-  if (sub != "import" && !ctx.args.positional().empty()) {
+  if (sub != "import" && sub != "measure" && sub != "sheet" && !ctx.args.positional().empty()) {
     return Usage(ctx, "unexpected argument '" + ctx.args.positional().front() + "'");
   }
   if (auto u = ctx.args.Get("units")) {

@@ -24,6 +24,8 @@ std::string Len(Length length, LengthUnit unit, int extra_decimals) {
   return FormatLength(length, unit, 4 + extra_decimals);
 }
 
+std::string FlowUnit(LengthUnit unit) { return unit == LengthUnit::kInch ? "in3/s" : "mm3/s"; }
+
 std::string Flow(double flow_mm3_per_s, LengthUnit unit) {
   if (unit == LengthUnit::kInch) return fmt::format("{:.3e}in3/s", flow_mm3_per_s / kMm3PerIn3);
   return fmt::format("{:.4g}mm3/s", flow_mm3_per_s);

@@ -17,6 +17,8 @@ namespace fdm::cli {
 
 // "0.0050in" / "0.1270mm"; `decimals` past the unit's usual four when asked.
 std::string Len(Length length, LengthUnit unit, int extra_decimals = 0);
+// "in3/s" or "mm3/s": the flow unit shown with `unit`'s lengths.
+std::string FlowUnit(LengthUnit unit);
 // "1.234mm3/s" or "7.53e-05in3/s".
 std::string Flow(double flow_mm3_per_s, LengthUnit unit);
 

@@ -8,6 +8,7 @@ add_executable(calibdb_test
   fitting_test.cc
   thickness_steps_test.cc
   residuals_test.cc
+  measurement_sheet_test.cc
   defaults_test.cc
   database_test.cc
   migration_test.cc

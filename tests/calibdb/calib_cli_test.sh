@@ -307,5 +307,71 @@ if [[ $(id -u) -eq 0 ]] && command -v setpriv >/dev/null; then
   expect 74 "a write in a read-only folder" -- as 4343 "$fdmctl" calib new-run --profile $profile --db "$ro/c.sqlite"
 fi
 
+# The whole procedure with a sheet: plan, new run, blank sheet, filled in (one width mistyped),
+# measured as one batch, fitted with the outlier flagged and left out, activated, exported and
+# imported.
+wdb=$tmp/walk.sqlite
+w() { "$fdmctl" calib "$@" --db "$wdb"; }
+expect 0 "walk: init" -- w init
+expect 0 "walk: plan records nothing" -- w plan --profile $profile
+contains "no run recorded"
+contains "command flow (in3/s)"
+contains "1     0.0050in        0.0300in"
+expect 0 "walk: plan json" -- w plan --profile $profile --json --units mm
+json_check "plan has three roads a band" "len(d['roads']) == 12 and sorted(set(round(r['road_width_mm'] / 25.4, 3) for r in d['roads'])) == [0.016, 0.022, 0.03]"
+expect 0 "walk: still no run" -- w show --profile $profile --json
+json_check "plan recorded no run" "d['runs'] == []"
+expect 0 "walk: new run" -- w new-run --profile $profile
+contains "roads to build and measure in each band"
+wrun=$(echo "$out" | sed -n 's/^run \([0-9]*\) .*/\1/p')
+expect 0 "walk: blank sheet" -- w sheet "$wrun" --units mm
+contains "thickness_mm,flow_mm3_per_s,width_mm,z_mm,position,quality"
+echo "$out" > "$tmp/sheet.csv"
+expect 65 "walk: an unfilled sheet" -- w measure "$wrun" --file "$tmp/sheet.csv"
+contains "line 4: width is empty"
+python3 - "$tmp/sheet.csv" "$tmp/filled.csv" "$tmp/badsheet.csv" <<'PY'
+import sys
+src, good, bad = sys.argv[1:]
+lines = open(src).read().splitlines()
+out = []
+n = 0
+for l in lines:
+    if l.startswith('#') or l.startswith('thickness'):
+        out.append(l); continue
+    f = l.split(',')
+    h, q = float(f[0]), float(f[1])
+    wmm = (q / (h * 20.32) * (0.97 + 0.3 * h) + 0.2146 * h) + 0.002 * ((n % 3) - 1)
+    if n == 7: wmm *= 2.2   # one width mistyped
+    f[2] = '%.4f' % wmm
+    out.append(','.join(f)); n += 1
+open(good, 'w').write('\ufeff' + '\n'.join(out) + '\n')
+b = list(out)
+f = b[4].split(','); f[2] = '0.5x'; b[4] = ','.join(f)
+f = b[9].split(','); f[0] = '0.3'; b[9] = ','.join(f)
+open(bad, 'w').write('\n'.join(b) + '\n')
+PY
+expect 65 "walk: a bad sheet names its lines" -- w measure "$wrun" --file "$tmp/badsheet.csv"
+contains "badsheet.csv: line 5: width '0.5x' is not a number"
+contains "badsheet.csv: line 10: layer thickness 0.3mm"
+contains "nothing was added"
+expect 0 "walk: nothing of the bad sheet was added" -- w show --run "$wrun" --json
+json_check "no measurements yet" "d['measurements'] == []"
+expect 0 "walk: measure the sheet" -- w measure "$wrun" --file "$tmp/filled.csv"
+contains "12 measurements added to run $wrun"
+expect 0 "walk: fit flags the mistyped width" -- w fit --profile $profile --json
+json_check "one outlier flagged" "len(d['residuals']['flagged']) == 1 and d['residuals']['left_out'] == []"
+flagged=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['residuals']['flagged'][0])")
+rms_with=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['fit']['rms_residual_mm'])")
+expect 0 "walk: fit --exclude-flagged" -- w fit --profile $profile --exclude-flagged
+contains "FLAGGED, left out"
+contains "left out as outliers (modified z-score above 3.5): measurements $flagged"
+wfit=$(echo "$out" | sed -n 's/^fit \([0-9]*\) of profile.*/\1/p')
+expect 0 "walk: the refit is closer" -- w show --fit "$wfit" --json
+json_check "rms drops without the outlier" "d['fit']['rms_residual_mm'] < $rms_with / 3 and d['fit']['points'] == 11"
+expect 0 "walk: activate" -- w activate --fit "$wfit"
+expect 0 "walk: export" -- w export --profile $profile --out "$tmp/walk.json"
+expect 0 "walk: import" -- "$fdmctl" calib import "$tmp/walk.json" --db "$tmp/walk-copy.sqlite"
+contains "12 measurements"
+
 echo "calib cli: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]

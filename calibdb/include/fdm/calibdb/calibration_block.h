@@ -54,6 +54,10 @@ inline constexpr double kBlockLayerToleranceMm = 0.005;
 // ("did you mean 0.1270mm (0.0050in)?").
 Result<Length> BlockLayerFor(Length typed);
 
+// The road widths each band is measured at, narrow to wide: 0.016, 0.022 and 0.030 in. A fit
+// needs at least two flows per thickness; the third checks the curve's shape between them.
+std::vector<Length> CalibrationRoadWidths();
+
 // The commanded road width for a band. Default flow: the vendor's 0.014 in for the 0.0050 and
 // 0.0075 in layers and the standard 0.020 in for the thicker ones. Adjusted flow: 0.020 in for
 // every band (the thesis found wider roads better on the thin layers; its exact figures were not

@@ -132,6 +132,11 @@ class CalibrationDb {
   Result<std::vector<int64_t>> AddMeasurements(int64_t run_id,
                                                const std::vector<Measurement>& measurements,
                                                std::string_view actor);
+  // The same, naming a refused measurement i by `describe(i)` (e.g. "sheet.csv: line 7").
+  Result<std::vector<int64_t>> AddMeasurements(int64_t run_id,
+                                               const std::vector<Measurement>& measurements,
+                                               std::string_view actor,
+                                               const std::function<std::string(size_t)>& describe);
   // The run's measurements, withdrawn ones included (with their Withdrawal).
   Result<std::vector<Measurement>> ListMeasurements(int64_t run_id);
   // Withdraws a measurement: it stays, with who withdrew it, when and why, and fits leave it out
