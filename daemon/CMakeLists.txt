@@ -15,7 +15,8 @@ target_link_libraries(fdmctl PRIVATE fdmctl_core fdm_mesh fdm_meshgen fdm_slicer
 
 # fdmctl calib: the calibration database. Without it (FDM_CALIBDB=OFF) the command says so.
 if(TARGET fdm_calibdb)
-  target_sources(fdmctl PRIVATE fdmctl/calib_command.cc fdmctl/calib_output.cc)
+  target_sources(fdmctl PRIVATE fdmctl/calib_command.cc fdmctl/calib_output.cc
+                 fdmctl/calib_plot.cc)
   target_link_libraries(fdmctl PRIVATE fdm_calibdb)
 else()
   target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)

@@ -3,7 +3,11 @@
 // exports and imports them. Commands that only read open the database read only; only init and
 // import create one.
 #include <pwd.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char** environ;
 
 #include <algorithm>
 #include <charconv>
@@ -63,6 +67,8 @@ constexpr const char* kUsage =
     "  withdraw             withdraw a wrong measurement (kept, left out of later fits)\n"
     "  fit                  fit flow curves to a profile's measurements (stored, not active)\n"
     "  activate             make a fit the one its profile uses\n"
+    "  flow                 ask the active fit for a flow (--width) or a width (--flow)\n"
+    "  plot                 write a fit's curves and points as SVG (or PNG)\n"
     "  show                 a profile, a run (--run) or a fit (--fit)\n"
     "  history              the audit log, newest first\n"
     "  export               write a profile's runs, measurements and fits as JSON or CSV\n"
@@ -306,6 +312,9 @@ Result<int64_t> RunArgument(const Args& a) {
   }
   return ParseId(a, "run");
 }
+
+Status WritePlot(const Context& ctx, CalibrationDb& db, const calibdb::FitRecord& fit,
+                 const std::string& out);
 
 // ---- the commands --------------------------------------------------------------------------
 
@@ -586,6 +595,7 @@ Status FitCommand(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
   FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.Fit(profile, request, ctx.actor));
   FDM_RETURN_IF_ERROR(PrintFit(ctx, db, fit));
+  if (auto plot = a.Get("plot")) FDM_RETURN_IF_ERROR(WritePlot(ctx, db, fit, *plot));
   if (!ctx.json) {
     std::printf(
         "not active yet: the profile keeps its current curves until fdmctl calib activate "
@@ -677,6 +687,132 @@ Status Sheet(Context& ctx) {
   FDM_RETURN_IF_ERROR(WriteFileAtomically(out, text));
   std::fprintf(stderr, "wrote a sheet of %zu roads for run %lld to %s\n", roads.size(),
                static_cast<long long>(id), out.c_str());
+  return Status::Ok();
+}
+
+// Whether `program` is an executable file in a directory of $PATH.
+std::string FindOnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (!path) return "";
+  std::string dirs = path;
+  for (size_t pos = 0; pos <= dirs.size();) {
+    const size_t colon = std::min(dirs.find(':', pos), dirs.size());
+    const std::string candidate = dirs.substr(pos, colon - pos) + "/" + program;
+    if (colon > pos && ::access(candidate.c_str(), X_OK) == 0) return candidate;
+    pos = colon + 1;
+  }
+  return "";
+}
+
+// Writes the plot of `fit` to `out`: SVG, written atomically; PNG through rsvg-convert when it is
+// installed (FailedPrecondition saying so otherwise).
+Status WritePlot(const Context& ctx, CalibrationDb& db, const calibdb::FitRecord& fit,
+                 const std::string& out) {
+  FDM_ASSIGN_OR_RETURN(const FitEvidence e, EvidenceOf(db, fit));
+  const std::string svg = FlowCurvesSvg(fit, e.residuals, ctx.unit);
+  const bool png = out.size() >= 4 && out.compare(out.size() - 4, 4, ".png") == 0;
+  if (!png) {
+    FDM_RETURN_IF_ERROR(WriteFileAtomically(out, svg));
+    std::fprintf(stderr, "wrote the curves of fit %lld to %s\n", static_cast<long long>(fit.id),
+                 out.c_str());
+    return Status::Ok();
+  }
+  const std::string converter = FindOnPath("rsvg-convert");
+  if (converter.empty()) {
+    return Status::FailedPrecondition(
+        "a PNG needs rsvg-convert, which is not installed; write an SVG (--out curves.svg) or "
+        "install librsvg2-bin");
+  }
+  const std::string tmp_svg = out + ".tmp.svg", tmp_png = out + ".tmp.png";
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(tmp_svg, svg));
+  const std::vector<std::string> argv = {converter, "-o", tmp_png, tmp_svg};
+  std::vector<char*> cargv;
+  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+  cargv.push_back(nullptr);
+  pid_t pid = 0;
+  int status = -1;
+  const bool ran =
+      ::posix_spawn(&pid, converter.c_str(), nullptr, nullptr, cargv.data(), environ) == 0 &&
+      ::waitpid(pid, &status, 0) == pid;
+  std::remove(tmp_svg.c_str());
+  if (!ran || !WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
+      std::rename(tmp_png.c_str(), out.c_str()) != 0) {
+    std::remove(tmp_png.c_str());
+    return Status::IoError("could not write " + out + " with rsvg-convert");
+  }
+  std::fprintf(stderr, "wrote the curves of fit %lld to %s\n", static_cast<long long>(fit.id),
+               out.c_str());
+  return Status::Ok();
+}
+
+// plot --profile P [--fit ID] --out FILE.
+Status Plot(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(const std::string out, Required(ctx.args, "out"));
+  if (ctx.args.Has("fit") == ctx.args.Has("profile")) {
+    return Status::InvalidArgument("name --profile (its active fit) or --fit");
+  }
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  calibdb::FitRecord fit;
+  if (ctx.args.Has("fit")) {
+    FDM_ASSIGN_OR_RETURN(const int64_t id, ParseId(ctx.args, "fit"));
+    FDM_ASSIGN_OR_RETURN(fit, db.GetFit(id));
+  } else {
+    FDM_ASSIGN_OR_RETURN(fit, db.ActiveFit(*ctx.args.Get("profile")));
+  }
+  return WritePlot(ctx, db, fit, out);
+}
+
+// flow --profile P --thickness T (--width W | --flow F): what the slicer will use.
+Status FlowQuery(Context& ctx) {
+  const Args& a = ctx.args;
+  FDM_ASSIGN_OR_RETURN(const std::string profile, Required(a, "profile"));
+  FDM_ASSIGN_OR_RETURN(const std::string t, Required(a, "thickness"));
+  Result<Length> h = ParseLength(t);
+  if (!h) return Status::InvalidArgument("--thickness: " + h.error().message());
+  if (a.Has("width") == a.Has("flow")) {
+    return Status::InvalidArgument("give --width (for its flow) or --flow (for its width)");
+  }
+  std::optional<Length> width;
+  std::optional<double> flow;
+  if (auto w = a.Get("width")) {
+    Result<Length> l = ParseLength(*w);
+    if (!l) return Status::InvalidArgument("--width: " + l.error().message());
+    width = *l;
+  } else {
+    Result<double> q = ParseFlow(*a.Get("flow"));
+    if (!q) return Status::InvalidArgument("--flow: " + q.error().message());
+    flow = *q;
+  }
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(const calibdb::FitRecord fit, db.ActiveFit(profile));
+  FDM_ASSIGN_OR_RETURN(std::unique_ptr<calibdb::StoredFlowModel> model,
+                       calibdb::LoadFlowModel(db, profile));
+  FDM_ASSIGN_OR_RETURN(const slicer::WidthRange range, model->RoadWidthRange(*h));
+  if (width) {
+    FDM_ASSIGN_OR_RETURN(const double q, model->FlowRate(*h, *width));
+    flow = q;
+  } else {
+    FDM_ASSIGN_OR_RETURN(const Length w, model->RoadWidth(*h, *flow));
+    width = w;
+  }
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("profile", profile).Member("fit_id", fit.id);
+    w.Member("model", calibdb::FlowModelKindName(fit.model)).Member("layer_thickness_mm", h->mm());
+    w.Member("road_width_mm", width->mm()).Member("flow_mm3_per_s", *flow);
+    w.Member("min_width_mm", range.min.mm()).Member("max_width_mm", range.max.mm());
+    PrintJson(w.EndObject());
+    return Status::Ok();
+  }
+  std::printf("%s road at %s layer: flow %s\n", Len(*width, ctx.unit, 1).c_str(),
+              Len(*h, ctx.unit).c_str(), Flow(*flow, ctx.unit).c_str());
+  std::printf(
+      "  from the %s layer curve of fit %lld (%s, %s, active) of profile %s, valid for "
+      "roads %s to %s\n",
+      Len(*h, ctx.unit).c_str(), static_cast<long long>(fit.id),
+      std::string(calibdb::FlowModelKindName(fit.model)).c_str(),
+      std::string(calibdb::FitOriginName(fit.origin)).c_str(), profile.c_str(),
+      Len(range.min, ctx.unit, 2).c_str(), Len(range.max, ctx.unit, 2).c_str());
   return Status::Ok();
 }
 
@@ -961,12 +1097,30 @@ const std::map<std::string, Subcommand>& Subcommands() {
          {"segments", true, "piecewise_log: logarithmic pieces per thickness (default 1)", "N"},
          {"runs", true, "only these runs, e.g. 1,3 (default: all of the profile)", "IDS"},
          {"notes", true, "free text kept with the fit", "TEXT"},
+         {"plot", true, "also write the curves and points (SVG, or PNG with rsvg-convert)", "FILE"},
          {"exclude-flagged", false,
           "fit again without the measurements flagged as outliers (modified z-score above 3.5)",
           ""}},
         "Usage: fdmctl calib fit --profile NAME [--model continuous|piecewise_log]\n\n"
         "Fits flow curves to the profile's measurements and stores them, not active. Prints\n"
         "the residuals and the width step between adjacent thicknesses at equal flow.\n"}},
+      {"flow",
+       {FlowQuery,
+        {{"profile", true, "the profile asked (required)", "NAME"},
+         {"thickness", true, "layer thickness, e.g. 0.010in (required)", "LENGTH"},
+         {"width", true, "road width: print the flow that lays it", "LENGTH"},
+         {"flow", true, "flow rate: print the width it lays", "FLOW"}},
+        "Usage: fdmctl calib flow --profile NAME --thickness T (--width W | --flow Q)\n\n"
+        "Asks the profile's active fit what the slicer will use, with the curve and range.\n"}},
+      {"plot",
+       {Plot,
+        {{"profile", true, "plot the profile's active fit", "NAME"},
+         {"fit", true, "plot this fit", "ID"},
+         {"out", true, "the file: .svg, or .png when rsvg-convert is installed (required)",
+          "FILE"}},
+        "Usage: fdmctl calib plot (--profile NAME | --fit ID) --out curves.svg\n\n"
+        "Plots road width against flow per thickness: the fitted curves over their valid\n"
+        "ranges, the measured points and the flagged outliers.\n"}},
       {"activate",
        {Activate,
         {{"fit", true, "the fit to use from now on (required)", "ID"}},

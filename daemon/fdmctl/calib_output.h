@@ -38,6 +38,11 @@ std::string FormatSteps(const std::vector<calibdb::ThicknessStep>& steps, Length
 std::string FormatResiduals(const calibdb::ResidualReport& r, const std::vector<int64_t>& left_out,
                             LengthUnit unit);
 
+// An SVG of `fit`'s curves (width against flow, each over its valid range) with the measured
+// points and flagged outliers of `residuals`, axes labelled in `unit` (calib_plot.cc).
+std::string FlowCurvesSvg(const calibdb::FitRecord& fit, const calibdb::ResidualReport& residuals,
+                          LengthUnit unit);
+
 // JSON members and values.
 void WriteProfileJson(JsonWriter& w, const calibdb::Profile& p);
 void WriteRunJson(JsonWriter& w, const calibdb::CalibrationRun& r);

@@ -369,6 +369,37 @@ wfit=$(echo "$out" | sed -n 's/^fit \([0-9]*\) of profile.*/\1/p')
 expect 0 "walk: the refit is closer" -- w show --fit "$wfit" --json
 json_check "rms drops without the outlier" "d['fit']['rms_residual_mm'] < $rms_with / 3 and d['fit']['points'] == 11"
 expect 0 "walk: activate" -- w activate --fit "$wfit"
+expect 0 "walk: ask the model for a flow" -- w flow --profile $profile --thickness 0.010in --width 0.022in
+contains "0.02200in road at 0.0100in layer: flow"
+contains "from the 0.0100in layer curve of fit $wfit"
+contains "valid for roads"
+expect 0 "walk: and back" -- w flow --profile $profile --thickness 0.010in --width 0.022in --json
+q=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['flow_mm3_per_s'])")
+expect 0 "walk: the inverse" -- w flow --profile $profile --thickness 0.010in --flow "${q}mm3/s" --json
+json_check "width round-trips" "abs(d['road_width_mm'] - 0.022 * 25.4) < 1e-9"
+expect 66 "walk: an uncalibrated thickness" -- w flow --profile $profile --thickness 0.008in --width 0.02in
+expect 64 "walk: width and flow at once" -- w flow --profile $profile --thickness 0.010in --width 0.02in --flow 1mm3/s
+expect 0 "walk: plot" -- w plot --fit "$wfit" --out "$tmp/curves.svg" --units mm
+python3 - "$tmp/curves.svg" "$flagged" <<'PY' && passes=$((passes + 1)) || { echo "FAIL: the plot"; failures=$((failures + 1)); }
+import sys, xml.etree.ElementTree as ET
+ns = {'s': 'http://www.w3.org/2000/svg'}
+root = ET.parse(sys.argv[1]).getroot()
+curves = root.findall('.//s:polyline[@class="curve"]', ns)
+points = root.findall('.//s:circle[@class="point"]', ns)
+outliers = root.findall('.//s:circle[@class="outlier"]', ns)
+labels = {t.get('class'): t.text for t in root.findall('.//s:text', ns) if t.get('class') in ('x-label', 'y-label')}
+assert len(curves) == 4 and all(len(c.get('points').split()) > 10 for c in curves), curves
+assert len(points) == 11 and [o.get('data-measurement') for o in outliers] == [sys.argv[2]], (points, outliers)
+assert labels == {'x-label': 'flow (mm3/s)', 'y-label': 'road width (mm)'}, labels
+PY
+if command -v rsvg-convert >/dev/null; then
+  expect 0 "walk: plot as png" -- w plot --fit "$wfit" --out "$tmp/curves.png"
+else
+  expect 1 "walk: png without a converter says so" -- w plot --fit "$wfit" --out "$tmp/curves.png"
+  contains "a PNG needs rsvg-convert, which is not installed"
+fi
+expect 0 "walk: fit --plot writes the plot too" -- w fit --profile $profile --exclude-flagged --plot "$tmp/fit.svg"
+[[ -s "$tmp/fit.svg" ]] && passes=$((passes + 1)) || { echo "FAIL: fit --plot wrote nothing"; failures=$((failures + 1)); }
 expect 0 "walk: export" -- w export --profile $profile --out "$tmp/walk.json"
 expect 0 "walk: import" -- "$fdmctl" calib import "$tmp/walk.json" --db "$tmp/walk-copy.sqlite"
 contains "12 measurements"
