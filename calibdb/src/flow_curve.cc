@@ -156,9 +156,20 @@ double FlowCurve::FlowMm3PerS(double w) const {
 Result<double> FlowCurve::FlowRate(Length width) const {
   double w = 0.0;
   if (!WithinRange(width.mm(), w_min_, w_max_, w)) {
-    return Status::OutOfRange("road width " + DescribeLength(width) + " is outside the range " +
-                              DescribeLength(min_width()) + " to " + DescribeLength(max_width()) +
-                              " of " + CurveName(h_mm_));
+    // Enough digits that the width and the bound it passed print differently.
+    w = width.mm();
+    const double bound = w < w_min_ ? w_min_ : w_max_;
+    auto describe = [](double mm, int d) {
+      return fmt::format("{:.{}f}in ({:.{}f}mm)", mm / kMillimetresPerInch, d, mm, d);
+    };
+    int d = 4;
+    auto same = [&](double scale) {
+      return fmt::format("{:.{}f}", w / scale, d) == fmt::format("{:.{}f}", bound / scale, d);
+    };
+    while (d < 9 && (same(kMillimetresPerInch) || same(1.0))) ++d;
+    return Status::OutOfRange("road width " + describe(w, d) + " is outside the range " +
+                              describe(w_min_, d) + " to " + describe(w_max_, d) + " of " +
+                              CurveName(h_mm_));
   }
   return std::clamp(FlowMm3PerS(w), q_min_, q_max_);
 }

@@ -43,7 +43,7 @@ using calibdb::CalibrationDb;
 constexpr const char* kDefaultDb = "fdm-calib.sqlite";
 
 const std::vector<FlagSpec> kCommonFlags = {
-    {"db", true, "the database (default $FDM_CALIB_DB, else ./fdm-calib.sqlite)", "FILE"},
+    {"db", true, "the database", "FILE", kDefaultDb, false, "FDM_CALIB_DB"},
     {"units", true, "unit lengths and flows are printed in: in (default) or mm", "UNIT"},
     {"json", false, "print one JSON document (lengths in mm, keys say so)", ""},
     {"operator", true, "who is recorded for a change (default: the login name)", "NAME"},
@@ -200,8 +200,8 @@ std::unique_ptr<calibdb::StoredFlowModel> ActiveModel(CalibrationDb& db,
   return m ? std::move(*m) : nullptr;
 }
 
-// What a fit's residuals and steps are shown against: the measurements of its runs, less those
-// it left out as outliers.
+// What a fit's residuals and steps are shown against: the measurements of its runs; the steps
+// leave out the flagged ones and those the fit left out.
 struct FitEvidence {
   calibdb::ResidualReport residuals;
   std::vector<calibdb::ThicknessStep> steps;
@@ -215,8 +215,9 @@ Result<FitEvidence> EvidenceOf(CalibrationDb& db, const calibdb::FitRecord& fit)
   e.residuals = calibdb::ComputeResiduals(curves, ms);
   std::vector<calibdb::FitPoint> points;
   for (const calibdb::MeasurementResidual& r : e.residuals.rows) {
-    if (std::find(fit.left_out.begin(), fit.left_out.end(), r.measurement_id) !=
-        fit.left_out.end()) {
+    // The step is the machine's, not a typo's: flagged points stay out of its means.
+    if (r.flagged || std::find(fit.left_out.begin(), fit.left_out.end(), r.measurement_id) !=
+                         fit.left_out.end()) {
       continue;
     }
     points.push_back({r.thickness, r.flow_mm3_per_s, r.width});
@@ -277,8 +278,8 @@ std::vector<calibdb::PlannedRoad> PlanRoads(const calibdb::CalibrationBlockPlan&
   *source = all_from_model   ? "the profile's active fit"
             : any_from_model ? "the active fit where it covers the width, else the stadium-road "
                                "default (derived, not measured)"
-                             : "the stadium-road default (derived, not measured: no active fit "
-                               "covers these widths)";
+                             : "the stadium-road default, derived, not measured: no active fit "
+                               "covers these widths";
   return roads;
 }
 
@@ -605,11 +606,51 @@ Status FitCommand(Context& ctx) {
   return Status::Ok();
 }
 
+// What a profile loses by switching from `before` to `after`: thicknesses no longer calibrated
+// and valid width ranges that shrink.
+std::vector<std::string> ActivationWarnings(const calibdb::FitRecord& before,
+                                            const calibdb::FitRecord& after, LengthUnit unit) {
+  std::vector<std::string> out;
+  for (const calibdb::StoredCurve& b : before.curves) {
+    const calibdb::FlowCurve* match = nullptr;
+    for (const calibdb::StoredCurve& a : after.curves) {
+      if (std::fabs(a.curve.thickness().mm() - b.curve.thickness().mm()) <=
+          calibdb::kSameThicknessMm) {
+        match = &a.curve;
+      }
+    }
+    if (!match) {
+      out.push_back(
+          fmt::format("the {} layer is no longer calibrated (fit {} had it, fit {} "
+                      "has no curve for it)",
+                      Len(b.curve.thickness(), unit), before.id, after.id));
+      continue;
+    }
+    const double tol = 1e-9;
+    if (match->min_width().mm() > b.curve.min_width().mm() + tol ||
+        match->max_width().mm() < b.curve.max_width().mm() - tol) {
+      out.push_back(fmt::format(
+          "the valid roads at {} shrink from {} to {} (fit {}) to {} to {} "
+          "(fit {})",
+          Len(b.curve.thickness(), unit), Len(b.curve.min_width(), unit, 2),
+          Len(b.curve.max_width(), unit, 2), before.id, Len(match->min_width(), unit, 2),
+          Len(match->max_width(), unit, 2), after.id));
+    }
+  }
+  return out;
+}
+
 Status Activate(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(int64_t fit_id, ParseId(ctx.args, "fit"));
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
-  FDM_ASSIGN_OR_RETURN(bool changed, db.Activate(fit_id, ctx.actor));
   FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(fit_id));
+  Result<calibdb::FitRecord> previous = db.ActiveFit(fit.profile);
+  FDM_ASSIGN_OR_RETURN(bool changed, db.Activate(fit_id, ctx.actor));
+  if (changed && previous) {
+    for (const std::string& w : ActivationWarnings(*previous, fit, ctx.unit)) {
+      std::fprintf(stderr, "%s: warning: %s\n", ctx.name.c_str(), w.c_str());
+    }
+  }
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Member("fit_id", fit_id).Member("profile", fit.profile);
@@ -878,11 +919,14 @@ Status ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
   } else {
     std::printf("\nno active fit\n");
   }
-  std::printf("\nfits:\n");
+  std::printf("\nfits:\n  %-5s %-14s %-8s %-21s %-7s %-16s\n", "id", "model", "origin", "stored",
+              "points", ("rms resid. (" + std::string(LengthUnitSymbol(ctx.unit)) + ")").c_str());
   for (const calibdb::FitRecord& f : fits) {
-    std::printf("  %-5lld %-14s %-8s %s%s\n", static_cast<long long>(f.id),
+    std::printf("  %-5lld %-14s %-8s %-21s %-7lld %-16s%s\n", static_cast<long long>(f.id),
                 std::string(calibdb::FlowModelKindName(f.model)).c_str(),
                 std::string(calibdb::FitOriginName(f.origin)).c_str(), f.created_at.c_str(),
+                static_cast<long long>(f.points),
+                f.rms_mm ? Len(Length::Mm(*f.rms_mm), ctx.unit, 1).c_str() : "-",
                 f.active ? "  ACTIVE" : "");
   }
   std::printf("runs:\n");
@@ -926,6 +970,10 @@ Status History(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(std::vector<calibdb::AuditEntry> entries, db.History(filter));
   JsonWriter w;
   w.BeginObject().Key("history").BeginArray();
+  if (!ctx.json) {
+    std::printf("%-6s %-20s  %-12s %-17s %s  %s\n", "id", "at", "operator", "action", "entity",
+                "details (lengths in mm, flows in mm3/s)");
+  }
   for (const calibdb::AuditEntry& e : entries) {
     if (ctx.json) {
       w.BeginObject().Member("id", e.id).Member("at", e.at).Member("operator", e.operator_name);
@@ -1191,13 +1239,7 @@ int RunCalib(const std::vector<std::string>& argv) {
     ctx.unit = *unit;
   }
   ctx.json = ctx.args.Has("json");
-  if (auto db = ctx.args.Get("db")) {
-    ctx.db_path = *db;
-  } else if (const char* env = std::getenv("FDM_CALIB_DB"); env && *env) {
-    ctx.db_path = env;
-  } else {
-    ctx.db_path = kDefaultDb;
-  }
+  ctx.db_path = ctx.args.Get("db").value_or(kDefaultDb);
   ctx.actor = ctx.args.Get("operator").value_or(LoginName());
   if (ctx.actor.empty()) return Usage(ctx, "--operator must not be empty");
   const Status s = it->second.run(ctx);

@@ -69,7 +69,10 @@ std::string FormatPlan(const calibdb::CalibrationBlockPlan& plan, const slicer::
     std::string flow = "-";
     if (model) {
       Result<double> q = model->FlowRate(band.thickness, band.road_width);
-      flow = q ? Flow(*q, unit) : "outside the active curve";
+      Result<slicer::WidthRange> r = model->RoadWidthRange(band.thickness);
+      flow = q   ? Flow(*q, unit)
+             : r ? "outside " + Len(r->min, unit, 2) + " to " + Len(r->max, unit, 2)
+                 : "no curve at this thickness";
     }
     out += "  " + Pad(std::to_string(b + 1), 6) + Pad(Len(band.thickness, unit), 11) +
            Pad(std::to_string(band.layers), 8) + Pad(Len(Length::Mm(base), unit), 11) +
@@ -144,18 +147,20 @@ std::string FormatFit(const calibdb::FitRecord& fit, LengthUnit unit) {
         "c0 = {:.6g}mm, c1 = {:.6g}\n",
         k.k0, k.k1_per_mm, k.c0_mm, k.c1);
   }
-  out +=
-      "  thickness  valid widths           flows                            points  "
-      "rms resid.  max resid.\n";
+  const std::string u(LengthUnitSymbol(unit));
+  out += "  " + Pad("thickness (" + u + ")", 16) + Pad("valid widths (" + u + ")", 27) +
+         Pad("flows (" + FlowUnit(unit) + ")", 35) + Pad("points", 8) +
+         Pad("rms resid. (" + u + ")", 18) + "max resid. (" + u + ")\n";
   for (const calibdb::StoredCurve& sc : fit.curves) {
     const calibdb::FlowCurve& c = sc.curve;
+    // Ranges with two more digits than lengths elsewhere, so a bound shows where it lies.
     std::string row =
-        "  " + Pad(Len(c.thickness(), unit), 11) +
-        Pad(Len(c.min_width(), unit) + " to " + Len(c.max_width(), unit), 23) +
-        Pad(Flow(c.min_flow_mm3_per_s(), unit) + " to " + Flow(c.max_flow_mm3_per_s(), unit), 33);
+        "  " + Pad(Len(c.thickness(), unit), 16) +
+        Pad(Len(c.min_width(), unit, 2) + " to " + Len(c.max_width(), unit, 2), 27) +
+        Pad(Flow(c.min_flow_mm3_per_s(), unit) + " to " + Flow(c.max_flow_mm3_per_s(), unit), 35);
     if (sc.residual) {
       row += Pad(std::to_string(sc.residual->points), 8) +
-             Pad(Len(Length::Mm(sc.residual->rms_mm), unit, 1), 12) +
+             Pad(Len(Length::Mm(sc.residual->rms_mm), unit, 1), 18) +
              Len(Length::Mm(sc.residual->max_abs_mm), unit, 1);
     } else {
       row += "-";

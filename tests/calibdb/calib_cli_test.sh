@@ -368,7 +368,13 @@ contains "left out as outliers (modified z-score above 3.5): measurements $flagg
 wfit=$(echo "$out" | sed -n 's/^fit \([0-9]*\) of profile.*/\1/p')
 expect 0 "walk: the refit is closer" -- w show --fit "$wfit" --json
 json_check "rms drops without the outlier" "d['fit']['rms_residual_mm'] < $rms_with / 3 and d['fit']['points'] == 11"
-expect 0 "walk: activate" -- w activate --fit "$wfit"
+expect 0 "walk: activate warns what the profile loses" -- w activate --fit "$wfit"
+contains "warning: the valid roads at 0.0050in shrink from 0.012000in to 0.040000in (fit 1)"
+expect 0 "walk: fits and their rms under headers" -- w show --profile $profile
+contains "rms resid. (in)"
+contains "thickness (in)  valid widths (in)"
+expect 0 "walk: history has a header" -- w history --limit 2
+contains "details (lengths in mm, flows in mm3/s)"
 expect 0 "walk: ask the model for a flow" -- w flow --profile $profile --thickness 0.010in --width 0.022in
 contains "0.02200in road at 0.0100in layer: flow"
 contains "from the 0.0100in layer curve of fit $wfit"

@@ -134,5 +134,18 @@ TEST(FlowCurve, ParsesModelNames) {
   EXPECT_FALSE(ParseFlowModelKind("cubic"));
 }
 
+// A width just outside the range prints with enough digits to differ from the bound it passed.
+TEST(FlowCurve, ARangeMessageShowsTheWidthAndTheBoundApart) {
+  Result<FlowCurve> c = FlowCurve::Continuous(Length::In(0.005), 20.32, {1, 0, 0, 0},
+                                              Length::In(0.014045), Length::In(0.030));
+  ASSERT_TRUE(c) << c.error().message();
+  Result<double> q = c->FlowRate(Length::Mm(0.3556));
+  ASSERT_FALSE(q);
+  EXPECT_NE(q.error().message().find("road width 0.01400in (0.35560mm) is outside the range "
+                                     "0.01405in (0.35674mm)"),
+            std::string::npos)
+      << q.error().message();
+}
+
 }  // namespace
 }  // namespace fdm::calibdb
