@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <iterator>
 #include <limits>
+#include <utility>
 
 #include "fdm/hwlink/byte_order.h"
 
@@ -112,6 +114,16 @@ bool ReadAs(ByteReader& r, Command& command) {
   return true;
 }
 
+// The decoder of each command, by its index in Command (opcode - 1).
+using Reader = bool (*)(ByteReader&, Command&);
+template <size_t... I>
+constexpr std::array<Reader, sizeof...(I)> MakeReaders(std::index_sequence<I...>) {
+  return {&ReadAs<I>...};
+}
+constexpr auto kReaders = MakeReaders(std::make_index_sequence<std::variant_size_v<Command>>{});
+static_assert(static_cast<uint8_t>(Opcode::kHome) == 1 &&
+              static_cast<uint8_t>(Opcode::kEnd) == kReaders.size());
+
 // Millimetres with three decimals from micrometres.
 std::string Mm(int64_t um) {
   const uint64_t magnitude = um < 0 ? 0 - static_cast<uint64_t>(um) : static_cast<uint64_t>(um);
@@ -178,33 +190,10 @@ Result<size_t> DecodeCommand(std::span<const uint8_t> bytes, Command& command) {
   ByteReader r(bytes);
   uint8_t op = 0;
   if (!r.U8(op)) return Status::DataError("empty command");
-  bool ok = false;
-  switch (static_cast<Opcode>(op)) {
-    case Opcode::kHome:
-      ok = ReadAs<0>(r, command);
-      break;
-    case Opcode::kSetTemperature:
-      ok = ReadAs<1>(r, command);
-      break;
-    case Opcode::kZStep:
-      ok = ReadAs<2>(r, command);
-      break;
-    case Opcode::kRoad:
-      ok = ReadAs<3>(r, command);
-      break;
-    case Opcode::kTravel:
-      ok = ReadAs<4>(r, command);
-      break;
-    case Opcode::kDwell:
-      ok = ReadAs<5>(r, command);
-      break;
-    case Opcode::kEnd:
-      ok = ReadAs<6>(r, command);
-      break;
-    default:
-      return Status::DataError(fmt::format("unknown opcode 0x{:02x}", op));
+  if (op == 0 || op > kReaders.size()) {
+    return Status::DataError(fmt::format("unknown opcode 0x{:02x}", op));
   }
-  if (!ok) {
+  if (!kReaders[op - 1](r, command)) {
     return Status::DataError(
         fmt::format("malformed or truncated {} command", kCommandNames[op - 1]));
   }
