@@ -36,6 +36,17 @@ FrameView DecodeOne(FrameDecoder& d, const std::vector<uint8_t>& bytes) {
   return v.value_or(FrameView{});
 }
 
+// `message` encodes, in a frame of `type` numbered `seq`, to exactly the bytes `hex`, and those
+// bytes decode back to it.
+template <typename Message>
+void ExpectVector(FrameType type, uint16_t seq, const Message& message, const char* hex) {
+  EXPECT_EQ(Frame(type, seq, EncodePayload(message)), FromHex(hex));
+  FrameDecoder d;
+  Message back;
+  ASSERT_TRUE(DecodePayload(DecodeOne(d, FromHex(hex)).payload, back));
+  EXPECT_EQ(back, message);
+}
+
 std::vector<uint8_t> ProgramPayload() {
   std::vector<uint8_t> p;
   for (const Command& c :
@@ -67,13 +78,7 @@ const char* kFault = "7e 0a 86 01 00 01 03 00 00 00 00 00 00 00 54 ef d7 ef 22";
 const char* kDataEscaped = "7e 02 02 7d 5d 00 06 7d 5e 34 d0 78 fe";
 
 TEST(ProtocolVectors, Hello) {
-  Hello m{1, 0, 0x01020304, 0};
-  EXPECT_EQ(Frame(FrameType::kHello, 0, EncodePayload(m)), FromHex(kHello));
-  FrameDecoder d;
-  FrameView v = DecodeOne(d, FromHex(kHello));
-  Hello back;
-  ASSERT_TRUE(DecodePayload(v.payload, back));
-  EXPECT_EQ(back, m);
+  ExpectVector(FrameType::kHello, 0, Hello{1, 0, 0x01020304, 0}, kHello);
 }
 
 TEST(ProtocolVectors, HelloReply) {
@@ -82,11 +87,7 @@ TEST(ProtocolVectors, HelloReply) {
   m.capacity = 64;
   m.max_payload = 240;
   m.machine_id = "FDM1600";
-  EXPECT_EQ(Frame(FrameType::kHelloReply, 0, EncodePayload(m)), FromHex(kHelloReply));
-  FrameDecoder d;
-  HelloReply back;
-  ASSERT_TRUE(DecodePayload(DecodeOne(d, FromHex(kHelloReply)).payload, back));
-  EXPECT_EQ(back, m);
+  ExpectVector(FrameType::kHelloReply, 0, m, kHelloReply);
 }
 
 TEST(ProtocolVectors, DataWithEveryCommand) {
@@ -125,12 +126,7 @@ TEST(ProtocolVectors, UrgentAndFault) {
   a.chamber_decidegrees = 700;
   a.retired_from = 1;
   EXPECT_EQ(Frame(FrameType::kUrgentAck, 0, EncodePayload(a)), FromHex(kUrgentAck));
-  FaultReport f{FaultCode::kOverTemperature, 3, "T"};
-  EXPECT_EQ(Frame(FrameType::kFault, 1, EncodePayload(f)), FromHex(kFault));
-  FrameDecoder d;
-  FaultReport back;
-  ASSERT_TRUE(DecodePayload(DecodeOne(d, FromHex(kFault)).payload, back));
-  EXPECT_EQ(back, f);
+  ExpectVector(FrameType::kFault, 1, FaultReport{FaultCode::kOverTemperature, 3, "T"}, kFault);
 }
 
 TEST(ProtocolVectors, EscapedSeqAndPayload) {

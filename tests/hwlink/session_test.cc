@@ -140,6 +140,14 @@ class Link {
     for (Duration t{0}; t < limit && executed.size() < n; t += 1ms) Tick(1ms);
   }
 
+  // Submits `program`, runs until the machine has executed all of it, and checks the executed
+  // log against it (from index `first`).
+  void StreamAndExpectExecuted(const std::vector<Command>& program, uint64_t first = 0) {
+    Submit(program);
+    RunUntilExecuted(program.size());
+    ExpectExecuted(program, first);
+  }
+
   void ExecuteAll() {
     while (machine.CanExecute()) {
       executed.push_back({machine.exec_next(), machine.Front()});
@@ -212,9 +220,7 @@ TEST(Session, CleanStreamExecutesTheProgramOnce) {
   Link link;
   link.Connect();
   std::vector<Command> program = Program(500);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_EQ(link.host.exec_next(), 500u);
   LinkStats s = link.host.stats();
   EXPECT_EQ(s.retransmitted_commands, 0u);
@@ -234,9 +240,7 @@ TEST(Session, LostFrameIsNakedAndResent) {
     return {f};
   };
   std::vector<Command> program = Program(40);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_GE(link.machine.stats().naks_tx, 1u);
   EXPECT_GE(link.host.stats().fast_retransmits, 1u);
 }
@@ -271,9 +275,7 @@ TEST(Session, CorruptedCrcIsDroppedAndRecovered) {
     return {f};
   };
   std::vector<Command> program = Program(100);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_EQ(link.machine.stats().crc_errors, 3u);
 }
 
@@ -311,9 +313,7 @@ TEST(Session, ReorderedFramesAreExecutedInOrder) {
     return out;
   };
   std::vector<Command> program = Program(300);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_GE(link.machine.stats().out_of_order, 1u);
 }
 
@@ -329,9 +329,7 @@ TEST(Session, LostAcksAreRecoveredWithoutDuplicates) {
     return {f};
   };
   std::vector<Command> program = Program(300);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   // The losses happened, and the host still learned that everything was executed.
   EXPECT_GT(dropped, 0);
   EXPECT_EQ(link.host.exec_next(), program.size());
@@ -350,9 +348,7 @@ TEST(Session, GarbageBetweenFramesIsSkipped) {
   link.Run(100ms);
   ASSERT_EQ(link.host.state(), HostState::kConnected);  // a sync byte always starts a frame
   std::vector<Command> program = Program(300);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_GT(link.machine.stats().resyncs, 0u);
   EXPECT_GT(link.host.stats().resyncs, 0u);
 }
@@ -444,9 +440,7 @@ TEST(Session, SequenceNumbersWrapAt16Bits) {
       if (TypeOf(f) == FrameType::kData && ++n % 7 == 3) return {};  // losses across the wrap
       return {f};
     };
-    link.Submit(program);
-    link.RunUntilExecuted(program.size());
-    link.ExpectExecuted(program, start);
+    link.StreamAndExpectExecuted(program, start);
     EXPECT_EQ(link.host.exec_next(), start + 300);
   }
 }
