@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -19,6 +20,21 @@ MeshLoadOptions Repair() {
   MeshLoadOptions o;
   o.repair = true;
   return o;
+}
+
+// The facets of `mesh` that face up (a normal within 60 degrees of +z).
+std::vector<uint32_t> UpwardFacets(const Mesh& mesh) {
+  std::vector<uint32_t> up;
+  for (uint32_t f = 0; f < mesh.facets.size(); ++f) {
+    if (FacetNormal(mesh, f).z > 0.5) up.push_back(f);
+  }
+  return up;
+}
+
+// Repair filled exactly one hole in `p`, and it had `edges` sides.
+void ExpectOneFilledHole(const PreparedMesh& p, uint32_t edges) {
+  ASSERT_EQ(p.report.holes.filled.size(), 1u);
+  EXPECT_EQ(p.report.holes.filled[0].edges, edges);
 }
 
 TEST(HoleFilling, ClosesSingleFacetHolesInASphere) {
@@ -45,15 +61,11 @@ TEST(HoleFilling, WithoutRepairHolesStayOpen) {
 
 TEST(HoleFilling, ClosesAMissingCubeFace) {
   Mesh block = MakeBlock({0, 0, 0}, {2, 3, 4});
-  std::vector<uint32_t> top;
-  for (uint32_t f = 0; f < block.facets.size(); ++f) {
-    if (FacetNormal(block, f).z > 0.5) top.push_back(f);
-  }
+  std::vector<uint32_t> top = UpwardFacets(block);
   ASSERT_EQ(top.size(), 2u);
   RemoveFacets(block, top);
   PreparedMesh p = Prepare(block, Repair());
-  ASSERT_EQ(p.report.holes.filled.size(), 1u);
-  EXPECT_EQ(p.report.holes.filled[0].edges, 4u);
+  ASSERT_NO_FATAL_FAILURE(ExpectOneFilledHole(p, 4u));
   EXPECT_EQ(p.report.holes.filled[0].facets_added, 2u);
   EXPECT_TRUE(p.watertight());
   EXPECT_NEAR(p.shells.shells[0].volume_mm3, 24.0, 1e-9);
@@ -74,8 +86,7 @@ TEST(HoleFilling, ClosesANonConvexHoleByEarClipping) {
   ASSERT_GT(cap.size(), 2u);
   RemoveFacets(y, cap);
   PreparedMesh p = Prepare(y, Repair());
-  ASSERT_EQ(p.report.holes.filled.size(), 1u);
-  EXPECT_EQ(p.report.holes.filled[0].edges, 9u);
+  ASSERT_NO_FATAL_FAILURE(ExpectOneFilledHole(p, 9u));
   EXPECT_EQ(p.report.holes.filled[0].facets_added, 7u);
   EXPECT_EQ(p.report.holes.vertices_added, 0u);
   EXPECT_TRUE(p.watertight());
@@ -95,11 +106,7 @@ TEST(HoleFilling, LeavesALoneSheetOpen) {
 
 TEST(HoleFilling, RespectsTheEdgeLimit) {
   Mesh cyl = MakeCylinder({0, 0, 0}, 5, 10, 32);
-  std::vector<uint32_t> cap;
-  for (uint32_t f = 0; f < cyl.facets.size(); ++f) {
-    if (FacetNormal(cyl, f).z > 0.5) cap.push_back(f);
-  }
-  RemoveFacets(cyl, cap);
+  RemoveFacets(cyl, UpwardFacets(cyl));
   MeshLoadOptions o = Repair();
   o.holes.max_edges = 16;
   PreparedMesh limited = Prepare(cyl, o);
@@ -107,8 +114,7 @@ TEST(HoleFilling, RespectsTheEdgeLimit) {
   EXPECT_NE(limited.report.holes.left_open[0].reason.find("more than the limit of 16"),
             std::string::npos);
   PreparedMesh filled = Prepare(cyl, Repair());
-  ASSERT_EQ(filled.report.holes.filled.size(), 1u);
-  EXPECT_EQ(filled.report.holes.filled[0].edges, 32u);
+  ASSERT_NO_FATAL_FAILURE(ExpectOneFilledHole(filled, 32u));
   EXPECT_TRUE(filled.watertight());
 }
 

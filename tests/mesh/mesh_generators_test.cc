@@ -47,6 +47,29 @@ std::map<Edge, int> UndirectedEdges(const Mesh& mesh) {
   return count;
 }
 
+// The undirected edges not shared by exactly two facets; each of them must be shared by four
+// (two solids meeting along it).
+std::vector<Edge> FourFacetEdges(const Mesh& mesh) {
+  std::vector<Edge> out;
+  for (const auto& [e, n] : UndirectedEdges(mesh)) {
+    if (n == 2) continue;
+    EXPECT_EQ(n, 4);
+    out.push_back(e);
+  }
+  return out;
+}
+
+// Every directed edge has its reverse, used by as many facets: consistent winding even where
+// the mesh is not manifold.
+void ExpectEachDirectedEdgeReversedAsOften(const Mesh& mesh) {
+  std::map<Edge, int> directed = DirectedEdges(mesh);
+  for (const auto& [e, n] : directed) {
+    auto reverse = directed.find({e.second, e.first});
+    ASSERT_NE(reverse, directed.end());
+    EXPECT_EQ(reverse->second, n);
+  }
+}
+
 // Connected components of facets joined through shared vertices.
 int ShellCount(const Mesh& mesh) {
   std::vector<uint32_t> parent(mesh.vertices.size());
@@ -339,21 +362,13 @@ TEST(MeshGenerators, TouchingBlocks) {
   EXPECT_NEAR(SignedVolume(mesh), 2.0 * size * size * size, 1e-9);
   // The shared face's 4 sides and its one diagonal carry 4 facets each; with different
   // diagonals there would be only 4 such edges.
-  int non_manifold = 0;
-  for (const auto& [e, n] : UndirectedEdges(mesh)) {
-    if (n == 2) continue;
-    EXPECT_EQ(n, 4);
+  std::vector<Edge> non_manifold = FourFacetEdges(mesh);
+  for (const Edge& e : non_manifold) {
     EXPECT_EQ(mesh.vertices[e.first].x, min.x + size);
     EXPECT_EQ(mesh.vertices[e.second].x, min.x + size);
-    ++non_manifold;
   }
-  EXPECT_EQ(non_manifold, 5);
-  std::map<Edge, int> directed = DirectedEdges(mesh);
-  for (const auto& [e, n] : directed) {
-    auto reverse = directed.find({e.second, e.first});
-    ASSERT_NE(reverse, directed.end());
-    EXPECT_EQ(reverse->second, n);
-  }
+  EXPECT_EQ(non_manifold.size(), 5u);
+  ExpectEachDirectedEdgeReversedAsOften(mesh);
 }
 
 TEST(MeshGenerators, YBranch) {
@@ -413,10 +428,8 @@ TEST(MeshGenerators, BowTie) {
   ExpectWellFormed(mesh);
   EXPECT_EQ(ShellCount(mesh), 1);
   EXPECT_NEAR(SignedVolume(mesh), 2.0 * size * size * size, 1e-9);
-  int non_manifold = 0;
-  for (const auto& [e, n] : UndirectedEdges(mesh)) {
-    if (n == 2) continue;
-    EXPECT_EQ(n, 4);
+  std::vector<Edge> non_manifold = FourFacetEdges(mesh);
+  for (const Edge& e : non_manifold) {
     Vec3 a = mesh.vertices[e.first];
     Vec3 b = mesh.vertices[e.second];
     EXPECT_EQ(a.x, min.x + size);
@@ -424,15 +437,9 @@ TEST(MeshGenerators, BowTie) {
     EXPECT_EQ(b.x, min.x + size);
     EXPECT_EQ(b.y, min.y + size);
     EXPECT_EQ(std::abs(a.z - b.z), size);
-    ++non_manifold;
   }
-  EXPECT_EQ(non_manifold, 1);
-  std::map<Edge, int> directed = DirectedEdges(mesh);
-  for (const auto& [e, n] : directed) {
-    auto reverse = directed.find({e.second, e.first});
-    ASSERT_NE(reverse, directed.end());
-    EXPECT_EQ(reverse->second, n);
-  }
+  EXPECT_EQ(non_manifold.size(), 1u);
+  ExpectEachDirectedEdgeReversedAsOften(mesh);
 }
 
 TEST(MeshGenerators, RemoveFacets) {
