@@ -6,6 +6,14 @@ find_package(GTest REQUIRED)
 get_filename_component(FDM_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models/stl-models"
                        ABSOLUTE)
 
+# Links a test binary that reads the shared test models to `ARGN` and GoogleTest, tells it where
+# the models are, and registers its tests.
+function(fdm_model_test target)
+  target_link_libraries(${target} PRIVATE ${ARGN} fdm_warnings GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE FDM_SHARED_MODELS="${FDM_SHARED_MODELS}")
+  gtest_discover_tests(${target})
+endfunction()
+
 add_executable(common_test
   common/status_test.cc
   common/units_test.cc
@@ -25,9 +33,7 @@ add_executable(mesh_test
   mesh/hole_filling_test.cc
   mesh/shared_models_test.cc
   mesh/mesh_generators_test.cc)
-target_link_libraries(mesh_test PRIVATE fdm_mesh fdm_meshgen fdm_warnings GTest::gtest_main)
-target_compile_definitions(mesh_test PRIVATE FDM_SHARED_MODELS="${FDM_SHARED_MODELS}")
-gtest_discover_tests(mesh_test)
+fdm_model_test(mesh_test fdm_mesh fdm_meshgen)
 
 add_executable(slicer_test
   slicer/plane_slicer_test.cc
@@ -37,9 +43,7 @@ add_executable(slicer_test
   slicer/build_layout_test.cc
   slicer/key_heights_test.cc
   slicer/shared_models_slicing_test.cc)
-target_link_libraries(slicer_test PRIVATE fdm_slicer fdm_meshgen fdm_warnings GTest::gtest_main)
-target_compile_definitions(slicer_test PRIVATE FDM_SHARED_MODELS="${FDM_SHARED_MODELS}")
-gtest_discover_tests(slicer_test)
+fdm_model_test(slicer_test fdm_slicer fdm_meshgen)
 
 add_subdirectory(fuzz)
 add_subdirectory(cli)
