@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iterator>
+#include <utility>
 
 namespace fdm::cli {
 namespace {
@@ -127,6 +128,22 @@ std::string FormatFlags(const std::vector<FlagSpec>& flags) {
   }
   out += "  -h, --help            show this help\n";
   return out;
+}
+
+std::optional<int> ParseOrExit(std::string_view command, const std::vector<std::string>& argv,
+                               const std::vector<FlagSpec>& flags, std::string_view help,
+                               Args& args) {
+  Result<Args> parsed = Args::Parse(argv, flags);
+  if (!parsed) {
+    fmt::print(stderr, "{}: {}\n", command, parsed.error().message());
+    return kExitUsage;
+  }
+  if (parsed->help()) {
+    fmt::print("{}{}", help, FormatFlags(flags));
+    return kExitOk;
+  }
+  args = std::move(*parsed);
+  return std::nullopt;
 }
 
 Result<double> ParseFactor(const std::string& flag, const std::string& text) {

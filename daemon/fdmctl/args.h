@@ -78,6 +78,14 @@ inline constexpr int kExitDataErr = 65;  // input data is malformed
 inline constexpr int kExitNoInput = 66;  // an input file does not exist or cannot be read
 inline constexpr int kExitIoErr = 74;    // an output could not be written
 
+// Parses `argv` against `flags` for `command` (its name in messages: "fdmctl link"). Returns
+// the exit code the command is to return at once, after printing: the error on misuse
+// (kExitUsage), or `help` and the flags for --help (kExitOk). Otherwise stores the arguments in
+// `args` and returns nullopt.
+std::optional<int> ParseOrExit(std::string_view command, const std::vector<std::string>& argv,
+                               const std::vector<FlagSpec>& flags, std::string_view help,
+                               Args& args);
+
 // The value of a positive scale-factor flag (--scale 0.001): a finite number in (0, 1e6].
 // InvalidArgument naming the flag otherwise.
 Result<double> ParseFactor(const std::string& flag, const std::string& text);

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -88,16 +89,11 @@ int Decode(const std::string& path, bool json, bool raw) {
 }  // namespace
 
 int RunLink(const std::vector<std::string>& argv) {
-  Result<Args> args = Args::Parse(argv, kFlags);
-  if (!args) {
-    std::fprintf(stderr, "fdmctl link: %s\n", args.error().message().c_str());
-    return kExitUsage;
+  Args args;
+  if (std::optional<int> exit = ParseOrExit("fdmctl link", argv, kFlags, kHelp, args)) {
+    return *exit;
   }
-  if (args->help()) {
-    std::printf("%s%s", kHelp, FormatFlags(kFlags).c_str());
-    return kExitOk;
-  }
-  const std::vector<std::string>& pos = args->positional();
+  const std::vector<std::string>& pos = args.positional();
   if (pos.empty() || pos.front() != "decode") {
     std::fprintf(
         stderr, "fdmctl link: %s (see fdmctl link --help)\n",
@@ -108,7 +104,7 @@ int RunLink(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "fdmctl link decode: give exactly one FILE\n");
     return kExitUsage;
   }
-  return Decode(pos[1], args->Has("json"), args->Has("raw"));
+  return Decode(pos[1], args.Has("json"), args.Has("raw"));
 }
 
 }  // namespace fdm::cli

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,23 +100,18 @@ int FindSerial(const std::string& serial, bool json) {
 }  // namespace
 
 int RunMachines(const std::vector<std::string>& argv) {
-  Result<Args> args = Args::Parse(argv, kFlags);
-  if (!args) {
-    std::fprintf(stderr, "fdmctl machines: %s\n", args.error().message().c_str());
-    return kExitUsage;
+  Args args;
+  if (std::optional<int> exit = ParseOrExit("fdmctl machines", argv, kFlags, kHelp, args)) {
+    return *exit;
   }
-  if (args->help()) {
-    std::printf("%s%s", kHelp, FormatFlags(kFlags).c_str());
-    return kExitOk;
-  }
-  if (!args->positional().empty()) {
+  if (!args.positional().empty()) {
     std::fprintf(stderr, "fdmctl machines: unexpected argument '%s'\n",
-                 args->positional().front().c_str());
+                 args.positional().front().c_str());
     return kExitUsage;
   }
-  const bool json = args->Has("json");
-  if (auto serial = args->Get("serial")) return FindSerial(*serial, json);
-  if (!args->Has("scan")) {
+  const bool json = args.Has("json");
+  if (auto serial = args.Get("serial")) return FindSerial(*serial, json);
+  if (!args.Has("scan")) {
     std::fprintf(stderr, "fdmctl machines: say --scan or --serial SERIAL (see --help)\n");
     return kExitUsage;
   }

@@ -118,6 +118,22 @@ TEST(Args, HelpIsGeneratedFromTheTable) {
   EXPECT_NE(help.find("  -h, --help            show this help\n"), std::string::npos) << help;
 }
 
+TEST(Args, ParseOrExitPrintsMisuseAndHelpAndElseFillsTheArgs) {
+  Args args;
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(ParseOrExit("fdmctl test", {"--bogus"}, kFlags, "Help.\n", args), kExitUsage);
+  const std::string error = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(error.rfind("fdmctl test: ", 0), 0u) << error;
+  EXPECT_NE(error.find("--bogus"), std::string::npos) << error;
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(ParseOrExit("fdmctl test", {"--help"}, kFlags, "Help.\n", args), kExitOk);
+  EXPECT_EQ(::testing::internal::GetCapturedStdout(), "Help.\n" + FormatFlags(kFlags));
+  EXPECT_EQ(ParseOrExit("fdmctl test", {"--out", "a.stl", "x"}, kFlags, "Help.\n", args),
+            std::nullopt);
+  EXPECT_EQ(args.Get("out"), "a.stl");
+  EXPECT_EQ(args.positional(), (std::vector<std::string>{"x"}));
+}
+
 TEST(Args, ExitCodesFollowTheMeaningOfTheStatus) {
   EXPECT_EQ(ExitCodeFor(Status::Ok()), 0);
   EXPECT_EQ(ExitCodeFor(Status::InvalidArgument("--size")), 64);
