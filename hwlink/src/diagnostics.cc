@@ -39,11 +39,12 @@ std::vector<FrameRecord> FrameLog::Snapshot() const {
   return out;
 }
 
-void Diagnostics::OnSent(TimePoint now, FrameType type, uint16_t seq, size_t payload_size,
-                         size_t wire_size) {
+void Diagnostics::SendFrame(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
+                            std::span<const uint8_t> payload) {
+  const size_t wire_size = AppendFrame(out, type, seq, payload);
   stats.frames_tx += 1;
   stats.bytes_tx += wire_size;
-  sent.Add({now, type, seq, static_cast<uint16_t>(payload_size)});
+  sent.Add({now, type, seq, static_cast<uint16_t>(payload.size())});
 }
 
 void Diagnostics::OnReceived(TimePoint now, FrameType type, uint16_t seq, size_t payload_size) {
@@ -51,8 +52,9 @@ void Diagnostics::OnReceived(TimePoint now, FrameType type, uint16_t seq, size_t
   received.Add({now, type, seq, static_cast<uint16_t>(payload_size)});
 }
 
-std::string Diagnostics::Dump(TimePoint now, const std::string& title) const {
-  const LinkStats& s = stats;
+std::string Diagnostics::Dump(TimePoint now, const DecoderCounters& decoder,
+                              const std::string& title) const {
+  const LinkStats s = WithDecoderCounters(stats, decoder);
   std::string out = title + "\n";
   Line(out, "bytes sent", s.bytes_tx);
   Line(out, "bytes received", s.bytes_rx);

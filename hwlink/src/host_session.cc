@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <utility>
 
 namespace fdm::hwlink {
 namespace {
@@ -501,8 +502,7 @@ void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
 
 void HostSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
                        std::span<const uint8_t> payload) {
-  const size_t wire = AppendFrame(out, type, seq, payload);
-  diag_.OnSent(now, type, seq, payload.size(), wire);
+  diag_.SendFrame(now, out, type, seq, payload);
 }
 
 void HostSession::Emit(HostEvent::Kind kind, std::string message) {
@@ -511,9 +511,7 @@ void HostSession::Emit(HostEvent::Kind kind, std::string message) {
 }
 
 std::vector<HostEvent> HostSession::TakeEvents() {
-  std::vector<HostEvent> out;
-  out.swap(events_);
-  return out;
+  return std::exchange(events_, {});
 }
 
 LinkStats HostSession::stats() const {
@@ -521,12 +519,11 @@ LinkStats HostSession::stats() const {
 }
 
 std::string HostSession::DumpDiagnostics(TimePoint now) const {
-  Diagnostics copy = diag_;
-  copy.stats = stats();
-  return copy.Dump(
-      now, fmt::format("host link: {}, executed < {}, acked < {}, sent < {}, "
-                       "submitted < {}",
-                       HostStateName(state_), exec_known_, acked_, sent_next_, next_index_));
+  return diag_.Dump(
+      now, decoder_.counters(),
+      fmt::format("host link: {}, executed < {}, acked < {}, sent < {}, "
+                  "submitted < {}",
+                  HostStateName(state_), exec_known_, acked_, sent_next_, next_index_));
 }
 
 Status HostSession::CheckInvariants() const {

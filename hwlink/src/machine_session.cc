@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <utility>
 
 namespace fdm::hwlink {
 namespace {
@@ -311,14 +312,11 @@ void MachineSession::AppendCredit(TimePoint now, std::vector<uint8_t>& out, Fram
 
 void MachineSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
                           std::span<const uint8_t> payload) {
-  const size_t wire = AppendFrame(out, type, seq, payload);
-  diag_.OnSent(now, type, seq, payload.size(), wire);
+  diag_.SendFrame(now, out, type, seq, payload);
 }
 
 std::vector<MachineEvent> MachineSession::TakeEvents() {
-  std::vector<MachineEvent> out;
-  out.swap(events_);
-  return out;
+  return std::exchange(events_, {});
 }
 
 LinkStats MachineSession::stats() const {
@@ -326,10 +324,9 @@ LinkStats MachineSession::stats() const {
 }
 
 std::string MachineSession::DumpDiagnostics(TimePoint now) const {
-  Diagnostics copy = diag_;
-  copy.stats = stats();
-  return copy.Dump(now, fmt::format("machine link: {}, executed < {}, received < {}",
-                                    MachineStateName(state()), exec_next_, recv_next_));
+  return diag_.Dump(now, decoder_.counters(),
+                    fmt::format("machine link: {}, executed < {}, received < {}",
+                                MachineStateName(state()), exec_next_, recv_next_));
 }
 
 Status MachineSession::CheckInvariants() const {

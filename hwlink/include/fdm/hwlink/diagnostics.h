@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -61,11 +62,14 @@ class FrameLog {
 // Counters plus both frame logs.
 class Diagnostics {
  public:
-  void OnSent(TimePoint now, FrameType type, uint16_t seq, size_t payload_size, size_t wire_size);
+  // Appends the frame to `out` (AppendFrame) and counts and logs it as sent.
+  void SendFrame(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
+                 std::span<const uint8_t> payload);
   void OnReceived(TimePoint now, FrameType type, uint16_t seq, size_t payload_size);
 
-  // Counters and the logged frames as text; frame times are shown relative to `now`.
-  std::string Dump(TimePoint now, const std::string& title) const;
+  // Counters, with the receive-side ones of `decoder` filled in (WithDecoderCounters), and the
+  // logged frames as text; frame times are shown relative to `now`.
+  std::string Dump(TimePoint now, const DecoderCounters& decoder, const std::string& title) const;
 
   LinkStats stats;
   FrameLog sent, received;
