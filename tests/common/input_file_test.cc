@@ -12,19 +12,17 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/fails_with.h"
 #include "temp_dir.h"
 
 namespace fdm {
 namespace {
 
+using test_support::FailsWith;
 using testing::TempDir;
 
 void WriteFile(const std::string& path, const std::string& contents) {
   std::ofstream(path, std::ios::binary) << contents;
-}
-
-bool Mentions(const Status& s, const std::string& text) {
-  return s.message().find(text) != std::string::npos;
 }
 
 // A FIFO with a thread writing into it: `total` bytes, or without end until the reader goes.
@@ -87,8 +85,7 @@ TEST(InputFile, StopsAnEndlessPipeAtTheLimit) {
   WrittenFifo fifo(dir.File("fifo"), kEndless);
   Result<InputFile> f = InputFile::Read(dir.File("fifo"), 1 << 20);
   ASSERT_FALSE(f);
-  EXPECT_EQ(f.error().code(), StatusCode::kOutOfRange);
-  EXPECT_TRUE(Mentions(f.error(), "larger than the limit of 1 MiB")) << f.error().message();
+  EXPECT_TRUE(FailsWith(f.error(), StatusCode::kOutOfRange, "larger than the limit of 1 MiB"));
   EXPECT_EQ(f.error().message().rfind(dir.File("fifo"), 0), 0u) << f.error().message();
 }
 
@@ -110,9 +107,8 @@ TEST(InputFile, AFileStatingSizeZeroIsReadAsAStream) {
 TEST(InputFile, StopsDevZeroAtTheLimit) {
   Result<InputFile> f = InputFile::Read("/dev/zero", 3 << 20);
   ASSERT_FALSE(f);
-  EXPECT_EQ(f.error().code(), StatusCode::kOutOfRange);
-  EXPECT_TRUE(Mentions(f.error(), "/dev/zero: input is larger than the limit of 3 MiB"))
-      << f.error().message();
+  EXPECT_TRUE(FailsWith(f.error(), StatusCode::kOutOfRange,
+                        "/dev/zero: input is larger than the limit of 3 MiB"));
 }
 
 TEST(InputFile, RefusesARegularFileOverTheLimitBeforeReadingIt) {
@@ -120,8 +116,7 @@ TEST(InputFile, RefusesARegularFileOverTheLimitBeforeReadingIt) {
   WriteFile(dir.File("big"), std::string(1001, 'a'));
   Result<InputFile> f = InputFile::Read(dir.File("big"), 1000);
   ASSERT_FALSE(f);
-  EXPECT_EQ(f.error().code(), StatusCode::kOutOfRange);
-  EXPECT_TRUE(Mentions(f.error(), "limit of 1000 bytes")) << f.error().message();
+  EXPECT_TRUE(FailsWith(f.error(), StatusCode::kOutOfRange, "limit of 1000 bytes"));
   EXPECT_TRUE(InputFile::Read(dir.File("big"), 1001));
 }
 
@@ -129,17 +124,15 @@ TEST(InputFile, ADirectoryIsNotFound) {
   TempDir dir;
   Result<InputFile> f = InputFile::Read(dir.path().string(), 1000);
   ASSERT_FALSE(f);
-  EXPECT_EQ(f.error().code(), StatusCode::kNotFound);
-  EXPECT_TRUE(Mentions(f.error(), "is a directory")) << f.error().message();
+  EXPECT_TRUE(FailsWith(f.error(), StatusCode::kNotFound, "is a directory"));
 }
 
 TEST(InputFile, AMissingFileIsNotFound) {
   TempDir dir;
   Result<InputFile> f = InputFile::Read(dir.File("none.stl"), 1000);
   ASSERT_FALSE(f);
-  EXPECT_EQ(f.error().code(), StatusCode::kNotFound);
-  EXPECT_TRUE(Mentions(f.error(), dir.File("none.stl") + ": cannot open: No such file"))
-      << f.error().message();
+  EXPECT_TRUE(FailsWith(f.error(), StatusCode::kNotFound,
+                        dir.File("none.stl") + ": cannot open: No such file"));
 }
 
 // Another thread moves the file's modification time on and on while it is read: every read
@@ -165,8 +158,7 @@ TEST(InputFile, AFileThatChangesWhileReadIsRefused) {
       EXPECT_EQ(f->bytes(), contents);
       continue;
     }
-    EXPECT_EQ(f.error().code(), StatusCode::kDataError) << f.error().message();
-    EXPECT_TRUE(Mentions(f.error(), "changed while it was being read")) << f.error().message();
+    EXPECT_TRUE(FailsWith(f.error(), StatusCode::kDataError, "changed while it was being read"));
     ++refused;
   }
   stop = true;
@@ -202,8 +194,7 @@ TEST(InputStream, StopsAnEndlessPipeAtTheLimit) {
   ASSERT_TRUE(in) << in.error().message();
   Result<uint64_t> total = DrainStream(*in);
   ASSERT_FALSE(total);
-  EXPECT_EQ(total.error().code(), StatusCode::kOutOfRange);
-  EXPECT_TRUE(Mentions(total.error(), "limit of 1 MiB")) << total.error().message();
+  EXPECT_TRUE(FailsWith(total.error(), StatusCode::kOutOfRange, "limit of 1 MiB"));
 }
 
 TEST(InputStream, StopsDevZeroAtTheLimit) {
@@ -211,9 +202,8 @@ TEST(InputStream, StopsDevZeroAtTheLimit) {
   ASSERT_TRUE(in) << in.error().message();
   Result<uint64_t> total = DrainStream(*in);
   ASSERT_FALSE(total);
-  EXPECT_EQ(total.error().code(), StatusCode::kOutOfRange);
-  EXPECT_TRUE(Mentions(total.error(), "/dev/zero: input is larger than the limit of 2 MiB"))
-      << total.error().message();
+  EXPECT_TRUE(FailsWith(total.error(), StatusCode::kOutOfRange,
+                        "/dev/zero: input is larger than the limit of 2 MiB"));
 }
 
 TEST(InputStream, RefusesARegularFileOverTheLimitAtOpen) {
@@ -235,8 +225,7 @@ TEST(InputStream, AFileTruncatedWhileReadIsRefused) {
   ASSERT_EQ(::truncate(path.c_str(), 5000), 0);
   Result<uint64_t> rest = DrainStream(*in);
   ASSERT_FALSE(rest);
-  EXPECT_EQ(rest.error().code(), StatusCode::kDataError);
-  EXPECT_TRUE(Mentions(rest.error(), "changed while it was being read")) << rest.error().message();
+  EXPECT_TRUE(FailsWith(rest.error(), StatusCode::kDataError, "changed while it was being read"));
 }
 
 TEST(InputStream, AFileThatGrowsWhileReadIsRefused) {

@@ -7,12 +7,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/fails_with.h"
 #include "fdm/mesh/mesh_generators.h"
 #include "fdm/mesh/stl_writer.h"
 #include "test_util.h"
 
 namespace fdm::mesh {
 namespace {
+
+using fdm::test_support::FailsWith;
 
 constexpr const char* kTetra =
     "solid tetra\n"
@@ -249,16 +252,12 @@ TEST(StlReader, CapsRepeatedWarningsButCountsThemAll) {
 
 TEST(StlReader, MissingFileIsNotFound) {
   Result<StlFile> r = ReadStlFile("/nonexistent/part.stl");
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code(), StatusCode::kNotFound);
-  EXPECT_CONTAINS(r.error().message(), "/nonexistent/part.stl");
+  EXPECT_TRUE(FailsWith(r, StatusCode::kNotFound, "/nonexistent/part.stl"));
 }
 
 TEST(StlReader, ADirectoryIsNotFound) {
   Result<StlFile> r = ReadStlFile("/");
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code(), StatusCode::kNotFound);
-  EXPECT_CONTAINS(r.error().message(), "/: is a directory");
+  EXPECT_TRUE(FailsWith(r, StatusCode::kNotFound, "/: is a directory"));
 }
 
 TEST(StlReader, ReadsFilesFromDisk) {
@@ -272,9 +271,8 @@ TEST(StlReader, ReadsFilesFromDisk) {
 
 TEST(StlReader, AnEndlessDeviceIsRefusedAfterItsHeader) {
   Result<StlFile> r = ReadStlFile("/dev/zero");
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
-  EXPECT_CONTAINS(r.error().message(), "/dev/zero: binary STL header declares 0 facets");
+  EXPECT_TRUE(
+      FailsWith(r, StatusCode::kDataError, "/dev/zero: binary STL header declares 0 facets"));
 }
 
 TEST(StlReader, AsciiAfterAByteOrderMarkIsAscii) {
@@ -338,18 +336,15 @@ TEST_F(StlFileOnDisk, NonFiniteCoordinateFarIntoALargeFileNamesItsFacet) {
   float inf = INFINITY;
   std::memcpy(bytes.data() + 84 + 50 * 45'000 + 24, &inf, 4);
   Result<StlFile> r = ReadStlFile(Write(bytes));
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
-  EXPECT_CONTAINS(r.error().message(), "facet 45001 (byte 2250084)");
+  EXPECT_TRUE(FailsWith(r, StatusCode::kDataError, "facet 45001 (byte 2250084)"));
 }
 
 TEST_F(StlFileOnDisk, LargeFileWhoseCountDisagreesWithItsSize) {
   std::string bytes = StlBytes(MakeSphere({0, 0, 0}, 8, 60'000));
   bytes += "trailing";
   Result<StlFile> r = ReadStlFile(Write(bytes));
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code(), StatusCode::kDataError);
-  EXPECT_CONTAINS(r.error().message(), "but the file has " + std::to_string(bytes.size()));
+  EXPECT_TRUE(
+      FailsWith(r, StatusCode::kDataError, "but the file has " + std::to_string(bytes.size())));
 }
 
 }  // namespace
