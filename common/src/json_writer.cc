@@ -79,37 +79,26 @@ JsonWriter& JsonWriter::Key(std::string_view key) {
   return *this;
 }
 
-JsonWriter& JsonWriter::BeginObject() {
+JsonWriter& JsonWriter::Open(bool is_object) {
   BeforeValue();
-  out_ += '{';
-  stack_.push_back({true});
+  out_ += is_object ? '{' : '[';
+  stack_.push_back({is_object});
   return *this;
 }
 
-JsonWriter& JsonWriter::EndObject() {
-  assert(!stack_.empty() && stack_.back().is_object && !key_pending_);
+JsonWriter& JsonWriter::Close(bool is_object) {
+  assert(!stack_.empty() && stack_.back().is_object == is_object && !key_pending_);
   bool empty = stack_.back().empty;
   stack_.pop_back();
   if (!empty) NewLine();
-  out_ += '}';
+  out_ += is_object ? '}' : ']';
   return *this;
 }
 
-JsonWriter& JsonWriter::BeginArray() {
-  BeforeValue();
-  out_ += '[';
-  stack_.push_back({false});
-  return *this;
-}
-
-JsonWriter& JsonWriter::EndArray() {
-  assert(!stack_.empty() && !stack_.back().is_object);
-  bool empty = stack_.back().empty;
-  stack_.pop_back();
-  if (!empty) NewLine();
-  out_ += ']';
-  return *this;
-}
+JsonWriter& JsonWriter::BeginObject() { return Open(true); }
+JsonWriter& JsonWriter::EndObject() { return Close(true); }
+JsonWriter& JsonWriter::BeginArray() { return Open(false); }
+JsonWriter& JsonWriter::EndArray() { return Close(false); }
 
 JsonWriter& JsonWriter::String(std::string_view value) {
   BeforeValue();

@@ -42,6 +42,9 @@ class JsonWriter {
   const std::string& str() const { return out_; }
 
  private:
+  // Begins or ends an object (true) or an array (false).
+  JsonWriter& Open(bool is_object);
+  JsonWriter& Close(bool is_object);
   void BeforeValue();
   void NewLine();
 
