@@ -1,9 +1,7 @@
 #include "output_folder.h"
 
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -15,21 +13,9 @@ namespace fdm::cli {
 namespace {
 
 namespace fs = std::filesystem;
+using fdm::testing::Contents;
+using fdm::testing::Names;
 using fdm::testing::TempDir;
-
-std::vector<std::string> Names(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-std::string Contents(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // One run: writes `files` (name -> contents) into an output folder at `dest` and commits.
 Status WriteRun(const std::string& dest,
@@ -98,10 +84,15 @@ TEST(OutputFolder, AFolderThatNoRunWroteIsRefusedAndKept) {
   EXPECT_EQ(Names(dir.path()), std::vector<std::string>{"home"});
 }
 
+// Puts a file part.stl ("solid") into `dir`, then begins an output folder at `dest` in `dir`.
+Result<OutputFolder> BeginNextToPartStl(const TempDir& dir, const std::string& dest) {
+  std::ofstream(dir.path() / "part.stl") << "solid";
+  return OutputFolder::Begin(dir.File(dest));
+}
+
 TEST(OutputFolder, AFileIsRefused) {
   TempDir dir;
-  std::ofstream(dir.path() / "part.stl") << "solid";
-  Result<OutputFolder> out = OutputFolder::Begin(dir.File("part.stl"));
+  Result<OutputFolder> out = BeginNextToPartStl(dir, "part.stl");
   ASSERT_FALSE(out);
   EXPECT_EQ(out.error().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(Contents(dir.path() / "part.stl"), "solid");
@@ -109,8 +100,7 @@ TEST(OutputFolder, AFileIsRefused) {
 
 TEST(OutputFolder, AFolderBelowAFileIsAnIoError) {
   TempDir dir;
-  std::ofstream(dir.path() / "part.stl") << "solid";
-  Result<OutputFolder> out = OutputFolder::Begin(dir.File("part.stl/out"));
+  Result<OutputFolder> out = BeginNextToPartStl(dir, "part.stl/out");
   ASSERT_FALSE(out);
   EXPECT_EQ(out.error().code(), StatusCode::kIoError);
 }

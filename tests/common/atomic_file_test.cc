@@ -5,7 +5,6 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -16,22 +15,14 @@
 namespace fdm {
 namespace {
 
+using testing::Contents;
+using testing::Names;
 using testing::TempDir;
 
-std::string Contents(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Names(const std::filesystem::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    names.push_back(e.path().filename().string());
-  }
-  std::sort(names.begin(), names.end());
-  return names;
+// `dir` holds a.txt alone, and a.txt holds `contents`.
+void ExpectOnlyATxt(const TempDir& dir, const std::string& contents) {
+  EXPECT_EQ(Contents(dir.File("a.txt")), contents);
+  EXPECT_EQ(Names(dir.path()), std::vector<std::string>{"a.txt"});
 }
 
 // Lowers the largest file this process may write (RLIMIT_FSIZE) for its lifetime, so writes
@@ -58,16 +49,14 @@ class FileSizeLimit {
 TEST(AtomicFile, WritesANewFile) {
   TempDir dir;
   ASSERT_TRUE(WriteFileAtomically(dir.File("a.txt"), "first").ok());
-  EXPECT_EQ(Contents(dir.File("a.txt")), "first");
-  EXPECT_EQ(Names(dir.path()), std::vector<std::string>{"a.txt"});
+  ExpectOnlyATxt(dir, "first");
 }
 
 TEST(AtomicFile, ReplacesAnExistingFile) {
   TempDir dir;
   ASSERT_TRUE(WriteFileAtomically(dir.File("a.txt"), "a much longer first version").ok());
   ASSERT_TRUE(WriteFileAtomically(dir.File("a.txt"), "second").ok());
-  EXPECT_EQ(Contents(dir.File("a.txt")), "second");
-  EXPECT_EQ(Names(dir.path()), std::vector<std::string>{"a.txt"});
+  ExpectOnlyATxt(dir, "second");
 }
 
 TEST(AtomicFile, AFailedWriteLeavesTheOldFileAndNoTemporary) {
@@ -82,8 +71,7 @@ TEST(AtomicFile, AFailedWriteLeavesTheOldFileAndNoTemporary) {
   EXPECT_EQ(st.code(), StatusCode::kIoError);
   EXPECT_NE(st.message().find("write failed"), std::string::npos) << st.message();
   EXPECT_NE(st.message().find(dir.File("a.txt")), std::string::npos) << st.message();
-  EXPECT_EQ(Contents(dir.File("a.txt")), "old");
-  EXPECT_EQ(Names(dir.path()), std::vector<std::string>{"a.txt"});
+  ExpectOnlyATxt(dir, "old");
 }
 
 TEST(AtomicFile, AFailedRenameLeavesNoTemporary) {
