@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <functional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "fdm/hwlink/host_session.h"
@@ -199,6 +200,22 @@ class Link {
   }
 };
 
+// A filter that drops each frame of `type` for which `drop()` is true and passes all others.
+Link::Filter Dropping(FrameType type, std::function<bool()> drop) {
+  return [type, drop = std::move(drop)](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == type && drop()) return {};
+    return {f};
+  };
+}
+
+// A filter that passes nothing while `cut` is true (the cable pulled) and everything otherwise.
+Link::Filter CutWhile(const bool& cut) {
+  return [&cut](Frame f) -> std::vector<Frame> {
+    if (cut) return {};
+    return {f};
+  };
+}
+
 size_t Count(const std::vector<Frame>& frames, FrameType type) {
   return static_cast<size_t>(std::count_if(frames.begin(), frames.end(),
                                            [type](const Frame& f) { return TypeOf(f) == type; }));
@@ -235,10 +252,7 @@ TEST(Session, LostFrameIsNakedAndResent) {
   Link link(hc, TestMachineConfig(200));
   link.Connect();
   int data_frames = 0;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kData && ++data_frames == 2) return {};  // lost
-    return {f};
-  };
+  link.to_machine = Dropping(FrameType::kData, [&] { return ++data_frames == 2; });  // lost
   std::vector<Command> program = Program(40);
   link.StreamAndExpectExecuted(program);
   EXPECT_GE(link.machine.stats().naks_tx, 1u);
@@ -249,13 +263,7 @@ TEST(Session, LostLastFrameIsResentOnTimeout) {
   Link link;
   link.Connect();
   bool dropped = false;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kData && !dropped) {
-      dropped = true;
-      return {};
-    }
-    return {f};
-  };
+  link.to_machine = Dropping(FrameType::kData, [&] { return !std::exchange(dropped, true); });
   std::vector<Command> program = {Home{}};
   link.Submit(program);
   link.Pump();
@@ -321,13 +329,11 @@ TEST(Session, LostAcksAreRecoveredWithoutDuplicates) {
   Link link;
   link.Connect();
   int acks = 0, dropped = 0;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kAck && ++acks % 2 == 1) {  // every other ACK lost
-      ++dropped;
-      return {};
-    }
-    return {f};
-  };
+  link.to_host = Dropping(FrameType::kAck, [&] {
+    const bool lost = ++acks % 2 == 1;  // every other ACK lost
+    dropped += lost;
+    return lost;
+  });
   std::vector<Command> program = Program(300);
   link.StreamAndExpectExecuted(program);
   // The losses happened, and the host still learned that everything was executed.
@@ -361,10 +367,7 @@ TEST(Session, WindowFullStopsSending) {
   Link link(hc, TestMachineConfig(200));
   link.Connect();
   bool cut = true;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (cut) return {};
-    return {f};
-  };
+  link.to_host = CutWhile(cut);
   std::vector<Command> program = Program(100);
   link.Submit(program);
   link.Pump();
@@ -398,10 +401,7 @@ TEST(Session, HeartbeatTimeoutLosesTheLinkAndHandshakesAgain) {
   link.Connect();
   link.host.TakeEvents();
   bool cut = true;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (cut) return {};
-    return {f};
-  };
+  link.to_host = CutWhile(cut);
   const size_t pings_before = Count(link.frames_to_machine, FrameType::kPing);
   link.Run(900ms, 10ms);
   EXPECT_EQ(link.host.state(), HostState::kConnected);
@@ -436,10 +436,8 @@ TEST(Session, SequenceNumbersWrapAt16Bits) {
     EXPECT_EQ(link.machine.exec_next(), start);  // the idle machine adopted the host's base
     std::vector<Command> program = Program(300);
     int n = 0;
-    link.to_machine = [&](Frame f) -> std::vector<Frame> {
-      if (TypeOf(f) == FrameType::kData && ++n % 7 == 3) return {};  // losses across the wrap
-      return {f};
-    };
+    link.to_machine =
+        Dropping(FrameType::kData, [&] { return ++n % 7 == 3; });  // losses across the wrap
     link.StreamAndExpectExecuted(program, start);
     EXPECT_EQ(link.host.exec_next(), start + 300);
   }
@@ -494,10 +492,7 @@ TEST(Session, ResumeAfterReconnectStartsAtTheMachinesIndex) {
     link.machine.PopExecuted(link.now);
   }
   bool cut = true;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (cut) return {};
-    return {f};
-  };
+  link.to_machine = CutWhile(cut);
   link.to_host = link.to_machine;
   link.Pump();
   link.host.TakeEvents();
@@ -726,10 +721,7 @@ TEST(Session, UrgentAckLostAtAnUnplugIsNotCarriedOutAgain) {
   link.machine.RaiseFault(FaultCode::kAxisLimit, "x limit", link.now);
   link.Pump();
   bool drop_acks = true;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (drop_acks && TypeOf(f) == FrameType::kUrgentAck) return {};
-    return {f};
-  };
+  link.to_host = Dropping(FrameType::kUrgentAck, [&] { return drop_acks; });
   ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
   link.Pump();
   ASSERT_NE(link.machine.state(), MachineState::kFault);  // done; its URGENT_ACK lost
@@ -774,10 +766,7 @@ TEST(Session, LostUrgentAckIsRetriedButTheOperationRunsOnce) {
   Link link;
   link.Connect();
   int dropped = 0;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kUrgentAck && dropped++ < 2) return {};
-    return {f};
-  };
+  link.to_host = Dropping(FrameType::kUrgentAck, [&] { return dropped++ < 2; });
   ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kPause).ok());
   link.Run(500ms);
   EXPECT_EQ(link.HostEvents(HostEvent::Kind::kUrgentDone).size(), 1u);
@@ -878,10 +867,7 @@ TEST(Session, LossesShrinkFramesAndCleanAcksGrowThemBack) {
   link.Connect();
   EXPECT_EQ(link.host.payload_limit(), kMaxPayload);
   int n = 0;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kData && ++n <= 2) return {};
-    return {f};
-  };
+  link.to_machine = Dropping(FrameType::kData, [&] { return ++n <= 2; });
   link.Submit(Program(20));
   link.Tick(1ms);
   link.Run(200ms);
