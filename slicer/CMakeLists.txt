@@ -29,3 +29,15 @@ add_library(fdm_slicer
   src/slicer/plan_writers.cc)
 target_include_directories(fdm_slicer PUBLIC include)
 target_link_libraries(fdm_slicer PUBLIC fdm_mesh PRIVATE PkgConfig::POLYCLIPPING fdm_warnings)
+
+# fdm_roads: a layer's contours into roads (perimeters, contour or raster fill, gap fill) with
+# the flow of each road from the FlowModel; travel ordering; the checks the tests apply.
+add_library(fdm_roads
+  src/roads/clipper_paths.cc
+  src/roads/road.cc
+  src/roads/road_options.cc
+  src/roads/layer_roads.cc
+  src/roads/road_order.cc
+  src/roads/road_checks.cc)
+target_include_directories(fdm_roads PUBLIC include)
+target_link_libraries(fdm_roads PUBLIC fdm_slicer PRIVATE PkgConfig::POLYCLIPPING fdm_warnings)
