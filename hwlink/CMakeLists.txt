@@ -15,6 +15,9 @@ add_library(fdm_hwlink_protocol
   src/virtual_wire.cc)
 target_include_directories(fdm_hwlink_protocol PUBLIC include)
 target_link_libraries(fdm_hwlink_protocol PUBLIC fdm_common PRIVATE fdm_warnings)
+# The machine program file (header, layer index, commands, CRC-32): whole files, read and written
+# through fdm_common, no serial I/O.
+target_sources(fdm_hwlink_protocol PRIVATE src/program_file.cc)
 
 # In fuzz builds only the protocol library is needed.
 if(FDM_FUZZ)

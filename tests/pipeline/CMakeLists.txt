@@ -1,0 +1,6 @@
+# The machine program file (hwlink), and the pipeline: roads to program commands, build-time
+# estimate, G-code, the job with progress and cancellation, and the demo builds.
+add_executable(program_file_test program_file_test.cc)
+target_link_libraries(program_file_test PRIVATE fdm_hwlink_protocol fdm_warnings GTest::gtest_main)
+target_compile_definitions(program_file_test PRIVATE FDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(program_file_test TEST_PREFIX "pipeline.")
