@@ -1,3 +1,5 @@
+add_subdirectory(pipeline)  # fdm_pipeline: the job pipeline, for fdmctl and fdmd
+
 # fdmctl: the command-line client (offline part tools now; the daemon's client later).
 add_executable(fdmctl
   fdmctl/main.cc

@@ -4,3 +4,12 @@ add_executable(program_file_test program_file_test.cc)
 target_link_libraries(program_file_test PRIVATE fdm_hwlink_protocol fdm_warnings GTest::gtest_main)
 target_compile_definitions(program_file_test PRIVATE FDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(program_file_test TEST_PREFIX "pipeline.")
+
+if(NOT TARGET fdm_calibdb)
+  return()  # the pipeline tests take their flow model from the calibration database
+endif()
+add_executable(pipeline_test program_test.cc)
+target_link_libraries(pipeline_test PRIVATE fdm_pipeline fdm_calibdb fdm_warnings
+                      GTest::gtest_main)
+target_compile_definitions(pipeline_test PRIVATE FDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(pipeline_test TEST_PREFIX "pipeline.")
