@@ -7,7 +7,9 @@ add_library(fdm_pipeline
   src/build_profile.cc
   src/time_estimate.cc
   src/program_builder.cc
-  src/gcode_writer.cc)
+  src/gcode_writer.cc
+  src/band_plan.cc
+  src/pipeline.cc)
 target_include_directories(fdm_pipeline PUBLIC include)
 target_link_libraries(fdm_pipeline PUBLIC fdm_roads fdm_slicer fdm_hwlink_protocol
-                      PRIVATE fdm_warnings)
+                      PRIVATE Threads::Threads fdm_warnings)

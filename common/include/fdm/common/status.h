@@ -22,6 +22,7 @@ enum class StatusCode {
   kOutOfRange,          // a value lies outside a valid range (the range is in the message)
   kUnavailable,         // a resource is busy or gone for now; trying again may help
   kInternal,            // a bug: an invariant did not hold
+  kCancelled,           // the caller asked the operation to stop, and it stopped
 };
 
 // Returns a short stable name of the code ("data error").
@@ -46,6 +47,7 @@ class [[nodiscard]] Status {
   static Status OutOfRange(std::string m) { return {StatusCode::kOutOfRange, std::move(m)}; }
   static Status Unavailable(std::string m) { return {StatusCode::kUnavailable, std::move(m)}; }
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+  static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
