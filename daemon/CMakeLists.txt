@@ -18,6 +18,10 @@ else()
   target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)
 endif()
 
+# fdmctl plan: the job pipeline (roads, programs, G-code, estimate).
+target_sources(fdmctl PRIVATE fdmctl/plan_command.cc fdmctl/job_flags.cc)
+target_link_libraries(fdmctl PRIVATE fdm_pipeline)
+
 # fdmctl machines and fdmctl link: USB discovery and recorded-session decoding.
 target_sources(fdmctl PRIVATE fdmctl/machines_command.cc fdmctl/link_command.cc)
 target_link_libraries(fdmctl PRIVATE fdm_hwlink)

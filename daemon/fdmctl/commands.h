@@ -11,6 +11,7 @@ int RunInfo(const std::vector<std::string>& argv);
 int RunGenerate(const std::vector<std::string>& argv);
 int RunCalib(const std::vector<std::string>& argv);
 int RunSlice(const std::vector<std::string>& argv);
+int RunPlan(const std::vector<std::string>& argv);
 int RunMachines(const std::vector<std::string>& argv);
 int RunLink(const std::vector<std::string>& argv);
 

@@ -18,6 +18,7 @@ constexpr const char* kUsage =
     "  generate SHAPE       write a generated test part as STL (sphere, block, torus, ...)\n"
     "  calib COMMAND        the calibration database: runs, measurements, flow curves\n"
     "  slice PART.stl...    slice a build: local, conventional or uniform; SSL, CLI, SVG out\n"
+    "  plan PART.stl...     plan a build: roads, machine programs, G-code, build-time estimate\n"
     "  machines --scan      list the USB serial adapters machines attach through\n"
     "  link decode FILE     decode a recorded machine-link session\n"
     "\n"
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
   if (command == "generate") return fdm::cli::RunGenerate(args);
   if (command == "calib") return fdm::cli::RunCalib(args);
   if (command == "slice") return fdm::cli::RunSlice(args);
+  if (command == "plan") return fdm::cli::RunPlan(args);
   if (command == "machines") return fdm::cli::RunMachines(args);
   if (command == "link") return fdm::cli::RunLink(args);
   std::fprintf(stderr, "fdmctl: unknown command '%s'\n\n%s", command.c_str(), kUsage);

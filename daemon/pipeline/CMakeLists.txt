@@ -9,7 +9,17 @@ add_library(fdm_pipeline
   src/program_builder.cc
   src/gcode_writer.cc
   src/band_plan.cc
-  src/pipeline.cc)
+  src/pipeline.cc
+  src/pictures.cc
+  src/report.cc
+  src/job_output.cc)
 target_include_directories(fdm_pipeline PUBLIC include)
 target_link_libraries(fdm_pipeline PUBLIC fdm_roads fdm_slicer fdm_hwlink_protocol
                       PRIVATE Threads::Threads fdm_warnings)
+
+# Profiles and flow models from the calibration database, when it is built.
+if(TARGET fdm_calibdb)
+  target_sources(fdm_pipeline PRIVATE src/calibdb_profile.cc)
+  target_link_libraries(fdm_pipeline PUBLIC fdm_calibdb)
+  target_compile_definitions(fdm_pipeline PUBLIC FDM_PIPELINE_CALIBDB=1)
+endif()

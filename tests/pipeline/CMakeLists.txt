@@ -13,3 +13,8 @@ target_link_libraries(pipeline_test PRIVATE fdm_pipeline fdm_calibdb fdm_meshgen
                       GTest::gtest_main)
 target_compile_definitions(pipeline_test PRIVATE FDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(pipeline_test TEST_PREFIX "pipeline.")
+
+if(TARGET fdmctl)
+  add_test(NAME fdmctl_plan
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_plan_test.sh $<TARGET_FILE:fdmctl>)
+endif()

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# fdmctl plan as a user runs it: exit codes, messages, the output folder (whole or absent),
+# byte-identical programs across runs, G-code, the calibration database or the built-in defaults.
+# Usage: fdmctl_plan_test.sh FDMCTL
+set -u
+fdmctl=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/../cli/cli_test_lib.sh"
+cd "$tmp"
+
+expect 0 "plan help" -- "$fdmctl" plan --help
+contains "--profile P"
+expect 64 "plan without files" -- "$fdmctl" plan --out o
+expect 0 "generate sphere" -- "$fdmctl" generate sphere --size 0.5in --facets 4000 --out s.stl
+expect 0 "generate block" -- "$fdmctl" generate block --size 0.5in --out b.stl
+expect 64 "plan without --out" -- "$fdmctl" plan s.stl
+contains "--out DIR is required"
+expect 64 "bad method" -- "$fdmctl" plan s.stl --out o --method sideways
+expect 64 "length without unit" -- "$fdmctl" plan s.stl --out o --road-width 0.5
+contains "--road-width"
+expect 64 "perimeters out of range" -- "$fdmctl" plan s.stl --out o --perimeters 0
+expect 66 "missing part" -- "$fdmctl" plan none.stl --out o
+contains "none.stl"
+printf 'solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\nendsolid x\n' > bad.stl
+expect 65 "broken part" -- "$fdmctl" plan bad.stl --out o
+[[ ! -e o ]] && passes=$((passes + 1)) || { echo "FAIL: a failed plan left o/"; failures=$((failures + 1)); }
+expect 66 "unknown profile without a database" -- "$fdmctl" plan s.stl --out o --profile nope
+expect 74 "output folder under a missing folder" -- "$fdmctl" plan s.stl --out missing/o --quiet
+contains "missing/"
+
+expect 0 "plan two parts, all methods, G-code" -- "$fdmctl" plan s.stl b.stl --out o --gcode --quiet
+contains "built-in defaults"
+contains "local saves"
+contains "est. time"
+for m in uniform conventional local; do
+  for f in "$m.fdmprog" "$m.gcode" "$m.side.svg" "$m.steps.csv" "$m.roads/00000.svg"; do
+    [[ -s "o/$f" ]] && passes=$((passes + 1)) || { echo "FAIL: o/$f missing"; failures=$((failures + 1)); }
+  done
+done
+grep -q '^;LAYER:0' o/local.gcode && passes=$((passes + 1)) || { echo "FAIL: no ;LAYER: in G-code"; failures=$((failures + 1)); }
+
+expect 0 "the same plan again, into another folder" -- "$fdmctl" plan s.stl b.stl --out o2 --quiet \
+  --no-layer-svgs
+for m in uniform conventional local; do
+  cmp -s "o/$m.fdmprog" "o2/$m.fdmprog" && passes=$((passes + 1)) ||
+    { echo "FAIL: $m.fdmprog differs between two runs"; failures=$((failures + 1)); }
+done
+# Replacing an existing folder: the old content goes, the new is whole.
+touch o2/stale
+expect 0 "plan into an existing folder" -- "$fdmctl" plan s.stl --out o2 --method local --quiet
+[[ ! -e o2/stale && -s o2/local.fdmprog && ! -e o2/uniform.fdmprog ]] && passes=$((passes + 1)) ||
+  { echo "FAIL: the existing folder was not replaced whole"; ls o2; failures=$((failures + 1)); }
+# A failing plan leaves an existing folder as it was.
+expect 65 "broken part into an existing folder" -- "$fdmctl" plan bad.stl --out o2 --quiet
+[[ -s o2/local.fdmprog ]] && passes=$((passes + 1)) || { echo "FAIL: o2 was damaged"; failures=$((failures + 1)); }
+ls -a | grep -q '\.tmp-' && { echo "FAIL: a temporary folder was left"; ls -a; failures=$((failures + 1)); } || passes=$((passes + 1))
+
+expect 0 "json" -- "$fdmctl" plan s.stl --out o3 --method local --json --quiet
+contains '"estimated_time_s"'
+contains '"built_in_profile": true'
+
+# With a calibration database: the profile and its active fit come from it.
+expect 0 "calib init" -- "$fdmctl" calib init --db cal.sqlite
+expect 0 "plan with the database" -- "$fdmctl" plan s.stl --out o4 --method local --db cal.sqlite --quiet
+contains "fit defaults-p400-t12-270-70-raster-v1"
+[[ "$out" != *"built-in defaults"* ]] && passes=$((passes + 1)) || { echo "FAIL: said built-in with a database"; failures=$((failures + 1)); }
+expect 66 "unknown profile in the database" -- "$fdmctl" plan s.stl --out o5 --db cal.sqlite --profile nope
+contains "nope"
+expect 66 "missing database" -- "$fdmctl" plan s.stl --out o5 --db none.sqlite
+
+echo "fdmctl plan: $passes passed, $failures failed"
+[[ $failures -eq 0 ]]
