@@ -33,7 +33,9 @@ constexpr const char* kHelp =
     "Writes a generated part with exact topology, for trying the slicer and for tests.\n"
     "Shapes: sphere, block, cylinder, cone (45 degrees), torus, hollow-box (a void inside),\n"
     "touching-blocks (two shells sharing a face), y-branch (one stem, two arms), bow-tie (two\n"
-    "blocks sharing an edge), sphere-with-holes (three facets missing).\n"
+    "blocks sharing an edge), sphere-with-holes (three facets missing), and the thesis' demo\n"
+    "parts demo-a (a 2 x 1 x 0.25 in plate with a hemisphere and a boss) and demo-b (the plate\n"
+    "with a square pillar and a 45 degree cone), at their own size (--size does not apply).\n"
     "All shapes stand on z = 0 with their footprint centred on x = y = 0 where sensible.\n"
     "\n";
 
@@ -93,6 +95,8 @@ Result<Mesh> MakeShape(const std::string& shape, double size, uint32_t facets, u
        [&] {
          return mesh::MakeSphereWithHoles({0, 0, r}, r, facets, 3);
        }},
+      {"demo-a", [&] { return mesh::MakeDemoPartA(segs); }},
+      {"demo-b", [&] { return mesh::MakeDemoPartB(segs); }},
   };
   auto it = shapes.find(shape);
   if (it == shapes.end()) {

@@ -289,12 +289,13 @@ int Run(const Args& args) {
   for (const pipeline::MethodResult& m : result->methods) PrintSteps(m, args.Has("steps"));
   if (std::optional<pipeline::MethodComparison> c = pipeline::CompareMethods(*result)) {
     std::printf(
-        "percent of uniform: time uniform %.1f conventional %.1f local %.1f; area-passes "
+        "percent of uniform: fabrication time uniform %.1f conventional %.1f local %.1f; "
+        "area-passes "
         "uniform %.1f conventional %.1f local %.1f\n",
         c->time_pct[0], c->time_pct[1], c->time_pct[2], c->area_pct[0], c->area_pct[1],
         c->area_pct[2]);
     std::printf(
-        "local saves %.1f points of build time and %.1f points of area-passes over "
+        "local saves %.1f points of fabrication time and %.1f points of area-passes over "
         "conventional\n",
         c->time_points, c->area_points);
   }

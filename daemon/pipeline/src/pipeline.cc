@@ -148,6 +148,7 @@ Result<PlanRoads> LayPlanRoads(const slicer::BuildPlan& plan, const slicer::Flow
       for (size_t i : members) {
         const roads::LayerRoads& l = *laid[i];
         g.layers.push_back(tasks[i].ref);
+        g.sliver_area_mm2.push_back(l.sliver_area_mm2);
         layers.push_back(&l);
         out.sliver_area_mm2 += l.sliver_area_mm2;
         out.open_contours_skipped += l.open_contours_skipped;
@@ -244,6 +245,8 @@ Result<JobResult> RunJob(const Job& job, const RunControl& control) {
       rep.travel_mm = t.travel_um * 1e-3;
       rep.volume_mm3 = m.program.volume_mm3;
       rep.time_s = m.program.time.total_s;
+      rep.fabrication_s =
+          m.program.time.total_s - m.program.time.heating_s - m.program.time.homing_s;
       rep.slivers = laid.slivers.size();
       rep.sliver_area_mm2 = laid.sliver_area_mm2;
       rep.open_contours_skipped = laid.open_contours_skipped;

@@ -48,13 +48,13 @@ std::optional<MethodComparison> CompareMethods(const JobResult& result) {
   const MethodResult* m[3] = {Find(result, slicer::SlicingMethod::kUniform),
                               Find(result, slicer::SlicingMethod::kConventional),
                               Find(result, slicer::SlicingMethod::kLocal)};
-  if (!m[0] || !m[1] || !m[2] || !(m[0]->report.time_s > 0) ||
+  if (!m[0] || !m[1] || !m[2] || !(m[0]->report.fabrication_s > 0) ||
       !(m[0]->report.area_passes_mm2 > 0)) {
     return std::nullopt;
   }
   MethodComparison c;
   for (int i = 0; i < 3; ++i) {
-    c.time_pct[i] = 100.0 * m[i]->report.time_s / m[0]->report.time_s;
+    c.time_pct[i] = 100.0 * m[i]->report.fabrication_s / m[0]->report.fabrication_s;
     c.area_pct[i] = 100.0 * m[i]->report.area_passes_mm2 / m[0]->report.area_passes_mm2;
   }
   c.time_points = c.time_pct[1] - c.time_pct[2];
@@ -103,7 +103,8 @@ void WriteReportJson(JsonWriter& json, const JobResult& result) {
     json.Member("z_steps", r.z_steps).Member("layers", r.layers).Member("roads", r.roads);
     json.Member("deposition_mm", r.deposition_mm).Member("travel_mm", r.travel_mm);
     json.Member("naive_travel_mm", r.naive_travel_mm).Member("volume_mm3", r.volume_mm3);
-    json.Member("estimated_time_s", r.time_s).Member("area_passes_mm2", r.area_passes_mm2);
+    json.Member("estimated_time_s", r.time_s).Member("fabrication_time_s", r.fabrication_s);
+    json.Member("area_passes_mm2", r.area_passes_mm2);
     json.Member("slivers", r.slivers).Member("sliver_area_mm2", r.sliver_area_mm2);
     const TimeEstimate& t = m.program.time;
     json.Key("time_s").BeginObject().Member("heating", t.heating_s).Member("homing", t.homing_s);

@@ -112,7 +112,202 @@ void AddQuad(Mesh& mesh, uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
   mesh.facets.push_back({a, c, d});
 }
 
+// The demonstration parts, built in inches and scaled to millimetres at the end.
+//
+// The plate's top is cut into two 1 x 1 in cells with a feature centred in each. A feature's
+// footprint on the top is a closed polyline that passes through its points at 0, 90, 180 and
+// 270 degrees (seen from its centre); each cell corner fans over the quarter of the footprint
+// it faces, joined to the cell's side midpoints, so cells meet along the grid x in {0, 0.5, 1,
+// 1.5, 2}, y in {0, 0.5, 1}. Equal points are merged at the end and triangles that collapse (a
+// footprint that touches a cell side at its midpoint) are dropped.
+class DemoPartBuilder {
+ public:
+  static constexpr double kTop = 0.25;     // the plate's top, in
+  static constexpr double kFeature = 0.5;  // the features' height above the plate, in
+
+  explicit DemoPartBuilder(uint32_t segments) : n_(std::max<uint32_t>(8, (segments + 3) / 4 * 4)) {}
+
+  uint32_t segments() const { return n_; }
+
+  uint32_t Vertex(double x, double y, double z) {
+    mesh_.vertices.push_back({x, y, z});
+    return static_cast<uint32_t>(mesh_.vertices.size() - 1);
+  }
+  void Triangle(uint32_t a, uint32_t b, uint32_t c) { mesh_.facets.push_back({a, b, c}); }
+
+  // The plate without its top: bottom, and four sides whose top edges pass through the grid.
+  void Plate() {
+    const double xs[] = {0, 0.5, 1, 1.5, 2}, ys[] = {0, 0.5, 1};
+    for (int i = 0; i + 1 < 5; ++i) {
+      for (int j = 0; j + 1 < 3; ++j) {  // bottom, facing -z
+        AddQuadAt({xs[i], ys[j], 0}, {xs[i], ys[j + 1], 0}, {xs[i + 1], ys[j + 1], 0},
+                  {xs[i + 1], ys[j], 0});
+      }
+    }
+    for (int i = 0; i + 1 < 5; ++i) {
+      AddQuadAt({xs[i], 0, 0}, {xs[i + 1], 0, 0}, {xs[i + 1], 0, kTop}, {xs[i], 0, kTop});
+      AddQuadAt({xs[i + 1], 1, 0}, {xs[i], 1, 0}, {xs[i], 1, kTop}, {xs[i + 1], 1, kTop});
+    }
+    for (int j = 0; j + 1 < 3; ++j) {
+      AddQuadAt({0, ys[j + 1], 0}, {0, ys[j], 0}, {0, ys[j], kTop}, {0, ys[j + 1], kTop});
+      AddQuadAt({2, ys[j], 0}, {2, ys[j + 1], 0}, {2, ys[j + 1], kTop}, {2, ys[j], kTop});
+    }
+  }
+
+  // The top of the cell centred at (cx, 0.5) around `footprint` (counter-clockwise, footprint[k]
+  // at angle 360 k / n degrees from the cell centre, n a multiple of 4).
+  void CellTop(double cx, const std::vector<Point2>& footprint) {
+    const size_t n = footprint.size(), q = n / 4;
+    const double cy = 0.5;
+    const Point2 corners[] = {
+        {cx + 0.5, cy + 0.5}, {cx - 0.5, cy + 0.5}, {cx - 0.5, cy - 0.5}, {cx + 0.5, cy - 0.5}};
+    const Point2 mids[] = {{cx + 0.5, cy}, {cx, cy + 0.5}, {cx - 0.5, cy}, {cx, cy - 0.5}};
+    for (size_t k = 0; k < 4; ++k) {
+      const uint32_t c = Vertex(corners[k].u, corners[k].v, kTop);
+      auto at = [&](size_t i) {
+        const Point2 p = footprint[i % n];
+        return Vertex(p.u, p.v, kTop);
+      };
+      const Point2 m0 = mids[k], m1 = mids[(k + 1) % 4];
+      // Counter-clockwise seen from above: the corner, then the footprint from its far end.
+      Triangle(c, at(k * q), Vertex(m0.u, m0.v, kTop));
+      for (size_t i = k * q; i < (k + 1) * q; ++i) Triangle(c, at(i + 1), at(i));
+      Triangle(c, Vertex(m1.u, m1.v, kTop), at((k + 1) * q));
+    }
+  }
+
+  // A wall from the footprint at the plate's top to `upper` at height z (same point count).
+  void Wall(const std::vector<Point2>& lower, const std::vector<Point2>& upper, double z) {
+    const size_t n = lower.size();
+    for (size_t i = 0; i < n; ++i) {
+      const size_t j = (i + 1) % n;
+      AddQuadAt({lower[i].u, lower[i].v, kTop}, {lower[j].u, lower[j].v, kTop},
+                {upper[j].u, upper[j].v, z}, {upper[i].u, upper[i].v, z});
+    }
+  }
+
+  // A flat cap at height z over `ring`, fanned from `centre`.
+  void Cap(const std::vector<Point2>& ring, Point2 centre, double z) {
+    const uint32_t c = Vertex(centre.u, centre.v, z);
+    for (size_t i = 0; i < ring.size(); ++i) {
+      const Point2 a = ring[i], b = ring[(i + 1) % ring.size()];
+      Triangle(c, Vertex(a.u, a.v, z), Vertex(b.u, b.v, z));
+    }
+  }
+
+  // Rings of a hemisphere of `radius` over the footprint circle at (cx, 0.5), to its pole.
+  void Hemisphere(double cx, double radius) {
+    const uint32_t rings = n_ / 4;
+    std::vector<Point2> lower = Circle(cx, radius);
+    double z_lower = kTop;
+    for (uint32_t r = 1; r < rings; ++r) {
+      const double a = std::numbers::pi / 2 * r / rings;
+      const std::vector<Point2> upper = Circle(cx, radius * std::cos(a));
+      const double z = kTop + radius * std::sin(a);
+      for (size_t i = 0; i < n_; ++i) {
+        const size_t j = (i + 1) % n_;
+        AddQuadAt({lower[i].u, lower[i].v, z_lower}, {lower[j].u, lower[j].v, z_lower},
+                  {upper[j].u, upper[j].v, z}, {upper[i].u, upper[i].v, z});
+      }
+      lower = upper;
+      z_lower = z;
+    }
+    const uint32_t pole = Vertex(cx, 0.5, kTop + radius);
+    for (size_t i = 0; i < n_; ++i) {
+      const Point2 a = lower[i], b = lower[(i + 1) % n_];
+      Triangle(Vertex(a.u, a.v, z_lower), Vertex(b.u, b.v, z_lower), pole);
+    }
+  }
+
+  // A cone from the footprint circle at (cx, 0.5) to its apex.
+  void Cone(double cx, double radius, double height) {
+    const std::vector<Point2> base = Circle(cx, radius);
+    const uint32_t apex = Vertex(cx, 0.5, kTop + height);
+    for (size_t i = 0; i < n_; ++i) {
+      const Point2 a = base[i], b = base[(i + 1) % n_];
+      Triangle(Vertex(a.u, a.v, kTop), Vertex(b.u, b.v, kTop), apex);
+    }
+  }
+
+  // n points of a circle at (cx, 0.5), the first at angle 0; the axis points are exact.
+  std::vector<Point2> Circle(double cx, double radius) const {
+    std::vector<Point2> p;
+    for (uint32_t i = 0; i < n_; ++i) {
+      double c = std::cos(2 * std::numbers::pi * i / n_),
+             s = std::sin(2 * std::numbers::pi * i / n_);
+      if (i % (n_ / 4) == 0) {
+        const uint32_t k = i / (n_ / 4);
+        c = k == 0 ? 1 : k == 2 ? -1 : 0;
+        s = k == 1 ? 1 : k == 3 ? -1 : 0;
+      }
+      p.push_back({cx + radius * c, 0.5 + radius * s});
+    }
+    return p;
+  }
+
+  // n points of the square of half side `h` at (cx, 0.5): side midpoints on the axes, corners
+  // between, each side divided evenly.
+  std::vector<Point2> Square(double cx, double h) const {
+    std::vector<Point2> p;
+    const uint32_t q = n_ / 4;
+    for (uint32_t k = 0; k < 4; ++k) {
+      // Side k runs from the midpoint at angle 90 k through the corner to the next midpoint.
+      const double ax = k == 0 ? 1 : k == 2 ? -1 : 0, ay = k == 1 ? 1 : k == 3 ? -1 : 0;
+      const double bx = -ay, by = ax;  // a quarter turn on
+      for (uint32_t i = 0; i < q; ++i) {
+        const double t = 2.0 * i / q;  // 0 .. 2: midpoint, corner at 1, next midpoint
+        const double u = t <= 1 ? ax + t * bx : ax + bx - (t - 1) * ax;
+        const double v = t <= 1 ? ay + t * by : ay + by - (t - 1) * ay;
+        p.push_back({cx + h * u, 0.5 + h * v});
+      }
+    }
+    return p;
+  }
+
+  // Scales to millimetres, merges equal points and drops triangles that collapsed.
+  Mesh Finish() && {
+    for (Vec3& v : mesh_.vertices) v = v * 25.4;
+    MergeEqualVertices(mesh_);
+    std::erase_if(mesh_.facets,
+                  [](const Facet& f) { return f[0] == f[1] || f[1] == f[2] || f[0] == f[2]; });
+    return std::move(mesh_);
+  }
+
+ private:
+  void AddQuadAt(Vec3 a, Vec3 b, Vec3 c, Vec3 d) {
+    AddQuad(mesh_, Vertex(a.x, a.y, a.z), Vertex(b.x, b.y, b.z), Vertex(c.x, c.y, c.z),
+            Vertex(d.x, d.y, d.z));
+  }
+
+  uint32_t n_;
+  Mesh mesh_;
+};
+
 }  // namespace
+
+Mesh MakeDemoPartA(uint32_t segments) {
+  DemoPartBuilder b(segments);
+  b.Plate();
+  const auto hemisphere = b.Circle(0.5, 0.5), boss = b.Circle(1.5, 0.25);
+  b.CellTop(0.5, hemisphere);
+  b.CellTop(1.5, boss);
+  b.Hemisphere(0.5, 0.5);
+  b.Wall(boss, boss, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
+  b.Cap(boss, {1.5, 0.5}, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
+  return std::move(b).Finish();
+}
+
+Mesh MakeDemoPartB(uint32_t segments) {
+  DemoPartBuilder b(segments);
+  b.Plate();
+  const auto pillar = b.Square(0.5, 0.25), cone = b.Circle(1.5, 0.5);
+  b.CellTop(0.5, pillar);
+  b.CellTop(1.5, cone);
+  b.Wall(pillar, pillar, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
+  b.Cap(pillar, {0.5, 0.5}, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
+  b.Cone(1.5, 0.5, 0.5);
+  return std::move(b).Finish();
+}
 
 Mesh MakeBlock(Vec3 min, Vec3 max) {
   assert(min.x < max.x && min.y < max.y && min.z < max.z);

@@ -61,6 +61,17 @@ Mesh MakeBowTie(Vec3 min, double size);
 // 3 * holes open edges. Asserts when the sphere has too few facets for that many holes.
 Mesh MakeSphereWithHoles(Vec3 center, double radius, uint32_t approx_facets, uint32_t holes);
 
+// The thesis' demonstration parts (its Table 3.1), in millimetres, each one welded closed shell:
+// a 2 x 1 x 0.25 in plate (x 0..2 in, y 0..1 in, z 0..0.25 in) carrying two features, one
+// centred on each 1 x 1 in half of its top. Part A: a hemisphere of 0.5 in radius (left) and a
+// boss of 0.5 in diameter, 0.5 in tall (right). Part B: a 0.5 in square pillar, 0.5 in tall
+// (left), and a 45 degree cone of 0.5 in radius (right). The features' footprints are cut out of
+// the plate's top, so the surface is one closed 2-manifold; the hemisphere and the cone touch the
+// plate's edges, where their rims share the plate's vertices. Round shapes get `segments` around
+// (rounded up to a multiple of 4, at least 8); the hemisphere segments / 4 rings.
+Mesh MakeDemoPartA(uint32_t segments);
+Mesh MakeDemoPartB(uint32_t segments);
+
 // Moves every vertex by `offset`.
 void Translate(Mesh& mesh, Vec3 offset);
 

@@ -40,7 +40,8 @@ struct MethodReport {
   double travel_mm = 0.0;
   double naive_travel_mm = 0.0;  // the same roads in the order they were made
   double volume_mm3 = 0.0;
-  double time_s = 0.0;
+  double time_s = 0.0;           // the whole program's estimate
+  double fabrication_s = 0.0;    // without warming up and homing, which every method shares
   uint64_t slivers = 0;          // reported one by one
   double sliver_area_mm2 = 0.0;  // all of them, summed over layers
   uint64_t open_contours_skipped = 0;

@@ -18,7 +18,9 @@ namespace fdm::pipeline {
 // The table, with a line of units under the heading.
 std::string ReportTable(const JobResult& result);
 
-// The thesis' comparison; present when the job ran all three methods.
+// The thesis' comparison; present when the job ran all three methods. Time is the fabrication
+// time (MethodReport::fabrication_s: the estimate without warming up and homing, which all
+// methods share).
 struct MethodComparison {
   double time_pct[3] = {};  // uniform, conventional, local, as a percentage of uniform
   double area_pct[3] = {};

@@ -16,6 +16,7 @@ namespace fdm::pipeline {
 struct RoadGroup {
   double thickness_mm = 0.0;
   std::vector<slicer::LayerRef> layers;  // the region layers laid in this group
+  std::vector<double> sliver_area_mm2;   // per layer: what no calibrated road reaches
   roads::OrderedRoads ordered;
 };
 
