@@ -176,6 +176,19 @@ class DemoPartBuilder {
     }
   }
 
+  // The plate, its top cut around the left and right cells' footprints.
+  void PlateAround(const std::vector<Point2>& left, const std::vector<Point2>& right) {
+    Plate();
+    CellTop(0.5, left);
+    CellTop(1.5, right);
+  }
+
+  // A straight feature of the features' height over `footprint`, capped flat.
+  void Prism(const std::vector<Point2>& footprint, Point2 centre) {
+    Wall(footprint, footprint, kTop + kFeature);
+    Cap(footprint, centre, kTop + kFeature);
+  }
+
   // A wall from the footprint at the plate's top to `upper` at height z (same point count).
   void Wall(const std::vector<Point2>& lower, const std::vector<Point2>& upper, double z) {
     const size_t n = lower.size();
@@ -287,24 +300,18 @@ class DemoPartBuilder {
 
 Mesh MakeDemoPartA(uint32_t segments) {
   DemoPartBuilder b(segments);
-  b.Plate();
-  const auto hemisphere = b.Circle(0.5, 0.5), boss = b.Circle(1.5, 0.25);
-  b.CellTop(0.5, hemisphere);
-  b.CellTop(1.5, boss);
+  const auto boss = b.Circle(1.5, 0.25);
+  b.PlateAround(b.Circle(0.5, 0.5), boss);
   b.Hemisphere(0.5, 0.5);
-  b.Wall(boss, boss, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
-  b.Cap(boss, {1.5, 0.5}, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
+  b.Prism(boss, {1.5, 0.5});
   return std::move(b).Finish();
 }
 
 Mesh MakeDemoPartB(uint32_t segments) {
   DemoPartBuilder b(segments);
-  b.Plate();
-  const auto pillar = b.Square(0.5, 0.25), cone = b.Circle(1.5, 0.5);
-  b.CellTop(0.5, pillar);
-  b.CellTop(1.5, cone);
-  b.Wall(pillar, pillar, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
-  b.Cap(pillar, {0.5, 0.5}, DemoPartBuilder::kTop + DemoPartBuilder::kFeature);
+  const auto pillar = b.Square(0.5, 0.25);
+  b.PlateAround(pillar, b.Circle(1.5, 0.5));
+  b.Prism(pillar, {0.5, 0.5});
   b.Cone(1.5, 0.5, 0.5);
   return std::move(b).Finish();
 }
