@@ -13,3 +13,11 @@ if(TARGET fdm_calibdb)
   add_executable(calib_bench calib_bench.cc)
   target_link_libraries(calib_bench PRIVATE fdm_calibdb fdm_warnings benchmark::benchmark)
 endif()
+
+# Roads per layer against the part's size, and the pipeline against PrusaSlicer
+# (plan_vs_prusaslicer.sh, run by hand).
+if(TARGET fdm_calibdb)
+  add_executable(roads_bench roads_bench.cc)
+  target_link_libraries(roads_bench PRIVATE fdm_roads fdm_calibdb fdm_warnings
+                        benchmark::benchmark)
+endif()

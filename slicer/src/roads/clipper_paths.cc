@@ -1,9 +1,12 @@
 #include "clipper_paths.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fdm::roads::internal {
 namespace {
+
+constexpr double kCleanDistanceUm = 1.0;
 
 void CollectIslands(const cl::PolyNode& node, std::vector<cl::Paths>& out) {
   for (const cl::PolyNode* child : node.Childs) {
@@ -44,7 +47,12 @@ cl::Paths ContoursToPaths(std::span<const slicer::Contour> contours, uint32_t* o
     while (path.size() > 1 && path.back() == path.front()) path.pop_back();
     if (path.size() >= 3) paths.push_back(std::move(path));
   }
-  return Union(paths);
+  cl::Paths region = Union(paths);
+  // Points within 1 um of the line through their neighbours add nothing the grid can hold, and
+  // every inward offset pays for each of them (Clipper joins each vertex through a spike).
+  cl::CleanPolygons(region, kCleanDistanceUm);
+  std::erase_if(region, [](const cl::Path& p) { return p.size() < 3; });
+  return region;
 }
 
 std::vector<cl::Paths> Islands(const cl::Paths& polygons) {
@@ -73,6 +81,20 @@ cl::Paths OffsetClean(const cl::Paths& polygons, double delta_um, double arc_tol
 }
 
 cl::Paths Sweep(const Road& road, double radius_um, double arc_tolerance_um, Ends ends) {
+  if (!road.closed && road.points.size() == 2 && ends == Ends::kButt) {
+    // A straight band with square ends is a rectangle (raster roads): no offset needed.
+    const GridPoint a = road.points[0], b = road.points[1];
+    const double dx = static_cast<double>(b.x - a.x), dy = static_cast<double>(b.y - a.y);
+    const double len = std::hypot(dx, dy);
+    if (len > 0.0) {
+      const cl::cInt nx = std::llround(-dy / len * radius_um);
+      const cl::cInt ny = std::llround(dx / len * radius_um);
+      cl::Path rect = {
+          {a.x - nx, a.y - ny}, {b.x - nx, b.y - ny}, {b.x + nx, b.y + ny}, {a.x + nx, a.y + ny}};
+      if (cl::Area(rect) < 0) std::reverse(rect.begin(), rect.end());
+      return {rect};
+    }
+  }
   cl::Path path;
   path.reserve(road.points.size());
   for (GridPoint p : road.points) path.push_back(ToIntPoint(p));

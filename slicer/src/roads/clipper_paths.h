@@ -16,7 +16,8 @@ namespace fdm::roads::internal {
 namespace cl = ClipperLib;
 
 // The closed contours snapped to the grid and joined by the non-zero rule (outer contours
-// counter-clockwise, holes clockwise). Open contours are skipped and counted in `open_skipped`.
+// counter-clockwise, holes clockwise), without the points that lie within 1 um of the line
+// through their neighbours. Open contours are skipped and counted in `open_skipped`.
 cl::Paths ContoursToPaths(std::span<const slicer::Contour> contours, uint32_t* open_skipped);
 
 // The islands of a polygon set: each outer ring with its holes (a ring inside a hole is an island

@@ -210,8 +210,22 @@ struct GapContext {
 // the union of the bands laid so far; `island` bounds every bead.
 void AddGapFill(const GapContext& g, const Paths& island, const Paths& uncovered, Paths& covered,
                 std::vector<Road>& out) {
+  const double r_min = g.min_pitch_um / 2 - 1.0;
   for (const Paths& piece : in::Islands(uncovered)) {
-    if (!Holds(piece, g.min_pitch_um / 2 - 1.0, g.arc_um)) continue;
+    // A piece that cannot hold a disc of the narrowest band (too small a box or area; most are
+    // the cusps at the ends of raster roads) is skipped before the offset that would tell.
+    int64_t x0 = INT64_MAX, x1 = INT64_MIN, y0 = INT64_MAX, y1 = INT64_MIN;
+    for (const IntPoint& q : piece.front()) {
+      x0 = std::min<int64_t>(x0, q.X);
+      x1 = std::max<int64_t>(x1, q.X);
+      y0 = std::min<int64_t>(y0, q.Y);
+      y1 = std::max<int64_t>(y1, q.Y);
+    }
+    if (x1 - x0 < 2 * r_min || y1 - y0 < 2 * r_min ||
+        in::AreaMm2(piece) * kGridPerMm * kGridPerMm < std::numbers::pi * r_min * r_min) {
+      continue;
+    }
+    if (!Holds(piece, r_min, g.arc_um)) continue;
     std::vector<Road> made;
     const double mean_um = StripWidthMm(piece) * kGridPerMm;
     if (mean_um >= 2.0 * g.standard.pitch_um) {
