@@ -18,6 +18,7 @@ namespace in = internal;
 
 constexpr double kGoldenAngle = std::numbers::pi * (3.0 - 2.23606797749979);  // 137.5 degrees
 constexpr int kMaxLoopsPerIsland = 100000;
+constexpr double kBandArcUm = 5.0;  // arcs of the bands that find gaps
 
 // What one road width means at the layer's thickness.
 struct Bead {
@@ -358,9 +359,17 @@ Result<LayerRoads> PlanLayerRoads(std::span<const slicer::Contour> contours, Len
       // rounding between them.
       std::vector<Paths> bands;
       for (const Road& r : island.roads) {
-        bands.push_back(in::Sweep(r, pitch_um / 2 + 1.0, arc_um, in::Ends::kButt));
+        // Coarser arcs than the roads' own: this only finds gaps, which are wider than that.
+        bands.push_back(in::Sweep(r, pitch_um / 2 + 1.0, kBandArcUm, in::Ends::kButt));
       }
-      Paths covered = in::UnionAll(std::move(bands));
+      // Concentric loops are joined pairwise (UnionAll); raster bands in one sweep.
+      Paths covered;
+      if (options.fill == FillStyle::kContour) {
+        covered = in::UnionAll(std::move(bands));
+      } else {
+        for (Paths& b : bands) covered.insert(covered.end(), b.begin(), b.end());
+        covered = in::Union(covered);
+      }
       // The bands reach to (w - p) / 2 inside the contour: the round outer side of the beads.
       const Paths reach = in::Offset(island_paths, -(bead.width_um - bead.pitch_um) / 2, arc_um);
       AddGapFill(gap, island_paths, in::Difference(reach, covered), covered, island.roads);
