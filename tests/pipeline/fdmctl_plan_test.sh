@@ -25,6 +25,9 @@ contains "none.stl"
 printf 'solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\nendsolid x\n' > bad.stl
 expect 65 "broken part" -- "$fdmctl" plan bad.stl --out o
 [[ ! -e o ]] && passes=$((passes + 1)) || { echo "FAIL: a failed plan left o/"; failures=$((failures + 1)); }
+expect 0 "generate a block wider than the envelope" -- "$fdmctl" generate block --size 300mm --out big.stl
+expect 65 "part outside the envelope" -- "$fdmctl" plan big.stl --out o
+contains "envelope"
 expect 66 "unknown profile without a database" -- "$fdmctl" plan s.stl --out o --profile nope
 expect 74 "output folder under a missing folder" -- "$fdmctl" plan s.stl --out missing/o --quiet
 contains "missing/"

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
+#include <fmt/format.h>
 
 #include "roads_test_util.h"
 
@@ -51,11 +51,10 @@ TEST(LayerRoads, BeadsStayInsideCoverAndDoNotOverlapOnEveryShapeAndThickness) {
         for (const auto& contours : Shapes()) {
           for (int layer : {0, 1}) {
             const LayerRoads l = Plan(contours, h, o, layer);
-            char what[96];
-            std::snprintf(what, sizeof what, "%s fill, %d perimeters, %.4f in, shape %d, layer %d",
-                          std::string(FillStyleName(fill)).c_str(), perimeters, h.in(), shape,
-                          layer);
-            ExpectGuarantees(contours, l, what);
+            const std::string what =
+                fmt::format("{} fill, {} perimeters, {:.4f} in, shape {}, layer {}",
+                            FillStyleName(fill), perimeters, h.in(), shape, layer);
+            ExpectGuarantees(contours, l, what.c_str());
           }
           ++shape;
         }

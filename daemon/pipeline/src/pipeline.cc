@@ -192,7 +192,15 @@ Result<JobResult> RunJob(const Job& job, const RunControl& control) {
     placements.push_back(std::move(p.placement));
   }
   control.Report("load", 1.0);
-  FDM_ASSIGN_OR_RETURN(result.build, slicer::LayOutBuild(std::move(placements), job.layout));
+  Result<slicer::Build> build = slicer::LayOutBuild(std::move(placements), job.layout);
+  if (!build) {
+    // A part that leaves the envelope (or has no facets) is a fault of the input data.
+    if (build.error().code() == StatusCode::kInvalidArgument) {
+      return Status::DataError(build.error().message());
+    }
+    return build.error();
+  }
+  result.build = std::move(*build);
   for (size_t i = 0; i < result.build.parts.size(); ++i) {
     const slicer::PlacedPart& placed = result.build.parts[i];
     PartReport r;

@@ -74,8 +74,8 @@ struct JobResult {
   std::vector<std::string> warnings;  // e.g. a part that is not watertight
 };
 
-// Runs `job`. Errors: those of loading (NotFound, DataError naming the file), layout
-// (InvalidArgument for a part outside the envelope), slicing, roads (NotFound for a thickness the
+// Runs `job`. Errors: those of loading (NotFound, DataError naming the file), layout (DataError
+// for a part outside the envelope or without facets), slicing, roads (NotFound for a thickness the
 // profile has no curve for, OutOfRange for a road width outside a curve), Cancelled when
 // `control` says so.
 Result<JobResult> RunJob(const Job& job, const RunControl& control = {});
