@@ -1,3 +1,5 @@
+add_subdirectory(pipeline)  # fdm_pipeline: the job pipeline, for fdmctl and fdmd
+
 # fdmctl's command-line parser and output folders, a library of their own so their unit tests
 # (tests/cli) link them without the commands.
 add_library(fdmctl_core STATIC fdmctl/args.cc fdmctl/output_folder.cc)
@@ -20,6 +22,10 @@ if(TARGET fdm_calibdb)
 else()
   target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)
 endif()
+
+# fdmctl plan: the job pipeline (roads, programs, G-code, estimate).
+target_sources(fdmctl PRIVATE fdmctl/plan_command.cc fdmctl/job_flags.cc)
+target_link_libraries(fdmctl PRIVATE fdm_pipeline)
 
 # fdmctl machines and fdmctl link: USB discovery and recorded-session decoding.
 target_sources(fdmctl PRIVATE fdmctl/machines_command.cc fdmctl/link_command.cc)

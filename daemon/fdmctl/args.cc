@@ -173,6 +173,8 @@ int ExitCodeFor(const Status& status) {
       return kExitNoInput;
     case StatusCode::kIoError:
       return kExitIoErr;
+    case StatusCode::kCancelled:
+      return kExitCancelled;
     case StatusCode::kFailedPrecondition:
     case StatusCode::kUnavailable:
     case StatusCode::kInternal:

@@ -72,11 +72,12 @@ std::string FormatFlags(const std::vector<FlagSpec>& flags);
 
 // Exit codes shared by all subcommands (from sysexits.h).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;   // the work could not be done
-inline constexpr int kExitUsage = 64;    // wrong command line
-inline constexpr int kExitDataErr = 65;  // input data is malformed
-inline constexpr int kExitNoInput = 66;  // an input file does not exist or cannot be read
-inline constexpr int kExitIoErr = 74;    // an output could not be written
+inline constexpr int kExitFailure = 1;      // the work could not be done
+inline constexpr int kExitUsage = 64;       // wrong command line
+inline constexpr int kExitDataErr = 65;     // input data is malformed
+inline constexpr int kExitNoInput = 66;     // an input file does not exist or cannot be read
+inline constexpr int kExitIoErr = 74;       // an output could not be written
+inline constexpr int kExitCancelled = 130;  // the work was cancelled (Ctrl-C), nothing written
 
 // Parses `argv` against `flags` for `command` (its name in messages: "fdmctl link"). Returns
 // the exit code the command is to return at once, after printing: the error on misuse

@@ -42,7 +42,9 @@ std::string Help() {
       "Writes a generated part with exact topology, for trying the slicer and for tests.\n"
       "Shapes: sphere, block, cylinder, cone (45 degrees), torus, hollow-box (a void inside),\n"
       "touching-blocks (two shells sharing a face), y-branch (one stem, two arms), bow-tie (two\n"
-      "blocks sharing an edge), sphere-with-holes (three facets missing).\n"
+      "blocks sharing an edge), sphere-with-holes (three facets missing), and the thesis' demo\n"
+      "parts demo-a (a 2 x 1 x 0.25 in plate with a hemisphere and a boss) and demo-b (the plate\n"
+      "with a square pillar and a 45 degree cone), at their own size (--size does not apply).\n"
       "All shapes stand on z = 0 with their footprint centred on x = y = 0 where sensible.\n"
       "At most {} facets; sizes from {}mm to {}mm. The file is written atomically:\n"
       "complete under its name, or not at all.\n\n",
@@ -139,6 +141,12 @@ Result<Mesh> MakeShape(const std::string& name, double size, uint32_t facets, ui
         [&] {
           return mesh::MakeSphereWithHoles({0, 0, r}, r, facets, 3);
         }}},
+      // The demo parts' hemisphere has about segments^2 / 2 facets: bounded from above.
+      {"demo-a",
+       {[&] { return uint64_t{segs} * segs + 64 * uint64_t{segs} + 64; },
+        [&] { return mesh::MakeDemoPartA(segs); }}},
+      {"demo-b",
+       {[&] { return 64 * uint64_t{segs} + 64; }, [&] { return mesh::MakeDemoPartB(segs); }}},
   };
   auto it = shapes.find(name);
   if (it == shapes.end()) {
