@@ -185,6 +185,7 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
                 " next, but this host holds commands from " + std::to_string(store_begin_) +
                 " on: it cannot resume there");
   }
+  if (!ever_connected_ && !cfg_.resume_checkpoint && !NumberNewProgram(reply)) return;
   machine_ = reply;
   ever_connected_ = true;
   state_ = HostState::kConnected;
@@ -200,6 +201,25 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
   next_ping_ = now + cfg_.heartbeat_interval;
   HostEvent e{HostEvent::Kind::kConnected, exec, recv, reply.machine_id, {}, {}};
   events_.push_back(std::move(e));
+}
+
+bool HostSession::NumberNewProgram(const HelloReply& reply) {
+  // A new program is numbered from max(base, recv_next): an idle machine below the base adopts
+  // it, and a program not yet numbered moves up to the machine's indices. Commands numbered below
+  // them would be taken as done and never run.
+  const uint64_t recv = reply.recv_next;
+  if (recv <= start_index_) return true;
+  if (next_index_ == start_index_) {
+    start_index_ = store_begin_ = next_index_ = exec_known_ = recv;
+    acked_ = sent_next_ = sent_high_ = sent_max_ = credit_limit_ = progress_reported_ = recv;
+    return true;
+  }
+  Fail("this is a new program numbered from " + std::to_string(start_index_) +
+       ", but the machine has received every command below " + std::to_string(recv) +
+       ": a new program must start at or above the machine's index, or it would be taken as "
+       "done and never run (start the host at " +
+       std::to_string(recv) + ", or resume from a checkpoint if the machine holds this program)");
+  return false;
 }
 
 void HostSession::ResumeUrgent(uint16_t machine_next) {
@@ -303,6 +323,7 @@ void HostSession::HandleUrgentAck(const FrameView& f) {
   urgent_deadline_ = kNever;
   ++urgent_seq_;
   urgent_due_ = !urgent_queue_.empty();
+  if (ack.op == UrgentOp::kResume || ack.op == UrgentOp::kAbort) hold_from_ = UINT64_MAX;
   if (ack.op == UrgentOp::kAbort) FinishAbort(ack);
   if (state_ != HostState::kConnected) return;
   HostEvent e{HostEvent::Kind::kUrgentDone, ack.exec_next, ack.recv_next, {}, {}, ack};
@@ -340,6 +361,12 @@ void HostSession::HandleFault(const FrameView& f) {
   if (have_fault_seq_ && f.seq == last_fault_seq_) return;
   have_fault_seq_ = true;
   last_fault_seq_ = f.seq;
+  if (report.code == FaultCode::kInvalidCommand && report.index >= acked_ &&
+      report.index < sent_max_) {
+    // Resending the refused command would be refused again: hold it until RESUME or ABORT.
+    hold_from_ = report.index;
+    if (sent_next_ > hold_from_) DropInFlight();
+  }
   HostEvent e{HostEvent::Kind::kFault, report.index, 0, report.message, report, {}};
   events_.push_back(std::move(e));
 }
@@ -440,7 +467,8 @@ void HostSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 void HostSession::AppendHello(TimePoint now, std::vector<uint8_t>& out) {
-  Hello hello{cfg_.major, cfg_.minor, cfg_.nonce, store_begin_, !ever_connected_};
+  Hello hello{cfg_.major, cfg_.minor, cfg_.nonce, store_begin_,
+              !ever_connected_ && !cfg_.resume_checkpoint};
   Send(now, out, FrameType::kHello, 0, EncodePayload(hello));
   hello_due_ = false;
   next_hello_ = now + hello_backoff_;
@@ -470,7 +498,7 @@ void HostSession::AppendUrgent(TimePoint now, std::vector<uint8_t>& out) {
 void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
   if (frames_.size() >= cfg_.max_frames_in_flight) return;  // window full
   const uint64_t first = sent_next_;
-  const uint64_t limit = std::min(next_index_, credit_limit_);
+  const uint64_t limit = std::min({next_index_, credit_limit_, hold_from_});
   if (first >= limit) return;  // nothing to send, or no credits
   std::vector<uint8_t> payload;
   uint64_t i = first;

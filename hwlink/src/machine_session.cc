@@ -108,22 +108,33 @@ void MachineSession::HandleData(const FrameView& f, TimePoint now) {
     diag_.stats.out_of_order += 1;
     return HandleGap(now);
   }
-  Result<std::vector<Command>> commands = DecodeCommands(f.payload);
-  if (!commands) {
-    if (!fault_) {
-      RaiseFault(
-          FaultCode::kInvalidCommand,
-          "DATA frame at command " + std::to_string(first) + ": " + commands.error().message(),
-          now);
+  // Decode up to the first malformed command: the ones before it are good and are kept; the
+  // ones after it cannot be found (its length is unknown).
+  std::vector<Command> commands;
+  std::optional<Status> malformed;
+  for (size_t pos = 0; pos < f.payload.size();) {
+    Command c;
+    Result<size_t> used = DecodeCommand(f.payload.subspan(pos), c);
+    if (!used) {
+      malformed = used.error();
+      break;
     }
-    return;
+    pos += *used;
+    commands.push_back(std::move(c));
   }
-  if (first + commands->size() <= recv_next_) {
+  const uint64_t end = first + commands.size();
+  if (!malformed && end <= recv_next_) {
     diag_.stats.duplicates += 1;  // our ACK was lost: say again what we have
     ack_due_ = true;
     return;
   }
-  AcceptCommands(*commands, first, now);
+  AcceptCommands(commands, first, now);
+  // The malformed command is the next one expected: refuse it by its index. The ACK above says
+  // where the machine stands, so the host neither waits for nor resends the good ones.
+  if (malformed && recv_next_ == end && !fault_) {
+    RaiseFaultAt(FaultCode::kInvalidCommand, end,
+                 "command " + std::to_string(end) + ": " + malformed->message(), now);
+  }
 }
 
 void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t first, TimePoint now) {
@@ -132,9 +143,9 @@ void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t fir
       // Beyond the credits we gave: a host bug. Keep what fits; the ACK says where we stand.
       diag_.stats.overflow_drops += commands.size() - k;
       if (!fault_) {
-        RaiseFault(FaultCode::kProtocolViolation,
-                   "the host sent command " + std::to_string(recv_next_) + " beyond its credits",
-                   now);
+        RaiseFaultAt(FaultCode::kProtocolViolation, recv_next_,
+                     "the host sent command " + std::to_string(recv_next_) + " beyond its credits",
+                     now);
       }
       break;
     }
@@ -229,7 +240,12 @@ void MachineSession::PopExecuted(TimePoint now) {
 }
 
 void MachineSession::RaiseFault(FaultCode code, std::string message, TimePoint now) {
-  fault_ = FaultReport{code, exec_next_, std::move(message)};
+  RaiseFaultAt(code, exec_next_, std::move(message), now);
+}
+
+void MachineSession::RaiseFaultAt(FaultCode code, uint64_t index, std::string message,
+                                  TimePoint now) {
+  fault_ = FaultReport{code, index, std::move(message)};
   ++fault_seq_;
   fault_due_ = true;
   (void)now;

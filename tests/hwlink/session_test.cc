@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -588,6 +589,7 @@ TEST(Session, RestartedHostSkipsWhatTheMachineAlreadyHas) {
   // A new host process resumes from a checkpoint at 100 (before what the machine executed).
   HostConfig hc = TestHostConfig();
   hc.start_index = 100;
+  hc.resume_checkpoint = true;
   hc.nonce = 2;
   link.host = HostSession(hc);
   link.Submit(std::vector<Command>(program.begin() + 100, program.end()));
@@ -630,6 +632,7 @@ TEST(Session, RestartedHostThatHandshakesBeforeSubmittingDropsWhatWasExecuted) {
   ASSERT_GT(link.machine.exec_next(), 100u);
   HostConfig hc = TestHostConfig();
   hc.start_index = 100;
+  hc.resume_checkpoint = true;
   hc.nonce = 2;
   link.host = HostSession(hc);
   link.Connect();  // the handshake comes before the checkpoint's commands
@@ -909,6 +912,224 @@ TEST(Session, DiagnosticsDumpNamesCountersAndFrames) {
   EXPECT_NE(dump.find("DATA"), std::string::npos);
   std::string mdump = link.machine.DumpDiagnostics(link.now);
   EXPECT_NE(mdump.find("ACK"), std::string::npos);
+}
+
+// ---- Rules a second implementation needs: long commands, new programs, malformed commands.
+
+// The longest road that encodes within kMaxCommandSize.
+Road LongestRoad() {
+  Road r{400, 1800, {{1000, 1000}}};
+  for (;;) {
+    Road longer = r;
+    longer.points.push_back({100, -100});
+    std::vector<uint8_t> enc;
+    if (!EncodeCommand(longer, enc).ok()) return r;
+    r = longer;
+  }
+}
+
+// Decodes one frame as the session test filters see it (whole and valid).
+std::optional<std::pair<FrameType, std::pair<uint16_t, std::vector<uint8_t>>>> Parse(
+    const Frame& f) {
+  FrameDecoder d;
+  d.Feed(f);
+  auto v = d.Next();
+  if (!v) return std::nullopt;
+  return std::make_pair(
+      v->type, std::make_pair(v->seq, std::vector<uint8_t>(v->payload.begin(), v->payload.end())));
+}
+
+TEST(Session, CommandLongerThanThePayloadLimitGoesAloneInAFrame) {
+  HostConfig hc = TestHostConfig();
+  hc.max_payload = 32;  // the smallest limit, on a line that keeps it there
+  hc.min_payload = 32;
+  MachineConfig mc = TestMachineConfig(64);
+  mc.max_payload = 32;
+  Link link(hc, mc);
+  link.Connect();
+  const Road road = LongestRoad();
+  std::vector<uint8_t> enc;
+  ASSERT_TRUE(EncodeCommand(road, enc).ok());
+  ASSERT_GT(enc.size(), 230u);
+  std::vector<Command> program;
+  for (int i = 0; i < 30; ++i) {
+    program.push_back(Dwell{static_cast<uint32_t>(i)});
+    program.push_back(road);
+    if (i % 3 == 0) program.push_back(road);
+  }
+  int n = 0;
+  size_t long_frames = 0;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) != FrameType::kData) return {f};
+    if (++n % 5 == 2) return {};  // losses keep the limit at its floor
+    auto parsed = Parse(f);
+    if (parsed && parsed->second.second.size() > 32) {
+      ++long_frames;
+      EXPECT_EQ(parsed->second.second, enc) << "a long command shares its frame";
+    }
+    return {f};
+  };
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_GE(long_frames, 40u);
+  EXPECT_EQ(link.host.payload_limit(), 32u);
+}
+
+TEST(Session, NewProgramBelowTheMachinesIndicesFailsTheHandshake) {
+  MachineConfig mc = TestMachineConfig();
+  mc.first_index = 5000;  // a machine that has run 5000 commands of earlier programs
+  Link link(TestHostConfig(), mc);
+  link.Submit(Program(50));  // numbered 0..49 before the handshake
+  link.Pump();
+  EXPECT_EQ(link.host.state(), HostState::kFailed);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFailed);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_NE(ev[0].message.find("new program numbered from 0"), std::string::npos) << ev[0].message;
+  EXPECT_NE(ev[0].message.find("5000"), std::string::npos) << ev[0].message;
+  EXPECT_EQ(link.machine.recv_next(), 5000u);
+  EXPECT_EQ(Count(link.frames_to_machine, FrameType::kData), 0u);
+}
+
+TEST(Session, NewProgramNotYetNumberedStartsAtTheMachinesIndex) {
+  MachineConfig mc = TestMachineConfig();
+  mc.first_index = 5000;
+  Link link(TestHostConfig(), mc);
+  link.Connect();
+  EXPECT_EQ(link.host.next_index(), 5000u);
+  std::vector<Command> program = Program(100);
+  Result<uint64_t> first = link.host.Submit(program[0]);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(*first, 5000u);
+  link.Submit(std::vector<Command>(program.begin() + 1, program.end()));
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program, 5000);
+}
+
+TEST(Session, NewProgramAboveTheMachinesIndicesIsAdoptedByAnIdleMachine) {
+  HostConfig hc = TestHostConfig();
+  hc.start_index = 7000;
+  MachineConfig mc = TestMachineConfig();
+  mc.first_index = 5000;
+  Link link(hc, mc);
+  std::vector<Command> program = Program(40);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program, 7000);
+}
+
+// A DATA payload of two DWELLs and an unknown opcode.
+std::vector<uint8_t> TwoCommandsAndAMalformedOne() {
+  std::vector<uint8_t> p;
+  EXPECT_TRUE(EncodeCommand(Dwell{10}, p).ok());
+  EXPECT_TRUE(EncodeCommand(Dwell{20}, p).ok());
+  p.insert(p.end(), {0x42, 0x00});
+  return p;
+}
+
+// The FAULT reports in `bytes` from a machine.
+std::vector<FaultReport> Faults(const std::vector<uint8_t>& bytes) {
+  FrameDecoder d;
+  d.Feed(bytes);
+  std::vector<FaultReport> out;
+  while (auto f = d.Next()) {
+    FaultReport r;
+    if (f->type == FrameType::kFault && DecodePayload(f->payload, r)) out.push_back(r);
+  }
+  return out;
+}
+
+TEST(Session, MalformedCommandKeepsTheCommandsBeforeItAndNamesItsIndex) {
+  MachineSession machine(TestMachineConfig());
+  const TimePoint now{};
+  std::vector<uint8_t> hello, data, out;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 0, 9, 0}));
+  AppendFrame(data, FrameType::kData, 0, TwoCommandsAndAMalformedOne());
+  machine.OnBytes(hello, now);
+  machine.OnBytes(data, now);
+  EXPECT_EQ(machine.recv_next(), 2u);
+  EXPECT_EQ(machine.state(), MachineState::kFault);
+  machine.TakeOutbox(now, out);
+  std::vector<FaultReport> faults = Faults(out);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].code, FaultCode::kInvalidCommand);
+  EXPECT_EQ(faults[0].index, 2u);
+  EXPECT_NE(faults[0].message.find("command 2"), std::string::npos) << faults[0].message;
+  EXPECT_NE(faults[0].message.find("0x42"), std::string::npos) << faults[0].message;
+  // The good commands are acknowledged, and so is every resend of the frame: it is not silence.
+  FrameDecoder d;
+  d.Feed(out);
+  size_t acks = 0;
+  while (auto f = d.Next()) acks += f->type == FrameType::kAck && f->seq == 2;
+  EXPECT_EQ(acks, 1u);
+  out.clear();
+  machine.OnBytes(data, now);
+  machine.TakeOutbox(now, out);
+  d.Feed(out);
+  while (auto f = d.Next()) acks += f->type == FrameType::kAck && f->seq == 2;
+  EXPECT_EQ(acks, 2u);
+  EXPECT_TRUE(Faults(out).empty()) << "the same fault is not raised again";
+  EXPECT_TRUE(machine.CheckInvariants().ok());
+}
+
+TEST(Session, MalformedCommandIsHeldUntilResumeAndThenResent) {
+  Link link(TestHostConfig(), TestMachineConfig(64));
+  link.Connect();
+  // The first DATA frame arrives with its third command's opcode damaged under a valid CRC
+  // (what a CRC-32 lets through once in 4 x 10^9 damaged frames).
+  bool damaged = false;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    auto parsed = Parse(f);
+    if (damaged || !parsed || parsed->first != FrameType::kData) return {f};
+    damaged = true;
+    std::vector<uint8_t> p = parsed->second.second;
+    size_t pos = 0;
+    for (int k = 0; k < 2; ++k) {
+      Command c;
+      Result<size_t> used = DecodeCommand(std::span<const uint8_t>(p).subspan(pos), c);
+      EXPECT_TRUE(used);
+      pos += used ? *used : 0;
+    }
+    p[pos] = 0x42;
+    Frame g;
+    AppendFrame(g, FrameType::kData, parsed->second.first, p);
+    return {g};
+  };
+  std::vector<Command> program = Program(30);
+  link.Submit(program);
+  link.Run(300ms);
+  EXPECT_EQ(link.machine.state(), MachineState::kFault);
+  EXPECT_EQ(link.machine.recv_next(), 2u);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFault);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].fault.code, FaultCode::kInvalidCommand);
+  EXPECT_EQ(ev[0].fault.index, 2u);
+  EXPECT_EQ(link.host.acked(), 2u);
+  // Held: the refused command is not resent while the fault stands.
+  const size_t data_frames = Count(link.frames_to_machine, FrameType::kData);
+  link.Run(500ms);
+  EXPECT_EQ(Count(link.frames_to_machine, FrameType::kData), data_frames);
+  EXPECT_EQ(link.host.stats().timeouts, 0u);
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, ProtocolViolationNamesTheFirstRefusedCommand) {
+  MachineSession machine(TestMachineConfig(2));
+  const TimePoint now{};
+  std::vector<uint8_t> hello, data, cmds, out;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 0, 9, 0}));
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(EncodeCommand(Dwell{10}, cmds).ok());
+  AppendFrame(data, FrameType::kData, 0, cmds);
+  machine.OnBytes(hello, now);
+  machine.OnBytes(data, now);
+  machine.TakeOutbox(now, out);
+  std::vector<FaultReport> faults = Faults(out);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].code, FaultCode::kProtocolViolation);
+  EXPECT_EQ(faults[0].index, 2u) << faults[0].message;  // not the executing command, 0
+  EXPECT_NE(faults[0].message.find("command 2"), std::string::npos) << faults[0].message;
 }
 
 }  // namespace

@@ -30,7 +30,12 @@ namespace fdm::hwlink {
 
 struct HostConfig {
   uint64_t start_index = 0;  // index of the first command submitted
-  uint32_t nonce = 1;        // tells this host's handshakes from older ones
+  // False: a new program, numbered from max(start_index, the machine's recv_next) (a machine
+  // whose indices are above start_index once commands are numbered fails the handshake).
+  // True: a host restarted from a checkpoint at start_index of the program the machine holds;
+  // commands below the machine's indices count as received or executed.
+  bool resume_checkpoint = false;
+  uint32_t nonce = 1;  // tells this host's handshakes from older ones
   uint8_t major = kProtocolMajor;
   uint8_t minor = kProtocolMinor;
   // PING period while connected.
@@ -136,6 +141,9 @@ class HostSession final : public LinkEndpoint {
   void FinishAbort(const UrgentAck& ack);
   void ResumeUrgent(uint16_t machine_next);
   void HandleFault(const FrameView& f);
+  // The first handshake of a new program: renumbers an empty program from the machine's
+  // recv_next; false (and the session failed) when commands are numbered below it.
+  bool NumberNewProgram(const HelloReply& reply);
   void HandlePong(const FrameView& f, TimePoint now);
   // Forgets the frames in flight (counted as retransmitted): everything from acked_ on is sent
   // again; the retransmission and probe timers stop.
@@ -221,6 +229,9 @@ class HostSession final : public LinkEndpoint {
   bool urgent_due_ = false;
   TimePoint urgent_deadline_ = kNever;
   bool abort_pending_ = false;
+  // The machine refused this command as malformed (FAULT 5): no DATA from it on until a RESUME
+  // or ABORT is acknowledged (UINT64_MAX: none).
+  uint64_t hold_from_ = UINT64_MAX;
 
   // ---- Reports.
   bool have_fault_seq_ = false;

@@ -79,7 +79,8 @@ class MachineSession final : public LinkEndpoint {
   // The front command has been executed: frees its slot (reported as a credit).
   // REQUIRES: queued() > 0.
   void PopExecuted(TimePoint now);
-  // Stops execution and reports `code` to the host (repeated until resumed or aborted).
+  // Stops execution and reports `code` at the executing command, exec_next() (repeated until
+  // resumed or aborted).
   void RaiseFault(FaultCode code, std::string message, TimePoint now);
   // Temperatures reported in URGENT_ACK.
   void SetTemperatures(int16_t liquefier_decidegrees, int16_t chamber_decidegrees);
@@ -105,6 +106,8 @@ class MachineSession final : public LinkEndpoint {
   void HandleData(const FrameView& f, TimePoint now);
   void AcceptCommands(std::vector<Command>& commands, uint64_t first, TimePoint now);
   void HandleGap(TimePoint now);
+  // RaiseFault naming `index`: the refused command for faults 5 and 6.
+  void RaiseFaultAt(FaultCode code, uint64_t index, std::string message, TimePoint now);
   void HandleUrgent(const FrameView& f);
   void ApplyUrgent(const UrgentRequest& req);
   void RetireQueue(uint64_t host_next);
