@@ -40,6 +40,7 @@ HostSession::HostSession(const HostConfig& config)
       sent_max_(config.start_index),
       credit_limit_(config.start_index),
       cur_payload_(config.max_payload),
+      payload_cap_(config.max_payload),
       rto_(config.rto_initial),
       hello_backoff_(config.hello_min),
       progress_reported_(config.start_index) {
@@ -175,6 +176,10 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
                 ", received below " + std::to_string(recv) + ", capacity " +
                 std::to_string(reply.capacity) + ")");
   }
+  if (reply.units != kUnitsMicrometres) {
+    return Fail("the machine reports unit code " + std::to_string(reply.units) +
+                ", but this host sends integer micrometres (unit code 0): the link is refused");
+  }
   if (ever_connected_ && exec < exec_known_) {
     return Fail("the machine reports commands below " + std::to_string(exec) +
                 " executed, but it had reported " + std::to_string(exec_known_) +
@@ -196,7 +201,8 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
   credit_limit_ = exec + reply.capacity;
   diag_.stats.credits = static_cast<uint32_t>(credit_limit_ - recv);
   AdvanceExec(exec);
-  cur_payload_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
+  payload_cap_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
+  cur_payload_ = payload_cap_;
   ResumeUrgent(reply.urgent_next);
   next_ping_ = now + cfg_.heartbeat_interval;
   HostEvent e{HostEvent::Kind::kConnected, exec, recv, reply.machine_id, {}, {}};
@@ -272,7 +278,7 @@ void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
   rtx_deadline_ = frames_.empty() ? kNever : now + rto_;
   ArmProbe(now);
   // A clean acknowledgement grows the frame size again after a loss shrank it.
-  cur_payload_ = std::min<size_t>(cur_payload_ + 8, cfg_.max_payload);
+  cur_payload_ = std::min<size_t>(cur_payload_ + 8, payload_cap_);
 }
 
 void HostSession::AdvanceExec(uint64_t exec) {
@@ -589,7 +595,8 @@ Status HostSession::CheckInvariants() const {
   }
   if (state_ == HostState::kHandshaking && !frames_.empty()) return bad("frames while handshaking");
   if (rto_ < cfg_.rto_min || rto_ > cfg_.rto_max) return bad("rto out of bounds");
-  if (cur_payload_ < cfg_.min_payload || cur_payload_ > cfg_.max_payload) {
+  if (cur_payload_ < cfg_.min_payload || cur_payload_ > payload_cap_ ||
+      payload_cap_ > cfg_.max_payload) {
     return bad("payload limit out of bounds");
   }
   if (urgent_inflight_ && urgent_queue_.empty()) return bad("urgent in flight without a queue");

@@ -1132,5 +1132,40 @@ TEST(Session, ProtocolViolationNamesTheFirstRefusedCommand) {
   EXPECT_NE(faults[0].message.find("command 2"), std::string::npos) << faults[0].message;
 }
 
+TEST(Session, UnknownUnitCodeFailsTheHandshake) {
+  HostSession host(TestHostConfig());
+  const TimePoint now{};
+  std::vector<uint8_t> out, reply;
+  host.TakeOutbox(now, out);
+  HelloReply r;
+  r.nonce = TestHostConfig().nonce;
+  r.capacity = 32;
+  r.max_payload = 240;
+  r.units = 1;  // not micrometres
+  AppendFrame(reply, FrameType::kHelloReply, 0, EncodePayload(r));
+  host.OnBytes(reply, now);
+  EXPECT_EQ(host.state(), HostState::kFailed);
+  std::vector<HostEvent> ev = host.TakeEvents();
+  ASSERT_FALSE(ev.empty());
+  EXPECT_NE(ev.back().message.find("unit code 1"), std::string::npos) << ev.back().message;
+}
+
+TEST(Session, PayloadLimitNeverGrowsAboveTheMachinesMaximum) {
+  MachineConfig mc = TestMachineConfig(200);
+  mc.max_payload = 64;
+  Link link(TestHostConfig(), mc);
+  link.Connect();
+  EXPECT_EQ(link.host.payload_limit(), 64u);
+  std::vector<Command> program = Program(600);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_EQ(link.host.payload_limit(), 64u);
+  for (const Frame& f : link.frames_to_machine) {
+    auto parsed = Parse(f);
+    if (parsed && parsed->first == FrameType::kData) EXPECT_LE(parsed->second.second.size(), 64u);
+  }
+}
+
 }  // namespace
 }  // namespace fdm::hwlink

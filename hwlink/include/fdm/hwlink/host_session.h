@@ -197,7 +197,8 @@ class HostSession final : public LinkEndpoint {
   std::deque<InFlight> frames_;
   size_t inflight_bytes_ = 0;
   TimePoint rtx_deadline_ = kNever;
-  size_t cur_payload_;  // adaptive DATA payload limit, in [min_payload, max_payload]
+  size_t cur_payload_;  // adaptive DATA payload limit, in [min_payload, payload_cap_]
+  size_t payload_cap_;  // min(max_payload, the machine's max_payload), at least min_payload
   uint64_t last_nak_index_ = UINT64_MAX;
   TimePoint last_nak_time_{};
 
