@@ -6,7 +6,9 @@
 // For each baud rate and latency: commands per second with a machine that executes instantly
 // (the line is the limit), the payload share of the host's wire bytes, and, with a machine that
 // executes at 80 % of the link's measured rate, the lowest buffer fill while the program is
-// still arriving. Prints PASS/FAIL for each target; exits 1 if one fails.
+// still arriving. Then, at each baud rate, the same program on a noisy line (bit error rate
+// 1e-4 and 1 % of bytes dropped, both ways) beside the clean line: commands per second and
+// command transmissions per command. Prints PASS/FAIL for each target; exits 1 if one fails.
 //
 // Usage: link_paced_bench [--commands N]
 #include <fmt/format.h>
@@ -85,6 +87,7 @@ std::string GCode(const Command& c, double& gx, double& gy) {
 
 struct Measure {
   double commands_per_s = 0;
+  double sends_per_command = 0;  // command transmissions (first and resent) per command
   double payload_share = 0;
   size_t lowest_fill = SIZE_MAX;  // commands waiting when an execution ended, program arriving
   size_t stalls = 0;              // times the executor waited for a command that was not there
@@ -144,9 +147,30 @@ TimePoint Earliest(TimePoint now, std::initializer_list<TimePoint> times) {
   return t;
 }
 
-// The binary protocol: HostSession and MachineSession over the virtual wire.
+// A noisy line at the receiving end of a wire: every bit flips with probability `ber`, and a
+// byte is lost with probability `drop` (it still took its time on the line).
+struct Noise {
+  double ber = 0;
+  double drop = 0;
+  std::mt19937_64 rng{99};
+
+  void Apply(std::vector<uint8_t>& bytes) {
+    if (ber == 0 && drop == 0) return;
+    std::bernoulli_distribution lost(drop), flip(ber);
+    size_t out = 0;
+    for (uint8_t b : bytes) {
+      if (lost(rng)) continue;
+      for (int bit = 0; bit < 8; ++bit) b ^= flip(rng) ? (1u << bit) : 0u;
+      bytes[out++] = b;
+    }
+    bytes.resize(out);
+  }
+};
+
+// The binary protocol: HostSession and MachineSession over the virtual wire, with `noise` on
+// both directions.
 Measure RunBinary(const std::vector<Command>& program, uint32_t baud, Duration latency,
-                  Duration exec_time) {
+                  Duration exec_time, Noise noise = {}) {
   HostSession host;
   MachineConfig mc;
   mc.capacity = kBufferCommands;
@@ -169,9 +193,11 @@ Measure RunBinary(const std::vector<Command>& program, uint32_t baud, Duration l
   while (ex.executed < n && now < TimePoint{} + std::chrono::hours(1)) {
     buf.clear();
     h2m.Deliver(now, buf);
+    noise.Apply(buf);
     if (!buf.empty()) machine.OnBytes(buf, now);
     buf.clear();
     m2h.Deliver(now, buf);
+    noise.Apply(buf);
     if (!buf.empty()) host.OnBytes(buf, now);
     if (host.NextDeadline() <= now) host.OnTimer(now);
     if (machine.NextDeadline() <= now) machine.OnTimer(now);
@@ -202,6 +228,9 @@ Measure RunBinary(const std::vector<Command>& program, uint32_t baud, Duration l
     now = next == kNever ? now + std::chrono::microseconds(10) : next;
   }
   Conclude(m, ex, n, payload, h2m, m2h);
+  const LinkStats s = host.stats();
+  m.sends_per_command =
+      static_cast<double>(s.commands_tx + s.retransmitted_commands) / static_cast<double>(n);
   return m;
 }
 
@@ -327,6 +356,26 @@ void RunCase(const std::vector<Command>& program, uint32_t baud, Duration latenc
 
 }  // namespace
 
+// The noisy line beside the clean one: 1e-4 bit error rate and 1 % of bytes dropped, both
+// ways. Target: at least half the clean rate.
+void RunNoisyCase(const std::vector<Command>& program, uint32_t baud) {
+  std::printf("\n%u baud, noisy line (bit error rate 1e-4, 1%% of bytes dropped, both ways)\n",
+              baud);
+  const Measure clean = RunBinary(program, baud, Duration{0}, Duration{0});
+  const Measure noisy =
+      RunBinary(program, baud, Duration{0}, Duration{0}, Noise{1e-4, 0.01, std::mt19937_64{99}});
+  std::printf("  %-8s %12s %10s %22s %12s\n", "line", "commands/s", "seconds", "sends per command",
+              "host bytes");
+  for (const auto& [name, m] : {std::pair{"clean", clean}, std::pair{"noisy", noisy}}) {
+    std::printf("  %-8s %12.0f %10.2f %22.2f %12llu\n", name, m.commands_per_s, m.seconds,
+                m.sends_per_command, static_cast<unsigned long long>(m.host_bytes));
+  }
+  Target(2 * noisy.commands_per_s >= clean.commands_per_s,
+         fmt::format("noisy {:.0f} commands/s >= half of clean {:.0f} ({:.2f}x slower)",
+                     noisy.commands_per_s, clean.commands_per_s,
+                     clean.commands_per_s / std::max(noisy.commands_per_s, 1e-9)));
+}
+
 int main(int argc, char** argv) {
   size_t n = 20000;
   for (int i = 1; i + 1 < argc; ++i) {
@@ -342,6 +391,7 @@ int main(int argc, char** argv) {
       RunCase(program, baud, latency);
     }
   }
+  for (uint32_t baud : {115200u, 250000u}) RunNoisyCase(program, baud);
   std::printf("\n%s: %d target(s) failed\n", failures ? "FAIL" : "PASS", failures);
   return failures ? 1 : 0;
 }

@@ -251,7 +251,19 @@ void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool n
   AdvanceExec(std::max(exec, exec_known_));
   credit_limit_ = std::max(credit_limit_, recv + report.free);
   diag_.stats.credits = report.free;
+  MarkSacked(report, recv);
   if (!nak || frames_.empty()) return;
+  if (machine_.minor >= 1) {
+    // Every frame not held below the highest one held is lost (the line is FIFO); a frame
+    // already sent again is given one smoothed RTT to arrive.
+    uint64_t held_to = acked_;
+    for (const InFlight& fr : frames_) {
+      if (fr.sacked) held_to = fr.end;
+    }
+    if (held_to == acked_) held_to = frames_.front().end;  // the NAK names the first frame
+    const Duration guard = have_rtt_ ? srtt_ : cfg_.rto_min;
+    return OnLoss(held_to, now - guard);
+  }
   // Several frames behind a lost one each draw a NAK: rewind once per loss, not per NAK.
   const Duration guard = have_rtt_ ? srtt_ : cfg_.rto_min;
   if (last_nak_index_ == acked_ && now - last_nak_time_ < guard) return;
@@ -264,13 +276,13 @@ void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool n
 void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
   if (recv <= acked_) return;
   acked_ = recv;
+  // One sample, from the frame that held the old acknowledged index, if it was sent once and not
+  // held beyond a gap (Karn's rule; a frame behind a gap is acknowledged only when the gap fills).
   bool sampled = false;
   while (!frames_.empty() && frames_.front().end <= acked_) {
     const InFlight& fr = frames_.front();
-    if (!fr.retransmission && !sampled) {
-      SampleRtt(now - fr.sent);
-      sampled = true;
-    }
+    if (!sampled && !fr.retransmission && !fr.sacked) SampleRtt(now - fr.sent);
+    sampled = true;
     inflight_bytes_ -= fr.wire_bytes;
     frames_.pop_front();
   }
@@ -304,8 +316,12 @@ void HostSession::HandlePong(const FrameView& f, TimePoint now) {
   HandleCredit(report, now, /*nak=*/false);
   // Everything sent before the PING has reached the machine or is lost: a loss, resend.
   if (answers_ping && ping_mark_ > acked_ && !frames_.empty()) {
-    diag_.stats.fast_retransmits += 1;
-    Rewind(/*timeout=*/false);
+    if (machine_.minor >= 1) {
+      OnLoss(ping_mark_, ping_sent_);
+    } else {
+      diag_.stats.fast_retransmits += 1;
+      Rewind(/*timeout=*/false);
+    }
   }
   if (answers_ping) ping_mark_ = 0;
 }
@@ -399,6 +415,58 @@ void HostSession::Rewind(bool timeout) {
   }
 }
 
+void HostSession::MarkSacked(const CreditReport& report, uint64_t recv) {
+  for (const SackRange& r : report.sack) {
+    const uint64_t begin = WidenIndex(recv, r.begin_lo), end = WidenIndex(recv, r.end_lo);
+    if (begin <= recv || end <= begin) continue;  // corrupt or stale
+    for (InFlight& fr : frames_) {
+      if (fr.first >= begin && fr.end <= end) fr.sacked = true;
+    }
+  }
+}
+
+void HostSession::OnLoss(uint64_t below, TimePoint sent_before) {
+  bool any = false;
+  for (InFlight& fr : frames_) {
+    if (fr.first >= below) break;
+    if (fr.sacked || fr.resend || (fr.selectively_resent && fr.sent > sent_before)) continue;
+    fr.resend = true;
+    any = true;
+  }
+  if (!any) return;
+  diag_.stats.fast_retransmits += 1;
+  cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
+}
+
+void HostSession::AppendResends(TimePoint now, std::vector<uint8_t>& out) {
+  for (InFlight& fr : frames_) {
+    if (!fr.resend) continue;
+    const uint64_t first = std::max(fr.first, acked_);
+    const size_t wire = SendCommands(now, out, first, fr.end);
+    inflight_bytes_ = inflight_bytes_ - fr.wire_bytes + wire;
+    fr.wire_bytes = wire;
+    fr.sent = now;
+    fr.retransmission = fr.selectively_resent = true;
+    fr.resend = false;
+    diag_.stats.retransmitted_frames += 1;
+    diag_.stats.retransmitted_commands += fr.end - first;
+    if (probe_deadline_ == kNever) ArmProbe(now);  // the resend may be lost too
+  }
+}
+
+size_t HostSession::SendCommands(TimePoint now, std::vector<uint8_t>& out, uint64_t first,
+                                 uint64_t end) {
+  std::vector<uint8_t> payload;
+  for (uint64_t i = first; i < end; ++i) {
+    const std::vector<uint8_t>& cmd = store_[i - store_begin_];
+    payload.insert(payload.end(), cmd.begin(), cmd.end());
+  }
+  const size_t before = out.size();
+  Send(now, out, FrameType::kData, WireIndex(first), payload);
+  diag_.stats.data_frames_tx += 1;
+  return out.size() - before;
+}
+
 void HostSession::SampleRtt(Duration rtt) {
   // RFC 6298 section 2, with the clock granularity taken as zero.
   if (!have_rtt_) {
@@ -439,7 +507,22 @@ void HostSession::OnTimer(TimePoint now) {
     EnterHandshake(now);
     return;
   }
-  if (now >= rtx_deadline_) Rewind(/*timeout=*/true);
+  if (now >= rtx_deadline_) {
+    if (machine_.minor >= 1) {
+      // Selective: everything in flight that the machine does not hold goes again.
+      diag_.stats.timeouts += 1;
+      // A frame is late when it went out a whole RTO ago (the front one always is).
+      for (InFlight& fr : frames_) {
+        fr.resend = !fr.sacked && (&fr == &frames_.front() || now - fr.sent >= rto_);
+      }
+      rto_ = std::min(rto_ * 2, cfg_.rto_max);
+      diag_.stats.rto = rto_;
+      cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
+      rtx_deadline_ = now + rto_;
+    } else {
+      Rewind(/*timeout=*/true);
+    }
+  }
   if (now >= next_ping_) ping_due_ = true;
   if (now >= probe_deadline_) {
     probe_deadline_ = kNever;
@@ -502,30 +585,29 @@ void HostSession::AppendUrgent(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
+  AppendResends(now, out);
   if (frames_.size() >= cfg_.max_frames_in_flight) return;  // window full
   const uint64_t first = sent_next_;
   const uint64_t limit = std::min({next_index_, credit_limit_, hold_from_});
   if (first >= limit) return;  // nothing to send, or no credits
-  std::vector<uint8_t> payload;
+  size_t bytes = 0;
   uint64_t i = first;
   for (; i < limit; ++i) {
-    const std::vector<uint8_t>& cmd = store_[i - store_begin_];
-    if (!payload.empty() && payload.size() + cmd.size() > cur_payload_) break;
-    payload.insert(payload.end(), cmd.begin(), cmd.end());
+    const size_t n = store_[i - store_begin_].size();
+    if (bytes > 0 && bytes + n > cur_payload_) break;
+    bytes += n;
   }
   // Nagle's rule: while frames are in flight, a small frame waits for the acknowledgement
   // (which brings more credits), so that a slow machine does not cause a stream of tiny frames.
-  if (i == limit && !frames_.empty() && payload.size() < cur_payload_ / 2) return;
-  const size_t before = out.size();
-  Send(now, out, FrameType::kData, WireIndex(first), payload);
+  if (i == limit && !frames_.empty() && bytes < cur_payload_ / 2) return;
+  const size_t wire = SendCommands(now, out, first, i);
   const uint64_t fresh_from = std::max(first, sent_high_);
   LinkStats& s = diag_.stats;
-  s.data_frames_tx += 1;
   s.commands_tx += i > fresh_from ? i - fresh_from : 0;
   s.retransmitted_commands += std::min(i, sent_high_) - first;
   for (uint64_t k = fresh_from; k < i; ++k) s.payload_bytes_tx += store_[k - store_begin_].size();
-  frames_.push_back({first, i, out.size() - before, now, first < sent_high_});
-  inflight_bytes_ += out.size() - before;
+  frames_.push_back({first, i, wire, now, first < sent_high_});
+  inflight_bytes_ += wire;
   sent_next_ = i;
   sent_high_ = std::max(sent_high_, i);
   sent_max_ = std::max(sent_max_, i);
@@ -594,6 +676,7 @@ Status HostSession::CheckInvariants() const {
     return bad("frames in flight do not cover [acked, sent)");
   }
   if (state_ == HostState::kHandshaking && !frames_.empty()) return bad("frames while handshaking");
+  if (!frames_.empty() && frames_.front().sacked) return bad("the first frame in flight sacked");
   if (rto_ < cfg_.rto_min || rto_ > cfg_.rto_max) return bad("rto out of bounds");
   if (cur_payload_ < cfg_.min_payload || cur_payload_ > payload_cap_ ||
       payload_cap_ > cfg_.max_payload) {

@@ -95,6 +95,7 @@ void MachineSession::HandleHello(const FrameView& f) {
     reported_limit_ = exec_next_ + cfg_.capacity;
     events_.push_back({MachineEvent::Kind::kRebased, UrgentOp::kStatus, hello.base, {}});
   }
+  kept_.clear();  // the host resends from recv_next
   linked_ = true;
   hello_reply_due_ = true;  // urgent numbering is kept: a repeat is never carried out again
   nak_index_ = UINT64_MAX;
@@ -106,6 +107,7 @@ void MachineSession::HandleData(const FrameView& f, TimePoint now) {
   const uint64_t first = WidenIndex(recv_next_, f.seq);
   if (first > recv_next_) {
     diag_.stats.out_of_order += 1;
+    KeepBeyondGap(f.payload, first);
     return HandleGap(now);
   }
   // Decode up to the first malformed command: the ones before it are good and are kept; the
@@ -152,12 +154,37 @@ void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t fir
     queue_.push_back(std::move(commands[k]));
     ++recv_next_;
   }
+  DrainKept();
   ack_due_ = true;
+}
+
+void MachineSession::KeepBeyondGap(std::span<const uint8_t> payload, uint64_t first) {
+  // A frame with a malformed command is not kept: it is refused when it comes in order.
+  Result<std::vector<Command>> commands = DecodeCommands(payload);
+  if (!commands) return;
+  const uint64_t slots_end = exec_next_ + cfg_.capacity;
+  for (size_t k = 0; k < commands->size() && first + k < slots_end; ++k) {
+    kept_.try_emplace(first + k, std::move((*commands)[k]));
+  }
+}
+
+void MachineSession::DrainKept() {
+  while (!kept_.empty() && kept_.begin()->first <= recv_next_) {
+    if (kept_.begin()->first == recv_next_) {
+      queue_.push_back(std::move(kept_.begin()->second));
+      ++recv_next_;
+    }
+    kept_.erase(kept_.begin());
+  }
 }
 
 void MachineSession::HandleGap(TimePoint now) {
   // One NAK per loss, repeated only if the retransmission does not come.
-  if (nak_index_ == recv_next_ && now - last_nak_ < cfg_.nak_interval) return;
+  // Within the interval an ACK still reports what is held beyond the gap.
+  if (nak_index_ == recv_next_ && now - last_nak_ < cfg_.nak_interval) {
+    ack_due_ = true;
+    return;
+  }
   nak_index_ = recv_next_;
   last_nak_ = now;
   nak_due_ = true;
@@ -206,6 +233,7 @@ void MachineSession::RetireQueue(uint64_t host_next) {
   // Discarded commands count as done without executing; their indices are never used again,
   // so a late DATA frame from before the abort is a duplicate.
   queue_.clear();
+  kept_.clear();
   exec_next_ = recv_next_ = std::max(recv_next_, host_next);
   reported_limit_ = exec_next_ + cfg_.capacity;  // the URGENT_ACK reports every slot free
   credit_deadline_ = kNever;
@@ -313,7 +341,15 @@ void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 CreditReport MachineSession::MakeCreditReport() const {
-  return {WireIndex(recv_next_), WireIndex(exec_next_), free_slots(), state()};
+  CreditReport r{WireIndex(recv_next_), WireIndex(exec_next_), free_slots(), state(), {}};
+  // The runs of kept commands, lowest first.
+  for (auto it = kept_.begin(); it != kept_.end() && r.sack.size() < kMaxSackRanges;) {
+    uint64_t end = it->first + 1;
+    const uint64_t begin = it->first;
+    for (++it; it != kept_.end() && it->first == end; ++it) ++end;
+    r.sack.push_back({WireIndex(begin), WireIndex(end)});
+  }
+  return r;
 }
 
 void MachineSession::AppendCredit(TimePoint now, std::vector<uint8_t>& out, FrameType type,
@@ -358,6 +394,10 @@ Status MachineSession::CheckInvariants() const {
     return bad("credit timer armed with nothing to report");
   }
   if (fault_ && state() != MachineState::kFault) return bad("fault not reported as state");
+  if (!kept_.empty() &&
+      (kept_.begin()->first <= recv_next_ || kept_.rbegin()->first >= exec_next_ + cfg_.capacity)) {
+    return bad("a kept command outside (recv_next, exec_next + capacity)");
+  }
   return Status::Ok();
 }
 

@@ -85,6 +85,14 @@ std::vector<uint8_t> EncodeAckPayload(const CreditReport& m) {
   PutLe(out, m.exec_lo, 2);
   PutLe(out, m.free, 2);
   out.push_back(static_cast<uint8_t>(m.state));
+  if (!m.sack.empty()) {
+    const size_t n = std::min(m.sack.size(), kMaxSackRanges);
+    out.push_back(static_cast<uint8_t>(n));
+    for (size_t k = 0; k < n; ++k) {
+      PutLe(out, m.sack[k].begin_lo, 2);
+      PutLe(out, m.sack[k].end_lo, 2);
+    }
+  }
   return out;
 }
 
@@ -173,6 +181,15 @@ bool DecodeAckPayload(std::span<const uint8_t> p, uint16_t seq, CreditReport& m)
   if (!r.U16(m.exec_lo) || !r.U16(m.free) || !r.U8(state) || !ValidState(state)) return false;
   m.recv_lo = seq;
   m.state = static_cast<MachineState>(state);
+  m.sack.clear();
+  uint8_t n = 0;
+  if (r.remaining() == 0) return true;  // protocol 1.0, or nothing held beyond recv
+  if (!r.U8(n) || n > kMaxSackRanges) return false;
+  for (uint8_t k = 0; k < n; ++k) {
+    SackRange range;
+    if (!r.U16(range.begin_lo) || !r.U16(range.end_lo)) return false;
+    m.sack.push_back(range);
+  }
   return true;
 }
 

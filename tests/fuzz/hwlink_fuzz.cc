@@ -147,6 +147,14 @@ void FuzzHost(std::span<const uint8_t> data) {
     h.TakeOutbox(now, out);
     CheckHost(h);
     if (act & 0x40) h.OnTransportUp(now);
+    if (act & 0x80) {
+      // A malformed command refused at the host's acknowledged index: DATA is held there.
+      std::vector<uint8_t> fault;
+      FaultReport r{FaultCode::kInvalidCommand, h.acked() + act % 3, "fuzz"};
+      AppendFrame(fault, FrameType::kFault, static_cast<uint16_t>(act + s.pos), EncodePayload(r));
+      h.OnBytes(fault, now);
+      CheckHost(h);
+    }
     (void)h.TakeEvents();
   }
 }

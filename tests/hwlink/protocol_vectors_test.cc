@@ -57,6 +57,7 @@ const char* kData =
     "05 dc 05 8f 4e e0 b0 0f 06 fa 01 07 93 9f 32 55";
 const char* kAck = "7e 05 82 07 00 03 00 3c 00 01 7a bb f1 65";
 const char* kNak = "7e 05 83 07 00 03 00 3c 00 01 e4 bb 5b a9";
+const char* kNakWithSack = "7e 0a 83 07 00 03 00 3c 00 01 01 09 00 0c 00 a8 04 60 74";
 const char* kPing = "7e 00 04 7d 5e 00 b8 23 f1 97";
 const char* kPong = "7e 07 85 7d 5e 00 07 00 03 00 3c 00 01 51 16 80 a2";
 const char* kUrgent = "7e 09 03 00 00 03 03 00 00 00 00 00 00 00 bc a5 7d 5d 48";
@@ -78,6 +79,7 @@ TEST(ProtocolVectors, Hello) {
 
 TEST(ProtocolVectors, HelloReply) {
   HelloReply m;
+  m.minor = 0;
   m.nonce = 0x01020304;
   m.capacity = 64;
   m.max_payload = 240;
@@ -101,7 +103,7 @@ TEST(ProtocolVectors, DataWithEveryCommand) {
 }
 
 TEST(ProtocolVectors, AckNakPingPong) {
-  CreditReport c{7, 3, 60, MachineState::kRunning};
+  CreditReport c{7, 3, 60, MachineState::kRunning, {}};
   EXPECT_EQ(Frame(FrameType::kAck, 7, EncodeAckPayload(c)), FromHex(kAck));
   EXPECT_EQ(Frame(FrameType::kNak, 7, EncodeAckPayload(c)), FromHex(kNak));
   EXPECT_EQ(Frame(FrameType::kPing, 0x7E, {}), FromHex(kPing));
@@ -111,6 +113,16 @@ TEST(ProtocolVectors, AckNakPingPong) {
   EXPECT_EQ(v.seq, 0x7E);  // escaped on the wire
   CreditReport back;
   ASSERT_TRUE(DecodePongPayload(v.payload, back));
+  EXPECT_EQ(back, c);
+}
+
+TEST(ProtocolVectors, NakWithASelectiveAcknowledgement) {
+  CreditReport c{7, 3, 60, MachineState::kRunning, {{9, 12}}};
+  EXPECT_EQ(Frame(FrameType::kNak, 7, EncodeAckPayload(c)), FromHex(kNakWithSack));
+  FrameDecoder d;
+  FrameView v = DecodeOne(d, FromHex(kNakWithSack));
+  CreditReport back;
+  ASSERT_TRUE(DecodeAckPayload(v.payload, v.seq, back));
   EXPECT_EQ(back, c);
 }
 

@@ -223,11 +223,16 @@ TEST(Session, CleanStreamExecutesTheProgramOnce) {
   EXPECT_EQ(link.machine.stats().crc_errors, 0u);
 }
 
-TEST(Session, LostFrameIsNakedAndResent) {
+// Small frames, so that a lost one has frames behind it.
+HostConfig SmallFrameHostConfig() {
   HostConfig hc = TestHostConfig();
-  hc.max_payload = 32;  // small frames, so that the lost one has frames behind it
+  hc.max_payload = 32;
   hc.min_payload = 32;
-  Link link(hc, TestMachineConfig(200));
+  return hc;
+}
+
+// Streams 40 commands with the second DATA frame lost; all must execute once, in order.
+void StreamWithTheSecondDataFrameLost(Link& link) {
   link.Connect();
   int data_frames = 0;
   link.to_machine = [&](Frame f) -> std::vector<Frame> {
@@ -238,6 +243,12 @@ TEST(Session, LostFrameIsNakedAndResent) {
   link.Submit(program);
   link.RunUntilExecuted(program.size());
   link.ExpectExecuted(program);
+  link.to_machine = nullptr;
+}
+
+TEST(Session, LostFrameIsNakedAndResent) {
+  Link link(SmallFrameHostConfig(), TestMachineConfig(200));
+  StreamWithTheSecondDataFrameLost(link);
   EXPECT_GE(link.machine.stats().naks_tx, 1u);
   EXPECT_GE(link.host.stats().fast_retransmits, 1u);
 }
@@ -461,7 +472,7 @@ TEST(Session, MajorVersionMismatchIsRefusedNamingBothVersions) {
   EXPECT_EQ(link.host.state(), HostState::kRefused);
   std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kRefused);
   ASSERT_EQ(ev.size(), 1u);
-  EXPECT_NE(ev[0].message.find("1.0"), std::string::npos) << ev[0].message;
+  EXPECT_NE(ev[0].message.find("1.1"), std::string::npos) << ev[0].message;
   EXPECT_NE(ev[0].message.find("2.3"), std::string::npos) << ev[0].message;
   std::vector<MachineEvent> mev = link.machine.TakeEvents();
   ASSERT_FALSE(mev.empty());
@@ -1163,8 +1174,26 @@ TEST(Session, PayloadLimitNeverGrowsAboveTheMachinesMaximum) {
   EXPECT_EQ(link.host.payload_limit(), 64u);
   for (const Frame& f : link.frames_to_machine) {
     auto parsed = Parse(f);
-    if (parsed && parsed->first == FrameType::kData) EXPECT_LE(parsed->second.second.size(), 64u);
+    if (parsed && parsed->first == FrameType::kData) {
+      EXPECT_LE(parsed->second.second.size(), 64u);
+    }
   }
+}
+
+TEST(Session, SelectiveAcknowledgementResendsOnlyTheLostFrame) {
+  Link link(SmallFrameHostConfig(), TestMachineConfig(200));
+  StreamWithTheSecondDataFrameLost(link);
+  // Go-back-N would resend the lost frame and every frame behind it; the machine kept those.
+  EXPECT_EQ(link.host.stats().retransmitted_frames, 1u);
+  EXPECT_EQ(link.machine.stats().duplicates, 0u);
+}
+
+TEST(Session, OldMachineWithoutSelectiveAcknowledgementGetsGoBackN) {
+  MachineConfig mc = TestMachineConfig(200);
+  mc.minor = 0;  // a 1.0 machine: the host does not rely on it keeping frames beyond a gap
+  Link link(SmallFrameHostConfig(), mc);
+  StreamWithTheSecondDataFrameLost(link);
+  EXPECT_GT(link.host.stats().retransmitted_frames, 1u);
 }
 
 }  // namespace

@@ -128,6 +128,9 @@ class HostSession final : public LinkEndpoint {
     size_t wire_bytes;
     TimePoint sent;
     bool retransmission;  // held commands sent before (no RTT sample: Karn's rule)
+    bool sacked = false;  // the machine reported holding all of it (selective acknowledgement)
+    bool resend = false;  // to be sent again, alone, before any new frame
+    bool selectively_resent = false;
   };
 
   void EnterHandshake(TimePoint now);
@@ -149,6 +152,13 @@ class HostSession final : public LinkEndpoint {
   // again; the retransmission and probe timers stop.
   void DropInFlight();
   void Rewind(bool timeout);
+  // A loss the machine's report or a probe proved. With selective acknowledgement (a 1.1
+  // machine) only the frames it does not hold are sent again; otherwise go back N.
+  void OnLoss(uint64_t below, TimePoint sent_before);
+  void MarkSacked(const CreditReport& report, uint64_t recv);
+  void AppendResends(TimePoint now, std::vector<uint8_t>& out);
+  // Appends a DATA frame of the commands [first, end); returns its wire size.
+  size_t SendCommands(TimePoint now, std::vector<uint8_t>& out, uint64_t first, uint64_t end);
   void SampleRtt(Duration rtt);
   void ArmProbe(TimePoint now);
   void Refuse(std::string message);
@@ -193,7 +203,8 @@ class HostSession final : public LinkEndpoint {
   // ---- Frames in flight. Invariants: contiguous, frames_.front().first <= acked_ <
   //   frames_.front().end, frames_.back().end == sent_next_ (empty: sent_next_ == acked_);
   //   inflight_bytes_ is the sum of their sizes; at most max_frames_in_flight;
-  //   rtx_deadline_ is kNever exactly when none is in flight.
+  //   rtx_deadline_ is kNever exactly when none is in flight; the first frame is never sacked
+  //   (it holds acked_, which the machine does not have).
   std::deque<InFlight> frames_;
   size_t inflight_bytes_ = 0;
   TimePoint rtx_deadline_ = kNever;

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -106,6 +107,10 @@ class MachineSession final : public LinkEndpoint {
   void HandleData(const FrameView& f, TimePoint now);
   void AcceptCommands(std::vector<Command>& commands, uint64_t first, TimePoint now);
   void HandleGap(TimePoint now);
+  // Keeps the commands of a frame that arrived beyond a gap, within the buffer's slots.
+  void KeepBeyondGap(std::span<const uint8_t> payload, uint64_t first);
+  // Moves kept commands that are now next in line into the queue.
+  void DrainKept();
   // RaiseFault naming `index`: the refused command for faults 5 and 6.
   void RaiseFaultAt(FaultCode code, uint64_t index, std::string message, TimePoint now);
   void HandleUrgent(const FrameView& f);
@@ -140,6 +145,9 @@ class MachineSession final : public LinkEndpoint {
   uint64_t reported_limit_;
   TimePoint credit_deadline_ = kNever;
   uint64_t nak_index_ = UINT64_MAX;  // recv_next_ when the last NAK was sent
+  // Commands that arrived beyond a gap (selective acknowledgement). Invariant: every key is in
+  // (recv_next_, exec_next_ + capacity), so queue and kept commands fit the slots together.
+  std::map<uint64_t, Command> kept_;
   TimePoint last_nak_{};
 
   // ---- Execution state.

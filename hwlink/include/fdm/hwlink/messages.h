@@ -39,13 +39,25 @@ struct HelloReply {
   friend bool operator==(const HelloReply&, const HelloReply&) = default;
 };
 
+// A run of commands the machine holds beyond its received index (selective acknowledgement):
+// the low 16 bits of its first index and of one past its last.
+struct SackRange {
+  uint16_t begin_lo = 0;
+  uint16_t end_lo = 0;
+  friend bool operator==(const SackRange&, const SackRange&) = default;
+};
+inline constexpr size_t kMaxSackRanges = 4;
+
 // The credit fields of ACK, NAK and PONG. In ACK and NAK the low bits of the received index
 // travel in the frame's SEQ; PONG carries them in its payload because its SEQ is the token.
+// Protocol 1.1 appends the selective acknowledgement: a count and that many ranges, lowest
+// first (nothing at all when there are none, so 1.0 decoders read the same bytes).
 struct CreditReport {
   uint16_t recv_lo = 0;
   uint16_t exec_lo = 0;
   uint16_t free = 0;  // free command slots
   MachineState state = MachineState::kIdle;
+  std::vector<SackRange> sack;  // at most kMaxSackRanges
   friend bool operator==(const CreditReport&, const CreditReport&) = default;
 };
 

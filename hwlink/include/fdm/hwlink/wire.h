@@ -33,7 +33,9 @@ inline constexpr size_t kMaxWireFrameSize = 1 + 2 * (kMaxFrameSize - 1);
 
 // Protocol version. A different major version is refused at the handshake.
 inline constexpr uint8_t kProtocolMajor = 1;
-inline constexpr uint8_t kProtocolMinor = 0;
+// 1.1: ACK, NAK and PONG carry selective acknowledgements; the machine keeps DATA frames that
+// arrive beyond a gap.
+inline constexpr uint8_t kProtocolMinor = 1;
 // The first four bytes of HELLO and HELLO_REPLY ("FDML"); never change with the version.
 inline constexpr uint8_t kHelloMagic[4] = {'F', 'D', 'M', 'L'};
 
