@@ -124,7 +124,7 @@ TEST(Job, EveryLaidRoadsFlowIsTheModelsAnswerForItsRegion) {
     for (const RoadGroup& g : s.groups) {
       for (const roads::LaidRoad& lr : g.ordered.roads) {
         const slicer::LayerRef ref = g.layers.at(lr.layer);
-        const double h = m.plan.regions[ref.region].thickness_mm;
+        const double h = m.plan.regions[ref.region].layers[ref.layer].thickness_mm;
         Result<double> q = model->FlowRate(Length::Mm(h), Length::Mm(lr.road.width_mm));
         ASSERT_TRUE(q) << q.error().ToString();
         EXPECT_DOUBLE_EQ(lr.road.flow_mm3_per_s, *q);

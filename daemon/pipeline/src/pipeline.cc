@@ -137,13 +137,17 @@ Result<PlanRoads> LayPlanRoads(const slicer::BuildPlan& plan, const slicer::Flow
     step.z_mm = plan.steps[s].z_mm;
     // Groups by thickness, thinnest first; in a group, the layers in plan order.
     std::map<int64_t, std::vector<size_t>> by_thickness;
+    // A layer's own thickness: a region's stack may mix thicknesses (a slab cut short by a
+    // flat face), and each layer is laid with the flow of its own.
+    auto thickness_of = [&](const LayerTask& task) {
+      return plan.regions[task.ref.region].layers[task.ref.layer].thickness_mm;
+    };
     for (; t < tasks.size() && tasks[t].step == s; ++t) {
-      const double h = plan.regions[tasks[t].ref.region].thickness_mm;
-      by_thickness[std::llround(h * 1e6)].push_back(t);
+      by_thickness[std::llround(thickness_of(tasks[t]) * 1e6)].push_back(t);
     }
     for (const auto& [key, members] : by_thickness) {
       RoadGroup g;
-      g.thickness_mm = plan.regions[tasks[members.front()].ref.region].thickness_mm;
+      g.thickness_mm = thickness_of(tasks[members.front()]);
       std::vector<const roads::LayerRoads*> layers;
       for (size_t i : members) {
         const roads::LayerRoads& l = *laid[i];
