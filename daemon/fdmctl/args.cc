@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iterator>
+#include <utility>
 
 namespace fdm::cli {
 namespace {
@@ -129,6 +130,22 @@ std::string FormatFlags(const std::vector<FlagSpec>& flags) {
   return out;
 }
 
+std::optional<int> ParseOrExit(std::string_view command, const std::vector<std::string>& argv,
+                               const std::vector<FlagSpec>& flags, std::string_view help,
+                               Args& args) {
+  Result<Args> parsed = Args::Parse(argv, flags);
+  if (!parsed) {
+    fmt::print(stderr, "{}: {}\n", command, parsed.error().message());
+    return kExitUsage;
+  }
+  if (parsed->help()) {
+    fmt::print("{}{}", help, FormatFlags(flags));
+    return kExitOk;
+  }
+  args = std::move(*parsed);
+  return std::nullopt;
+}
+
 Result<double> ParseFactor(const std::string& flag, const std::string& text) {
   double value = 0.0;
   const char* end = text.data() + text.size();
@@ -156,6 +173,8 @@ int ExitCodeFor(const Status& status) {
       return kExitNoInput;
     case StatusCode::kIoError:
       return kExitIoErr;
+    case StatusCode::kCancelled:
+      return kExitCancelled;
     case StatusCode::kFailedPrecondition:
     case StatusCode::kUnavailable:
     case StatusCode::kInternal:

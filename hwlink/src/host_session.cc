@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <utility>
 
 namespace fdm::hwlink {
 namespace {
@@ -40,6 +41,7 @@ HostSession::HostSession(const HostConfig& config)
       sent_max_(config.start_index),
       credit_limit_(config.start_index),
       cur_payload_(config.max_payload),
+      payload_cap_(config.max_payload),
       rto_(config.rto_initial),
       hello_backoff_(config.hello_min),
       progress_reported_(config.start_index) {
@@ -175,6 +177,10 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
                 ", received below " + std::to_string(recv) + ", capacity " +
                 std::to_string(reply.capacity) + ")");
   }
+  if (reply.units != kUnitsMicrometres) {
+    return Fail("the machine reports unit code " + std::to_string(reply.units) +
+                ", but this host sends integer micrometres (unit code 0): the link is refused");
+  }
   if (ever_connected_ && exec < exec_known_) {
     return Fail("the machine reports commands below " + std::to_string(exec) +
                 " executed, but it had reported " + std::to_string(exec_known_) +
@@ -185,6 +191,7 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
                 " next, but this host holds commands from " + std::to_string(store_begin_) +
                 " on: it cannot resume there");
   }
+  if (!ever_connected_ && !cfg_.resume_checkpoint && !NumberNewProgram(reply)) return;
   machine_ = reply;
   ever_connected_ = true;
   state_ = HostState::kConnected;
@@ -195,11 +202,31 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
   credit_limit_ = exec + reply.capacity;
   diag_.stats.credits = static_cast<uint32_t>(credit_limit_ - recv);
   AdvanceExec(exec);
-  cur_payload_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
+  payload_cap_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
+  cur_payload_ = payload_cap_;
   ResumeUrgent(reply.urgent_next);
   next_ping_ = now + cfg_.heartbeat_interval;
   HostEvent e{HostEvent::Kind::kConnected, exec, recv, reply.machine_id, {}, {}};
   events_.push_back(std::move(e));
+}
+
+bool HostSession::NumberNewProgram(const HelloReply& reply) {
+  // A new program is numbered from max(base, recv_next): an idle machine below the base adopts
+  // it, and a program not yet numbered moves up to the machine's indices. Commands numbered below
+  // them would be taken as done and never run.
+  const uint64_t recv = reply.recv_next;
+  if (recv <= start_index_) return true;
+  if (next_index_ == start_index_) {
+    start_index_ = store_begin_ = next_index_ = exec_known_ = recv;
+    acked_ = sent_next_ = sent_high_ = sent_max_ = credit_limit_ = progress_reported_ = recv;
+    return true;
+  }
+  Fail("this is a new program numbered from " + std::to_string(start_index_) +
+       ", but the machine has received every command below " + std::to_string(recv) +
+       ": a new program must start at or above the machine's index, or it would be taken as "
+       "done and never run (start the host at " +
+       std::to_string(recv) + ", or resume from a checkpoint if the machine holds this program)");
+  return false;
 }
 
 void HostSession::ResumeUrgent(uint16_t machine_next) {
@@ -225,7 +252,19 @@ void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool n
   AdvanceExec(std::max(exec, exec_known_));
   credit_limit_ = std::max(credit_limit_, recv + report.free);
   diag_.stats.credits = report.free;
+  MarkSacked(report, recv);
   if (!nak || frames_.empty()) return;
+  if (machine_.minor >= 1) {
+    // Every frame not held below the highest one held is lost (the line is FIFO); a frame
+    // already sent again is given one smoothed RTT to arrive.
+    uint64_t held_to = acked_;
+    for (const InFlight& fr : frames_) {
+      if (fr.sacked) held_to = fr.end;
+    }
+    if (held_to == acked_) held_to = frames_.front().end;  // the NAK names the first frame
+    const Duration guard = have_rtt_ ? srtt_ : cfg_.rto_min;
+    return OnLoss(held_to, now - guard);
+  }
   // Several frames behind a lost one each draw a NAK: rewind once per loss, not per NAK.
   const Duration guard = have_rtt_ ? srtt_ : cfg_.rto_min;
   if (last_nak_index_ == acked_ && now - last_nak_time_ < guard) return;
@@ -238,13 +277,13 @@ void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool n
 void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
   if (recv <= acked_) return;
   acked_ = recv;
+  // One sample, from the frame that held the old acknowledged index, if it was sent once and not
+  // held beyond a gap (Karn's rule; a frame behind a gap is acknowledged only when the gap fills).
   bool sampled = false;
   while (!frames_.empty() && frames_.front().end <= acked_) {
     const InFlight& fr = frames_.front();
-    if (!fr.retransmission && !sampled) {
-      SampleRtt(now - fr.sent);
-      sampled = true;
-    }
+    if (!sampled && !fr.retransmission && !fr.sacked) SampleRtt(now - fr.sent);
+    sampled = true;
     inflight_bytes_ -= fr.wire_bytes;
     frames_.pop_front();
   }
@@ -252,7 +291,7 @@ void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
   rtx_deadline_ = frames_.empty() ? kNever : now + rto_;
   ArmProbe(now);
   // A clean acknowledgement grows the frame size again after a loss shrank it.
-  cur_payload_ = std::min<size_t>(cur_payload_ + 8, cfg_.max_payload);
+  cur_payload_ = std::min<size_t>(cur_payload_ + 8, payload_cap_);
 }
 
 void HostSession::AdvanceExec(uint64_t exec) {
@@ -278,8 +317,12 @@ void HostSession::HandlePong(const FrameView& f, TimePoint now) {
   HandleCredit(report, now, /*nak=*/false);
   // Everything sent before the PING has reached the machine or is lost: a loss, resend.
   if (answers_ping && ping_mark_ > acked_ && !frames_.empty()) {
-    diag_.stats.fast_retransmits += 1;
-    Rewind(/*timeout=*/false);
+    if (machine_.minor >= 1) {
+      OnLoss(ping_mark_, ping_sent_);
+    } else {
+      diag_.stats.fast_retransmits += 1;
+      Rewind(/*timeout=*/false);
+    }
   }
   if (answers_ping) ping_mark_ = 0;
 }
@@ -303,6 +346,7 @@ void HostSession::HandleUrgentAck(const FrameView& f) {
   urgent_deadline_ = kNever;
   ++urgent_seq_;
   urgent_due_ = !urgent_queue_.empty();
+  if (ack.op == UrgentOp::kResume || ack.op == UrgentOp::kAbort) hold_from_ = UINT64_MAX;
   if (ack.op == UrgentOp::kAbort) FinishAbort(ack);
   if (state_ != HostState::kConnected) return;
   HostEvent e{HostEvent::Kind::kUrgentDone, ack.exec_next, ack.recv_next, {}, {}, ack};
@@ -340,6 +384,12 @@ void HostSession::HandleFault(const FrameView& f) {
   if (have_fault_seq_ && f.seq == last_fault_seq_) return;
   have_fault_seq_ = true;
   last_fault_seq_ = f.seq;
+  if (report.code == FaultCode::kInvalidCommand && report.index >= acked_ &&
+      report.index < sent_max_) {
+    // Resending the refused command would be refused again: hold it until RESUME or ABORT.
+    hold_from_ = report.index;
+    if (sent_next_ > hold_from_) DropInFlight();
+  }
   HostEvent e{HostEvent::Kind::kFault, report.index, 0, report.message, report, {}};
   events_.push_back(std::move(e));
 }
@@ -364,6 +414,58 @@ void HostSession::Rewind(bool timeout) {
     rto_ = std::min(rto_ * 2, cfg_.rto_max);
     diag_.stats.rto = rto_;
   }
+}
+
+void HostSession::MarkSacked(const CreditReport& report, uint64_t recv) {
+  for (const SackRange& r : report.sack) {
+    const uint64_t begin = WidenIndex(recv, r.begin_lo), end = WidenIndex(recv, r.end_lo);
+    if (begin <= recv || end <= begin) continue;  // corrupt or stale
+    for (InFlight& fr : frames_) {
+      if (fr.first >= begin && fr.end <= end) fr.sacked = true;
+    }
+  }
+}
+
+void HostSession::OnLoss(uint64_t below, TimePoint sent_before) {
+  bool any = false;
+  for (InFlight& fr : frames_) {
+    if (fr.first >= below) break;
+    if (fr.sacked || fr.resend || (fr.selectively_resent && fr.sent > sent_before)) continue;
+    fr.resend = true;
+    any = true;
+  }
+  if (!any) return;
+  diag_.stats.fast_retransmits += 1;
+  cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
+}
+
+void HostSession::AppendResends(TimePoint now, std::vector<uint8_t>& out) {
+  for (InFlight& fr : frames_) {
+    if (!fr.resend) continue;
+    const uint64_t first = std::max(fr.first, acked_);
+    const size_t wire = SendCommands(now, out, first, fr.end);
+    inflight_bytes_ = inflight_bytes_ - fr.wire_bytes + wire;
+    fr.wire_bytes = wire;
+    fr.sent = now;
+    fr.retransmission = fr.selectively_resent = true;
+    fr.resend = false;
+    diag_.stats.retransmitted_frames += 1;
+    diag_.stats.retransmitted_commands += fr.end - first;
+    if (probe_deadline_ == kNever) ArmProbe(now);  // the resend may be lost too
+  }
+}
+
+size_t HostSession::SendCommands(TimePoint now, std::vector<uint8_t>& out, uint64_t first,
+                                 uint64_t end) {
+  std::vector<uint8_t> payload;
+  for (uint64_t i = first; i < end; ++i) {
+    const std::vector<uint8_t>& cmd = store_[i - store_begin_];
+    payload.insert(payload.end(), cmd.begin(), cmd.end());
+  }
+  const size_t before = out.size();
+  Send(now, out, FrameType::kData, WireIndex(first), payload);
+  diag_.stats.data_frames_tx += 1;
+  return out.size() - before;
 }
 
 void HostSession::SampleRtt(Duration rtt) {
@@ -406,7 +508,22 @@ void HostSession::OnTimer(TimePoint now) {
     EnterHandshake(now);
     return;
   }
-  if (now >= rtx_deadline_) Rewind(/*timeout=*/true);
+  if (now >= rtx_deadline_) {
+    if (machine_.minor >= 1) {
+      // Selective: everything in flight that the machine does not hold goes again.
+      diag_.stats.timeouts += 1;
+      // A frame is late when it went out a whole RTO ago (the front one always is).
+      for (InFlight& fr : frames_) {
+        fr.resend = !fr.sacked && (&fr == &frames_.front() || now - fr.sent >= rto_);
+      }
+      rto_ = std::min(rto_ * 2, cfg_.rto_max);
+      diag_.stats.rto = rto_;
+      cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
+      rtx_deadline_ = now + rto_;
+    } else {
+      Rewind(/*timeout=*/true);
+    }
+  }
   if (now >= next_ping_) ping_due_ = true;
   if (now >= probe_deadline_) {
     probe_deadline_ = kNever;
@@ -440,7 +557,8 @@ void HostSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 void HostSession::AppendHello(TimePoint now, std::vector<uint8_t>& out) {
-  Hello hello{cfg_.major, cfg_.minor, cfg_.nonce, store_begin_, !ever_connected_};
+  Hello hello{cfg_.major, cfg_.minor, cfg_.nonce, store_begin_,
+              !ever_connected_ && !cfg_.resume_checkpoint};
   Send(now, out, FrameType::kHello, 0, EncodePayload(hello));
   hello_due_ = false;
   next_hello_ = now + hello_backoff_;
@@ -468,30 +586,29 @@ void HostSession::AppendUrgent(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
+  AppendResends(now, out);
   if (frames_.size() >= cfg_.max_frames_in_flight) return;  // window full
   const uint64_t first = sent_next_;
-  const uint64_t limit = std::min(next_index_, credit_limit_);
+  const uint64_t limit = std::min({next_index_, credit_limit_, hold_from_});
   if (first >= limit) return;  // nothing to send, or no credits
-  std::vector<uint8_t> payload;
+  size_t bytes = 0;
   uint64_t i = first;
   for (; i < limit; ++i) {
-    const std::vector<uint8_t>& cmd = store_[i - store_begin_];
-    if (!payload.empty() && payload.size() + cmd.size() > cur_payload_) break;
-    payload.insert(payload.end(), cmd.begin(), cmd.end());
+    const size_t n = store_[i - store_begin_].size();
+    if (bytes > 0 && bytes + n > cur_payload_) break;
+    bytes += n;
   }
   // Nagle's rule: while frames are in flight, a small frame waits for the acknowledgement
   // (which brings more credits), so that a slow machine does not cause a stream of tiny frames.
-  if (i == limit && !frames_.empty() && payload.size() < cur_payload_ / 2) return;
-  const size_t before = out.size();
-  Send(now, out, FrameType::kData, WireIndex(first), payload);
+  if (i == limit && !frames_.empty() && bytes < cur_payload_ / 2) return;
+  const size_t wire = SendCommands(now, out, first, i);
   const uint64_t fresh_from = std::max(first, sent_high_);
   LinkStats& s = diag_.stats;
-  s.data_frames_tx += 1;
   s.commands_tx += i > fresh_from ? i - fresh_from : 0;
   s.retransmitted_commands += std::min(i, sent_high_) - first;
   for (uint64_t k = fresh_from; k < i; ++k) s.payload_bytes_tx += store_[k - store_begin_].size();
-  frames_.push_back({first, i, out.size() - before, now, first < sent_high_});
-  inflight_bytes_ += out.size() - before;
+  frames_.push_back({first, i, wire, now, first < sent_high_});
+  inflight_bytes_ += wire;
   sent_next_ = i;
   sent_high_ = std::max(sent_high_, i);
   sent_max_ = std::max(sent_max_, i);
@@ -501,8 +618,7 @@ void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
 
 void HostSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
                        std::span<const uint8_t> payload) {
-  const size_t wire = AppendFrame(out, type, seq, payload);
-  diag_.OnSent(now, type, seq, payload.size(), wire);
+  diag_.SendFrame(now, out, type, seq, payload);
 }
 
 void HostSession::Emit(HostEvent::Kind kind, std::string message) {
@@ -511,9 +627,7 @@ void HostSession::Emit(HostEvent::Kind kind, std::string message) {
 }
 
 std::vector<HostEvent> HostSession::TakeEvents() {
-  std::vector<HostEvent> out;
-  out.swap(events_);
-  return out;
+  return std::exchange(events_, {});
 }
 
 LinkStats HostSession::stats() const {
@@ -521,12 +635,11 @@ LinkStats HostSession::stats() const {
 }
 
 std::string HostSession::DumpDiagnostics(TimePoint now) const {
-  Diagnostics copy = diag_;
-  copy.stats = stats();
-  return copy.Dump(
-      now, fmt::format("host link: {}, executed < {}, acked < {}, sent < {}, "
-                       "submitted < {}",
-                       HostStateName(state_), exec_known_, acked_, sent_next_, next_index_));
+  return diag_.Dump(
+      now, decoder_.counters(),
+      fmt::format("host link: {}, executed < {}, acked < {}, sent < {}, "
+                  "submitted < {}",
+                  HostStateName(state_), exec_known_, acked_, sent_next_, next_index_));
 }
 
 Status HostSession::CheckInvariants() const {
@@ -560,8 +673,10 @@ Status HostSession::CheckInvariants() const {
     return bad("frames in flight do not cover [acked, sent)");
   }
   if (state_ == HostState::kHandshaking && !frames_.empty()) return bad("frames while handshaking");
+  if (!frames_.empty() && frames_.front().sacked) return bad("the first frame in flight sacked");
   if (rto_ < cfg_.rto_min || rto_ > cfg_.rto_max) return bad("rto out of bounds");
-  if (cur_payload_ < cfg_.min_payload || cur_payload_ > cfg_.max_payload) {
+  if (cur_payload_ < cfg_.min_payload || cur_payload_ > payload_cap_ ||
+      payload_cap_ > cfg_.max_payload) {
     return bad("payload limit out of bounds");
   }
   if (urgent_inflight_ && urgent_queue_.empty()) return bad("urgent in flight without a queue");

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <utility>
 
 namespace fdm::hwlink {
 namespace {
@@ -95,6 +96,7 @@ void MachineSession::HandleHello(const FrameView& f) {
     reported_limit_ = exec_next_ + cfg_.capacity;
     events_.push_back({MachineEvent::Kind::kRebased, UrgentOp::kStatus, hello.base, {}});
   }
+  kept_.clear();  // the host resends from recv_next
   linked_ = true;
   hello_reply_due_ = true;  // urgent numbering is kept: a repeat is never carried out again
   nak_index_ = UINT64_MAX;
@@ -106,24 +108,36 @@ void MachineSession::HandleData(const FrameView& f, TimePoint now) {
   const uint64_t first = WidenIndex(recv_next_, f.seq);
   if (first > recv_next_) {
     diag_.stats.out_of_order += 1;
+    KeepBeyondGap(f.payload, first);
     return HandleGap(now);
   }
-  Result<std::vector<Command>> commands = DecodeCommands(f.payload);
-  if (!commands) {
-    if (!fault_) {
-      RaiseFault(
-          FaultCode::kInvalidCommand,
-          "DATA frame at command " + std::to_string(first) + ": " + commands.error().message(),
-          now);
+  // Decode up to the first malformed command: the ones before it are good and are kept; the
+  // ones after it cannot be found (its length is unknown).
+  std::vector<Command> commands;
+  std::optional<Status> malformed;
+  for (size_t pos = 0; pos < f.payload.size();) {
+    Command c;
+    Result<size_t> used = DecodeCommand(f.payload.subspan(pos), c);
+    if (!used) {
+      malformed = used.error();
+      break;
     }
-    return;
+    pos += *used;
+    commands.push_back(std::move(c));
   }
-  if (first + commands->size() <= recv_next_) {
+  const uint64_t end = first + commands.size();
+  if (!malformed && end <= recv_next_) {
     diag_.stats.duplicates += 1;  // our ACK was lost: say again what we have
     ack_due_ = true;
     return;
   }
-  AcceptCommands(*commands, first, now);
+  AcceptCommands(commands, first, now);
+  // The malformed command is the next one expected: refuse it by its index. The ACK above says
+  // where the machine stands, so the host neither waits for nor resends the good ones.
+  if (malformed && recv_next_ == end && !fault_) {
+    RaiseFaultAt(FaultCode::kInvalidCommand, end,
+                 "command " + std::to_string(end) + ": " + malformed->message(), now);
+  }
 }
 
 void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t first, TimePoint now) {
@@ -132,21 +146,46 @@ void MachineSession::AcceptCommands(std::vector<Command>& commands, uint64_t fir
       // Beyond the credits we gave: a host bug. Keep what fits; the ACK says where we stand.
       diag_.stats.overflow_drops += commands.size() - k;
       if (!fault_) {
-        RaiseFault(FaultCode::kProtocolViolation,
-                   "the host sent command " + std::to_string(recv_next_) + " beyond its credits",
-                   now);
+        RaiseFaultAt(FaultCode::kProtocolViolation, recv_next_,
+                     "the host sent command " + std::to_string(recv_next_) + " beyond its credits",
+                     now);
       }
       break;
     }
     queue_.push_back(std::move(commands[k]));
     ++recv_next_;
   }
+  DrainKept();
   ack_due_ = true;
+}
+
+void MachineSession::KeepBeyondGap(std::span<const uint8_t> payload, uint64_t first) {
+  // A frame with a malformed command is not kept: it is refused when it comes in order.
+  Result<std::vector<Command>> commands = DecodeCommands(payload);
+  if (!commands) return;
+  const uint64_t slots_end = exec_next_ + cfg_.capacity;
+  for (size_t k = 0; k < commands->size() && first + k < slots_end; ++k) {
+    kept_.try_emplace(first + k, std::move((*commands)[k]));
+  }
+}
+
+void MachineSession::DrainKept() {
+  while (!kept_.empty() && kept_.begin()->first <= recv_next_) {
+    if (kept_.begin()->first == recv_next_) {
+      queue_.push_back(std::move(kept_.begin()->second));
+      ++recv_next_;
+    }
+    kept_.erase(kept_.begin());
+  }
 }
 
 void MachineSession::HandleGap(TimePoint now) {
   // One NAK per loss, repeated only if the retransmission does not come.
-  if (nak_index_ == recv_next_ && now - last_nak_ < cfg_.nak_interval) return;
+  // Within the interval an ACK still reports what is held beyond the gap.
+  if (nak_index_ == recv_next_ && now - last_nak_ < cfg_.nak_interval) {
+    ack_due_ = true;
+    return;
+  }
   nak_index_ = recv_next_;
   last_nak_ = now;
   nak_due_ = true;
@@ -195,6 +234,7 @@ void MachineSession::RetireQueue(uint64_t host_next) {
   // Discarded commands count as done without executing; their indices are never used again,
   // so a late DATA frame from before the abort is a duplicate.
   queue_.clear();
+  kept_.clear();
   exec_next_ = recv_next_ = std::max(recv_next_, host_next);
   reported_limit_ = exec_next_ + cfg_.capacity;  // the URGENT_ACK reports every slot free
   credit_deadline_ = kNever;
@@ -229,7 +269,12 @@ void MachineSession::PopExecuted(TimePoint now) {
 }
 
 void MachineSession::RaiseFault(FaultCode code, std::string message, TimePoint now) {
-  fault_ = FaultReport{code, exec_next_, std::move(message)};
+  RaiseFaultAt(code, exec_next_, std::move(message), now);
+}
+
+void MachineSession::RaiseFaultAt(FaultCode code, uint64_t index, std::string message,
+                                  TimePoint now) {
+  fault_ = FaultReport{code, index, std::move(message)};
   ++fault_seq_;
   fault_due_ = true;
   (void)now;
@@ -297,7 +342,15 @@ void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
 }
 
 CreditReport MachineSession::MakeCreditReport() const {
-  return {WireIndex(recv_next_), WireIndex(exec_next_), free_slots(), state()};
+  CreditReport r{WireIndex(recv_next_), WireIndex(exec_next_), free_slots(), state(), {}};
+  // The runs of kept commands, lowest first.
+  for (auto it = kept_.begin(); it != kept_.end() && r.sack.size() < kMaxSackRanges;) {
+    uint64_t end = it->first + 1;
+    const uint64_t begin = it->first;
+    for (++it; it != kept_.end() && it->first == end; ++it) ++end;
+    r.sack.push_back({WireIndex(begin), WireIndex(end)});
+  }
+  return r;
 }
 
 void MachineSession::AppendCredit(TimePoint now, std::vector<uint8_t>& out, FrameType type,
@@ -311,14 +364,11 @@ void MachineSession::AppendCredit(TimePoint now, std::vector<uint8_t>& out, Fram
 
 void MachineSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,
                           std::span<const uint8_t> payload) {
-  const size_t wire = AppendFrame(out, type, seq, payload);
-  diag_.OnSent(now, type, seq, payload.size(), wire);
+  diag_.SendFrame(now, out, type, seq, payload);
 }
 
 std::vector<MachineEvent> MachineSession::TakeEvents() {
-  std::vector<MachineEvent> out;
-  out.swap(events_);
-  return out;
+  return std::exchange(events_, {});
 }
 
 LinkStats MachineSession::stats() const {
@@ -326,10 +376,9 @@ LinkStats MachineSession::stats() const {
 }
 
 std::string MachineSession::DumpDiagnostics(TimePoint now) const {
-  Diagnostics copy = diag_;
-  copy.stats = stats();
-  return copy.Dump(now, fmt::format("machine link: {}, executed < {}, received < {}",
-                                    MachineStateName(state()), exec_next_, recv_next_));
+  return diag_.Dump(now, decoder_.counters(),
+                    fmt::format("machine link: {}, executed < {}, received < {}",
+                                MachineStateName(state()), exec_next_, recv_next_));
 }
 
 Status MachineSession::CheckInvariants() const {
@@ -342,6 +391,10 @@ Status MachineSession::CheckInvariants() const {
     return bad("credit timer armed with nothing to report");
   }
   if (fault_ && state() != MachineState::kFault) return bad("fault not reported as state");
+  if (!kept_.empty() &&
+      (kept_.begin()->first <= recv_next_ || kept_.rbegin()->first >= exec_next_ + cfg_.capacity)) {
+    return bad("a kept command outside (recv_next, exec_next + capacity)");
+  }
   return Status::Ok();
 }
 

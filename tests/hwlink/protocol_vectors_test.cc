@@ -36,6 +36,17 @@ FrameView DecodeOne(FrameDecoder& d, const std::vector<uint8_t>& bytes) {
   return v.value_or(FrameView{});
 }
 
+// `message` encodes, in a frame of `type` numbered `seq`, to exactly the bytes `hex`, and those
+// bytes decode back to it.
+template <typename Message>
+void ExpectVector(FrameType type, uint16_t seq, const Message& message, const char* hex) {
+  EXPECT_EQ(Frame(type, seq, EncodePayload(message)), FromHex(hex));
+  FrameDecoder d;
+  Message back;
+  ASSERT_TRUE(DecodePayload(DecodeOne(d, FromHex(hex)).payload, back));
+  EXPECT_EQ(back, message);
+}
+
 std::vector<uint8_t> ProgramPayload() {
   std::vector<uint8_t> p;
   for (const Command& c :
@@ -57,6 +68,7 @@ const char* kData =
     "05 dc 05 8f 4e e0 b0 0f 06 fa 01 07 93 9f 32 55";
 const char* kAck = "7e 05 82 07 00 03 00 3c 00 01 7a bb f1 65";
 const char* kNak = "7e 05 83 07 00 03 00 3c 00 01 e4 bb 5b a9";
+const char* kNakWithSack = "7e 0a 83 07 00 03 00 3c 00 01 01 09 00 0c 00 a8 04 60 74";
 const char* kPing = "7e 00 04 7d 5e 00 b8 23 f1 97";
 const char* kPong = "7e 07 85 7d 5e 00 07 00 03 00 3c 00 01 51 16 80 a2";
 const char* kUrgent = "7e 09 03 00 00 03 03 00 00 00 00 00 00 00 bc a5 7d 5d 48";
@@ -67,26 +79,17 @@ const char* kFault = "7e 0a 86 01 00 01 03 00 00 00 00 00 00 00 54 ef d7 ef 22";
 const char* kDataEscaped = "7e 02 02 7d 5d 00 06 7d 5e 34 d0 78 fe";
 
 TEST(ProtocolVectors, Hello) {
-  Hello m{1, 0, 0x01020304, 0};
-  EXPECT_EQ(Frame(FrameType::kHello, 0, EncodePayload(m)), FromHex(kHello));
-  FrameDecoder d;
-  FrameView v = DecodeOne(d, FromHex(kHello));
-  Hello back;
-  ASSERT_TRUE(DecodePayload(v.payload, back));
-  EXPECT_EQ(back, m);
+  ExpectVector(FrameType::kHello, 0, Hello{1, 0, 0x01020304, 0}, kHello);
 }
 
 TEST(ProtocolVectors, HelloReply) {
   HelloReply m;
+  m.minor = 0;
   m.nonce = 0x01020304;
   m.capacity = 64;
   m.max_payload = 240;
   m.machine_id = "FDM1600";
-  EXPECT_EQ(Frame(FrameType::kHelloReply, 0, EncodePayload(m)), FromHex(kHelloReply));
-  FrameDecoder d;
-  HelloReply back;
-  ASSERT_TRUE(DecodePayload(DecodeOne(d, FromHex(kHelloReply)).payload, back));
-  EXPECT_EQ(back, m);
+  ExpectVector(FrameType::kHelloReply, 0, m, kHelloReply);
 }
 
 TEST(ProtocolVectors, DataWithEveryCommand) {
@@ -101,7 +104,7 @@ TEST(ProtocolVectors, DataWithEveryCommand) {
 }
 
 TEST(ProtocolVectors, AckNakPingPong) {
-  CreditReport c{7, 3, 60, MachineState::kRunning};
+  CreditReport c{7, 3, 60, MachineState::kRunning, {}};
   EXPECT_EQ(Frame(FrameType::kAck, 7, EncodeAckPayload(c)), FromHex(kAck));
   EXPECT_EQ(Frame(FrameType::kNak, 7, EncodeAckPayload(c)), FromHex(kNak));
   EXPECT_EQ(Frame(FrameType::kPing, 0x7E, {}), FromHex(kPing));
@@ -111,6 +114,16 @@ TEST(ProtocolVectors, AckNakPingPong) {
   EXPECT_EQ(v.seq, 0x7E);  // escaped on the wire
   CreditReport back;
   ASSERT_TRUE(DecodePongPayload(v.payload, back));
+  EXPECT_EQ(back, c);
+}
+
+TEST(ProtocolVectors, NakWithASelectiveAcknowledgement) {
+  CreditReport c{7, 3, 60, MachineState::kRunning, {{9, 12}}};
+  EXPECT_EQ(Frame(FrameType::kNak, 7, EncodeAckPayload(c)), FromHex(kNakWithSack));
+  FrameDecoder d;
+  FrameView v = DecodeOne(d, FromHex(kNakWithSack));
+  CreditReport back;
+  ASSERT_TRUE(DecodeAckPayload(v.payload, v.seq, back));
   EXPECT_EQ(back, c);
 }
 
@@ -125,12 +138,7 @@ TEST(ProtocolVectors, UrgentAndFault) {
   a.chamber_decidegrees = 700;
   a.retired_from = 1;
   EXPECT_EQ(Frame(FrameType::kUrgentAck, 0, EncodePayload(a)), FromHex(kUrgentAck));
-  FaultReport f{FaultCode::kOverTemperature, 3, "T"};
-  EXPECT_EQ(Frame(FrameType::kFault, 1, EncodePayload(f)), FromHex(kFault));
-  FrameDecoder d;
-  FaultReport back;
-  ASSERT_TRUE(DecodePayload(DecodeOne(d, FromHex(kFault)).payload, back));
-  EXPECT_EQ(back, f);
+  ExpectVector(FrameType::kFault, 1, FaultReport{FaultCode::kOverTemperature, 3, "T"}, kFault);
 }
 
 TEST(ProtocolVectors, EscapedSeqAndPayload) {

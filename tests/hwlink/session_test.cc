@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "fdm/hwlink/host_session.h"
@@ -140,6 +142,14 @@ class Link {
     for (Duration t{0}; t < limit && executed.size() < n; t += 1ms) Tick(1ms);
   }
 
+  // Submits `program`, runs until the machine has executed all of it, and checks the executed
+  // log against it (from index `first`).
+  void StreamAndExpectExecuted(const std::vector<Command>& program, uint64_t first = 0) {
+    Submit(program);
+    RunUntilExecuted(program.size());
+    ExpectExecuted(program, first);
+  }
+
   void ExecuteAll() {
     while (machine.CanExecute()) {
       executed.push_back({machine.exec_next(), machine.Front()});
@@ -191,6 +201,22 @@ class Link {
   }
 };
 
+// A filter that drops each frame of `type` for which `drop()` is true and passes all others.
+Link::Filter Dropping(FrameType type, std::function<bool()> drop) {
+  return [type, drop = std::move(drop)](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) == type && drop()) return {};
+    return {f};
+  };
+}
+
+// A filter that passes nothing while `cut` is true (the cable pulled) and everything otherwise.
+Link::Filter CutWhile(const bool& cut) {
+  return [&cut](Frame f) -> std::vector<Frame> {
+    if (cut) return {};
+    return {f};
+  };
+}
+
 size_t Count(const std::vector<Frame>& frames, FrameType type) {
   return static_cast<size_t>(std::count_if(frames.begin(), frames.end(),
                                            [type](const Frame& f) { return TypeOf(f) == type; }));
@@ -212,9 +238,7 @@ TEST(Session, CleanStreamExecutesTheProgramOnce) {
   Link link;
   link.Connect();
   std::vector<Command> program = Program(500);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_EQ(link.host.exec_next(), 500u);
   LinkStats s = link.host.stats();
   EXPECT_EQ(s.retransmitted_commands, 0u);
@@ -222,21 +246,27 @@ TEST(Session, CleanStreamExecutesTheProgramOnce) {
   EXPECT_EQ(link.machine.stats().crc_errors, 0u);
 }
 
-TEST(Session, LostFrameIsNakedAndResent) {
+// Small frames, so that a lost one has frames behind it.
+HostConfig SmallFrameHostConfig() {
   HostConfig hc = TestHostConfig();
-  hc.max_payload = 32;  // small frames, so that the lost one has frames behind it
+  hc.max_payload = 32;
   hc.min_payload = 32;
-  Link link(hc, TestMachineConfig(200));
+  return hc;
+}
+
+// Streams 40 commands with the second DATA frame lost; all must execute once, in order.
+void StreamWithTheSecondDataFrameLost(Link& link) {
   link.Connect();
   int data_frames = 0;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kData && ++data_frames == 2) return {};  // lost
-    return {f};
-  };
+  link.to_machine = Dropping(FrameType::kData, [&] { return ++data_frames == 2; });  // lost
   std::vector<Command> program = Program(40);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
+  link.to_machine = nullptr;
+}
+
+TEST(Session, LostFrameIsNakedAndResent) {
+  Link link(SmallFrameHostConfig(), TestMachineConfig(200));
+  StreamWithTheSecondDataFrameLost(link);
   EXPECT_GE(link.machine.stats().naks_tx, 1u);
   EXPECT_GE(link.host.stats().fast_retransmits, 1u);
 }
@@ -245,13 +275,7 @@ TEST(Session, LostLastFrameIsResentOnTimeout) {
   Link link;
   link.Connect();
   bool dropped = false;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kData && !dropped) {
-      dropped = true;
-      return {};
-    }
-    return {f};
-  };
+  link.to_machine = Dropping(FrameType::kData, [&] { return !std::exchange(dropped, true); });
   std::vector<Command> program = {Home{}};
   link.Submit(program);
   link.Pump();
@@ -271,9 +295,7 @@ TEST(Session, CorruptedCrcIsDroppedAndRecovered) {
     return {f};
   };
   std::vector<Command> program = Program(100);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_EQ(link.machine.stats().crc_errors, 3u);
 }
 
@@ -311,9 +333,7 @@ TEST(Session, ReorderedFramesAreExecutedInOrder) {
     return out;
   };
   std::vector<Command> program = Program(300);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_GE(link.machine.stats().out_of_order, 1u);
 }
 
@@ -321,17 +341,13 @@ TEST(Session, LostAcksAreRecoveredWithoutDuplicates) {
   Link link;
   link.Connect();
   int acks = 0, dropped = 0;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kAck && ++acks % 2 == 1) {  // every other ACK lost
-      ++dropped;
-      return {};
-    }
-    return {f};
-  };
+  link.to_host = Dropping(FrameType::kAck, [&] {
+    const bool lost = ++acks % 2 == 1;  // every other ACK lost
+    dropped += lost;
+    return lost;
+  });
   std::vector<Command> program = Program(300);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   // The losses happened, and the host still learned that everything was executed.
   EXPECT_GT(dropped, 0);
   EXPECT_EQ(link.host.exec_next(), program.size());
@@ -350,9 +366,7 @@ TEST(Session, GarbageBetweenFramesIsSkipped) {
   link.Run(100ms);
   ASSERT_EQ(link.host.state(), HostState::kConnected);  // a sync byte always starts a frame
   std::vector<Command> program = Program(300);
-  link.Submit(program);
-  link.RunUntilExecuted(program.size());
-  link.ExpectExecuted(program);
+  link.StreamAndExpectExecuted(program);
   EXPECT_GT(link.machine.stats().resyncs, 0u);
   EXPECT_GT(link.host.stats().resyncs, 0u);
 }
@@ -365,10 +379,7 @@ TEST(Session, WindowFullStopsSending) {
   Link link(hc, TestMachineConfig(200));
   link.Connect();
   bool cut = true;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (cut) return {};
-    return {f};
-  };
+  link.to_host = CutWhile(cut);
   std::vector<Command> program = Program(100);
   link.Submit(program);
   link.Pump();
@@ -402,10 +413,7 @@ TEST(Session, HeartbeatTimeoutLosesTheLinkAndHandshakesAgain) {
   link.Connect();
   link.host.TakeEvents();
   bool cut = true;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (cut) return {};
-    return {f};
-  };
+  link.to_host = CutWhile(cut);
   const size_t pings_before = Count(link.frames_to_machine, FrameType::kPing);
   link.Run(900ms, 10ms);
   EXPECT_EQ(link.host.state(), HostState::kConnected);
@@ -440,13 +448,9 @@ TEST(Session, SequenceNumbersWrapAt16Bits) {
     EXPECT_EQ(link.machine.exec_next(), start);  // the idle machine adopted the host's base
     std::vector<Command> program = Program(300);
     int n = 0;
-    link.to_machine = [&](Frame f) -> std::vector<Frame> {
-      if (TypeOf(f) == FrameType::kData && ++n % 7 == 3) return {};  // losses across the wrap
-      return {f};
-    };
-    link.Submit(program);
-    link.RunUntilExecuted(program.size());
-    link.ExpectExecuted(program, start);
+    link.to_machine =
+        Dropping(FrameType::kData, [&] { return ++n % 7 == 3; });  // losses across the wrap
+    link.StreamAndExpectExecuted(program, start);
     EXPECT_EQ(link.host.exec_next(), start + 300);
   }
 }
@@ -460,7 +464,7 @@ TEST(Session, MajorVersionMismatchIsRefusedNamingBothVersions) {
   EXPECT_EQ(link.host.state(), HostState::kRefused);
   std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kRefused);
   ASSERT_EQ(ev.size(), 1u);
-  EXPECT_NE(ev[0].message.find("1.0"), std::string::npos) << ev[0].message;
+  EXPECT_NE(ev[0].message.find("1.1"), std::string::npos) << ev[0].message;
   EXPECT_NE(ev[0].message.find("2.3"), std::string::npos) << ev[0].message;
   std::vector<MachineEvent> mev = link.machine.TakeEvents();
   ASSERT_FALSE(mev.empty());
@@ -500,10 +504,7 @@ TEST(Session, ResumeAfterReconnectStartsAtTheMachinesIndex) {
     link.machine.PopExecuted(link.now);
   }
   bool cut = true;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (cut) return {};
-    return {f};
-  };
+  link.to_machine = CutWhile(cut);
   link.to_host = link.to_machine;
   link.Pump();
   link.host.TakeEvents();
@@ -588,6 +589,7 @@ TEST(Session, RestartedHostSkipsWhatTheMachineAlreadyHas) {
   // A new host process resumes from a checkpoint at 100 (before what the machine executed).
   HostConfig hc = TestHostConfig();
   hc.start_index = 100;
+  hc.resume_checkpoint = true;
   hc.nonce = 2;
   link.host = HostSession(hc);
   link.Submit(std::vector<Command>(program.begin() + 100, program.end()));
@@ -630,6 +632,7 @@ TEST(Session, RestartedHostThatHandshakesBeforeSubmittingDropsWhatWasExecuted) {
   ASSERT_GT(link.machine.exec_next(), 100u);
   HostConfig hc = TestHostConfig();
   hc.start_index = 100;
+  hc.resume_checkpoint = true;
   hc.nonce = 2;
   link.host = HostSession(hc);
   link.Connect();  // the handshake comes before the checkpoint's commands
@@ -732,10 +735,7 @@ TEST(Session, UrgentAckLostAtAnUnplugIsNotCarriedOutAgain) {
   link.machine.RaiseFault(FaultCode::kAxisLimit, "x limit", link.now);
   link.Pump();
   bool drop_acks = true;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (drop_acks && TypeOf(f) == FrameType::kUrgentAck) return {};
-    return {f};
-  };
+  link.to_host = Dropping(FrameType::kUrgentAck, [&] { return drop_acks; });
   ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
   link.Pump();
   ASSERT_NE(link.machine.state(), MachineState::kFault);  // done; its URGENT_ACK lost
@@ -780,10 +780,7 @@ TEST(Session, LostUrgentAckIsRetriedButTheOperationRunsOnce) {
   Link link;
   link.Connect();
   int dropped = 0;
-  link.to_host = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kUrgentAck && dropped++ < 2) return {};
-    return {f};
-  };
+  link.to_host = Dropping(FrameType::kUrgentAck, [&] { return dropped++ < 2; });
   ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kPause).ok());
   link.Run(500ms);
   EXPECT_EQ(link.HostEvents(HostEvent::Kind::kUrgentDone).size(), 1u);
@@ -884,10 +881,7 @@ TEST(Session, LossesShrinkFramesAndCleanAcksGrowThemBack) {
   link.Connect();
   EXPECT_EQ(link.host.payload_limit(), kMaxPayload);
   int n = 0;
-  link.to_machine = [&](Frame f) -> std::vector<Frame> {
-    if (TypeOf(f) == FrameType::kData && ++n <= 2) return {};
-    return {f};
-  };
+  link.to_machine = Dropping(FrameType::kData, [&] { return ++n <= 2; });
   link.Submit(Program(20));
   link.Tick(1ms);
   link.Run(200ms);
@@ -909,6 +903,277 @@ TEST(Session, DiagnosticsDumpNamesCountersAndFrames) {
   EXPECT_NE(dump.find("DATA"), std::string::npos);
   std::string mdump = link.machine.DumpDiagnostics(link.now);
   EXPECT_NE(mdump.find("ACK"), std::string::npos);
+}
+
+// ---- Rules a second implementation needs: long commands, new programs, malformed commands.
+
+// The longest road that encodes within kMaxCommandSize.
+Road LongestRoad() {
+  Road r{400, 1800, {{1000, 1000}}};
+  for (;;) {
+    Road longer = r;
+    longer.points.push_back({100, -100});
+    std::vector<uint8_t> enc;
+    if (!EncodeCommand(longer, enc).ok()) return r;
+    r = longer;
+  }
+}
+
+// Decodes one frame as the session test filters see it (whole and valid).
+std::optional<std::pair<FrameType, std::pair<uint16_t, std::vector<uint8_t>>>> Parse(
+    const Frame& f) {
+  FrameDecoder d;
+  d.Feed(f);
+  auto v = d.Next();
+  if (!v) return std::nullopt;
+  return std::make_pair(
+      v->type, std::make_pair(v->seq, std::vector<uint8_t>(v->payload.begin(), v->payload.end())));
+}
+
+TEST(Session, CommandLongerThanThePayloadLimitGoesAloneInAFrame) {
+  HostConfig hc = TestHostConfig();
+  hc.max_payload = 32;  // the smallest limit, on a line that keeps it there
+  hc.min_payload = 32;
+  MachineConfig mc = TestMachineConfig(64);
+  mc.max_payload = 32;
+  Link link(hc, mc);
+  link.Connect();
+  const Road road = LongestRoad();
+  std::vector<uint8_t> enc;
+  ASSERT_TRUE(EncodeCommand(road, enc).ok());
+  ASSERT_GT(enc.size(), 230u);
+  std::vector<Command> program;
+  for (int i = 0; i < 30; ++i) {
+    program.push_back(Dwell{static_cast<uint32_t>(i)});
+    program.push_back(road);
+    if (i % 3 == 0) program.push_back(road);
+  }
+  int n = 0;
+  size_t long_frames = 0;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) != FrameType::kData) return {f};
+    if (++n % 5 == 2) return {};  // losses keep the limit at its floor
+    auto parsed = Parse(f);
+    if (parsed && parsed->second.second.size() > 32) {
+      ++long_frames;
+      EXPECT_EQ(parsed->second.second, enc) << "a long command shares its frame";
+    }
+    return {f};
+  };
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_GE(long_frames, 40u);
+  EXPECT_EQ(link.host.payload_limit(), 32u);
+}
+
+TEST(Session, NewProgramBelowTheMachinesIndicesFailsTheHandshake) {
+  MachineConfig mc = TestMachineConfig();
+  mc.first_index = 5000;  // a machine that has run 5000 commands of earlier programs
+  Link link(TestHostConfig(), mc);
+  link.Submit(Program(50));  // numbered 0..49 before the handshake
+  link.Pump();
+  EXPECT_EQ(link.host.state(), HostState::kFailed);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFailed);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_NE(ev[0].message.find("new program numbered from 0"), std::string::npos) << ev[0].message;
+  EXPECT_NE(ev[0].message.find("5000"), std::string::npos) << ev[0].message;
+  EXPECT_EQ(link.machine.recv_next(), 5000u);
+  EXPECT_EQ(Count(link.frames_to_machine, FrameType::kData), 0u);
+}
+
+TEST(Session, NewProgramNotYetNumberedStartsAtTheMachinesIndex) {
+  MachineConfig mc = TestMachineConfig();
+  mc.first_index = 5000;
+  Link link(TestHostConfig(), mc);
+  link.Connect();
+  EXPECT_EQ(link.host.next_index(), 5000u);
+  std::vector<Command> program = Program(100);
+  Result<uint64_t> first = link.host.Submit(program[0]);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(*first, 5000u);
+  link.Submit(std::vector<Command>(program.begin() + 1, program.end()));
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program, 5000);
+}
+
+TEST(Session, NewProgramAboveTheMachinesIndicesIsAdoptedByAnIdleMachine) {
+  HostConfig hc = TestHostConfig();
+  hc.start_index = 7000;
+  MachineConfig mc = TestMachineConfig();
+  mc.first_index = 5000;
+  Link link(hc, mc);
+  std::vector<Command> program = Program(40);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program, 7000);
+}
+
+// A DATA payload of two DWELLs and an unknown opcode.
+std::vector<uint8_t> TwoCommandsAndAMalformedOne() {
+  std::vector<uint8_t> p;
+  EXPECT_TRUE(EncodeCommand(Dwell{10}, p).ok());
+  EXPECT_TRUE(EncodeCommand(Dwell{20}, p).ok());
+  p.insert(p.end(), {0x42, 0x00});
+  return p;
+}
+
+// The FAULT reports in `bytes` from a machine.
+std::vector<FaultReport> Faults(const std::vector<uint8_t>& bytes) {
+  FrameDecoder d;
+  d.Feed(bytes);
+  std::vector<FaultReport> out;
+  while (auto f = d.Next()) {
+    FaultReport r;
+    if (f->type == FrameType::kFault && DecodePayload(f->payload, r)) out.push_back(r);
+  }
+  return out;
+}
+
+TEST(Session, MalformedCommandKeepsTheCommandsBeforeItAndNamesItsIndex) {
+  MachineSession machine(TestMachineConfig());
+  const TimePoint now{};
+  std::vector<uint8_t> hello, data, out;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 0, 9, 0}));
+  AppendFrame(data, FrameType::kData, 0, TwoCommandsAndAMalformedOne());
+  machine.OnBytes(hello, now);
+  machine.OnBytes(data, now);
+  EXPECT_EQ(machine.recv_next(), 2u);
+  EXPECT_EQ(machine.state(), MachineState::kFault);
+  machine.TakeOutbox(now, out);
+  std::vector<FaultReport> faults = Faults(out);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].code, FaultCode::kInvalidCommand);
+  EXPECT_EQ(faults[0].index, 2u);
+  EXPECT_NE(faults[0].message.find("command 2"), std::string::npos) << faults[0].message;
+  EXPECT_NE(faults[0].message.find("0x42"), std::string::npos) << faults[0].message;
+  // The good commands are acknowledged, and so is every resend of the frame: it is not silence.
+  FrameDecoder d;
+  d.Feed(out);
+  size_t acks = 0;
+  while (auto f = d.Next()) acks += f->type == FrameType::kAck && f->seq == 2;
+  EXPECT_EQ(acks, 1u);
+  out.clear();
+  machine.OnBytes(data, now);
+  machine.TakeOutbox(now, out);
+  d.Feed(out);
+  while (auto f = d.Next()) acks += f->type == FrameType::kAck && f->seq == 2;
+  EXPECT_EQ(acks, 2u);
+  EXPECT_TRUE(Faults(out).empty()) << "the same fault is not raised again";
+  EXPECT_TRUE(machine.CheckInvariants().ok());
+}
+
+TEST(Session, MalformedCommandIsHeldUntilResumeAndThenResent) {
+  Link link(TestHostConfig(), TestMachineConfig(64));
+  link.Connect();
+  // The first DATA frame arrives with its third command's opcode damaged under a valid CRC
+  // (what a CRC-32 lets through once in 4 x 10^9 damaged frames).
+  bool damaged = false;
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    auto parsed = Parse(f);
+    if (damaged || !parsed || parsed->first != FrameType::kData) return {f};
+    damaged = true;
+    std::vector<uint8_t> p = parsed->second.second;
+    size_t pos = 0;
+    for (int k = 0; k < 2; ++k) {
+      Command c;
+      Result<size_t> used = DecodeCommand(std::span<const uint8_t>(p).subspan(pos), c);
+      EXPECT_TRUE(used);
+      pos += used ? *used : 0;
+    }
+    p[pos] = 0x42;
+    Frame g;
+    AppendFrame(g, FrameType::kData, parsed->second.first, p);
+    return {g};
+  };
+  std::vector<Command> program = Program(30);
+  link.Submit(program);
+  link.Run(300ms);
+  EXPECT_EQ(link.machine.state(), MachineState::kFault);
+  EXPECT_EQ(link.machine.recv_next(), 2u);
+  std::vector<HostEvent> ev = link.HostEvents(HostEvent::Kind::kFault);
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].fault.code, FaultCode::kInvalidCommand);
+  EXPECT_EQ(ev[0].fault.index, 2u);
+  EXPECT_EQ(link.host.acked(), 2u);
+  // Held: the refused command is not resent while the fault stands.
+  const size_t data_frames = Count(link.frames_to_machine, FrameType::kData);
+  link.Run(500ms);
+  EXPECT_EQ(Count(link.frames_to_machine, FrameType::kData), data_frames);
+  EXPECT_EQ(link.host.stats().timeouts, 0u);
+  ASSERT_TRUE(link.host.SendUrgent(UrgentOp::kResume).ok());
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+}
+
+TEST(Session, ProtocolViolationNamesTheFirstRefusedCommand) {
+  MachineSession machine(TestMachineConfig(2));
+  const TimePoint now{};
+  std::vector<uint8_t> hello, data, cmds, out;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 0, 9, 0}));
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(EncodeCommand(Dwell{10}, cmds).ok());
+  AppendFrame(data, FrameType::kData, 0, cmds);
+  machine.OnBytes(hello, now);
+  machine.OnBytes(data, now);
+  machine.TakeOutbox(now, out);
+  std::vector<FaultReport> faults = Faults(out);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].code, FaultCode::kProtocolViolation);
+  EXPECT_EQ(faults[0].index, 2u) << faults[0].message;  // not the executing command, 0
+  EXPECT_NE(faults[0].message.find("command 2"), std::string::npos) << faults[0].message;
+}
+
+TEST(Session, UnknownUnitCodeFailsTheHandshake) {
+  HostSession host(TestHostConfig());
+  const TimePoint now{};
+  std::vector<uint8_t> out, reply;
+  host.TakeOutbox(now, out);
+  HelloReply r;
+  r.nonce = TestHostConfig().nonce;
+  r.capacity = 32;
+  r.max_payload = 240;
+  r.units = 1;  // not micrometres
+  AppendFrame(reply, FrameType::kHelloReply, 0, EncodePayload(r));
+  host.OnBytes(reply, now);
+  EXPECT_EQ(host.state(), HostState::kFailed);
+  std::vector<HostEvent> ev = host.TakeEvents();
+  ASSERT_FALSE(ev.empty());
+  EXPECT_NE(ev.back().message.find("unit code 1"), std::string::npos) << ev.back().message;
+}
+
+TEST(Session, PayloadLimitNeverGrowsAboveTheMachinesMaximum) {
+  MachineConfig mc = TestMachineConfig(200);
+  mc.max_payload = 64;
+  Link link(TestHostConfig(), mc);
+  link.Connect();
+  EXPECT_EQ(link.host.payload_limit(), 64u);
+  std::vector<Command> program = Program(600);
+  link.Submit(program);
+  link.RunUntilExecuted(program.size());
+  link.ExpectExecuted(program);
+  EXPECT_EQ(link.host.payload_limit(), 64u);
+  for (const Frame& f : link.frames_to_machine) {
+    auto parsed = Parse(f);
+    if (parsed && parsed->first == FrameType::kData) {
+      EXPECT_LE(parsed->second.second.size(), 64u);
+    }
+  }
+}
+
+TEST(Session, SelectiveAcknowledgementResendsOnlyTheLostFrame) {
+  Link link(SmallFrameHostConfig(), TestMachineConfig(200));
+  StreamWithTheSecondDataFrameLost(link);
+  // Go-back-N would resend the lost frame and every frame behind it; the machine kept those.
+  EXPECT_EQ(link.host.stats().retransmitted_frames, 1u);
+  EXPECT_EQ(link.machine.stats().duplicates, 0u);
+}
+
+TEST(Session, OldMachineWithoutSelectiveAcknowledgementGetsGoBackN) {
+  MachineConfig mc = TestMachineConfig(200);
+  mc.minor = 0;  // a 1.0 machine: the host does not rely on it keeping frames beyond a gap
+  Link link(SmallFrameHostConfig(), mc);
+  StreamWithTheSecondDataFrameLost(link);
+  EXPECT_GT(link.host.stats().retransmitted_frames, 1u);
 }
 
 }  // namespace

@@ -30,7 +30,12 @@ namespace fdm::hwlink {
 
 struct HostConfig {
   uint64_t start_index = 0;  // index of the first command submitted
-  uint32_t nonce = 1;        // tells this host's handshakes from older ones
+  // False: a new program, numbered from max(start_index, the machine's recv_next) (a machine
+  // whose indices are above start_index once commands are numbered fails the handshake).
+  // True: a host restarted from a checkpoint at start_index of the program the machine holds;
+  // commands below the machine's indices count as received or executed.
+  bool resume_checkpoint = false;
+  uint32_t nonce = 1;  // tells this host's handshakes from older ones
   uint8_t major = kProtocolMajor;
   uint8_t minor = kProtocolMinor;
   // PING period while connected.
@@ -123,6 +128,9 @@ class HostSession final : public LinkEndpoint {
     size_t wire_bytes;
     TimePoint sent;
     bool retransmission;  // held commands sent before (no RTT sample: Karn's rule)
+    bool sacked = false;  // the machine reported holding all of it (selective acknowledgement)
+    bool resend = false;  // to be sent again, alone, before any new frame
+    bool selectively_resent = false;
   };
 
   void EnterHandshake(TimePoint now);
@@ -136,11 +144,21 @@ class HostSession final : public LinkEndpoint {
   void FinishAbort(const UrgentAck& ack);
   void ResumeUrgent(uint16_t machine_next);
   void HandleFault(const FrameView& f);
+  // The first handshake of a new program: renumbers an empty program from the machine's
+  // recv_next; false (and the session failed) when commands are numbered below it.
+  bool NumberNewProgram(const HelloReply& reply);
   void HandlePong(const FrameView& f, TimePoint now);
   // Forgets the frames in flight (counted as retransmitted): everything from acked_ on is sent
   // again; the retransmission and probe timers stop.
   void DropInFlight();
   void Rewind(bool timeout);
+  // A loss the machine's report or a probe proved. With selective acknowledgement (a 1.1
+  // machine) only the frames it does not hold are sent again; otherwise go back N.
+  void OnLoss(uint64_t below, TimePoint sent_before);
+  void MarkSacked(const CreditReport& report, uint64_t recv);
+  void AppendResends(TimePoint now, std::vector<uint8_t>& out);
+  // Appends a DATA frame of the commands [first, end); returns its wire size.
+  size_t SendCommands(TimePoint now, std::vector<uint8_t>& out, uint64_t first, uint64_t end);
   void SampleRtt(Duration rtt);
   void ArmProbe(TimePoint now);
   void Refuse(std::string message);
@@ -185,11 +203,13 @@ class HostSession final : public LinkEndpoint {
   // ---- Frames in flight. Invariants: contiguous, frames_.front().first <= acked_ <
   //   frames_.front().end, frames_.back().end == sent_next_ (empty: sent_next_ == acked_);
   //   inflight_bytes_ is the sum of their sizes; at most max_frames_in_flight;
-  //   rtx_deadline_ is kNever exactly when none is in flight.
+  //   rtx_deadline_ is kNever exactly when none is in flight; the first frame is never sacked
+  //   (it holds acked_, which the machine does not have).
   std::deque<InFlight> frames_;
   size_t inflight_bytes_ = 0;
   TimePoint rtx_deadline_ = kNever;
-  size_t cur_payload_;  // adaptive DATA payload limit, in [min_payload, max_payload]
+  size_t cur_payload_;  // adaptive DATA payload limit, in [min_payload, payload_cap_]
+  size_t payload_cap_;  // min(max_payload, the machine's max_payload), at least min_payload
   uint64_t last_nak_index_ = UINT64_MAX;
   TimePoint last_nak_time_{};
 
@@ -221,6 +241,9 @@ class HostSession final : public LinkEndpoint {
   bool urgent_due_ = false;
   TimePoint urgent_deadline_ = kNever;
   bool abort_pending_ = false;
+  // The machine refused this command as malformed (FAULT 5): no DATA from it on until a RESUME
+  // or ABORT is acknowledged (UINT64_MAX: none).
+  uint64_t hold_from_ = UINT64_MAX;
 
   // ---- Reports.
   bool have_fault_seq_ = false;
