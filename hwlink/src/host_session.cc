@@ -626,9 +626,7 @@ void HostSession::Emit(HostEvent::Kind kind, std::string message) {
   events_.push_back(std::move(e));
 }
 
-std::vector<HostEvent> HostSession::TakeEvents() {
-  return std::exchange(events_, {});
-}
+std::vector<HostEvent> HostSession::TakeEvents() { return std::exchange(events_, {}); }
 
 LinkStats HostSession::stats() const {
   return WithDecoderCounters(diag_.stats, decoder_.counters());

@@ -367,9 +367,7 @@ void MachineSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType ty
   diag_.SendFrame(now, out, type, seq, payload);
 }
 
-std::vector<MachineEvent> MachineSession::TakeEvents() {
-  return std::exchange(events_, {});
-}
+std::vector<MachineEvent> MachineSession::TakeEvents() { return std::exchange(events_, {}); }
 
 LinkStats MachineSession::stats() const {
   return WithDecoderCounters(diag_.stats, decoder_.counters());
