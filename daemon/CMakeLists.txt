@@ -19,7 +19,8 @@ target_link_libraries(fdmctl PRIVATE fdmctl_core fdm_mesh fdm_meshgen fdm_slicer
 if(TARGET fdm_calibdb)
   target_sources(fdmctl PRIVATE fdmctl/calib_command.cc fdmctl/calib_output.cc
                  fdmctl/calib_plot.cc)
-  target_link_libraries(fdmctl PRIVATE fdm_calibdb)
+  find_package(nlohmann_json 3 REQUIRED)
+  target_link_libraries(fdmctl PRIVATE fdm_calibdb nlohmann_json::nlohmann_json)
 else()
   target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)
 endif()

@@ -548,10 +548,18 @@ Status Measure(Context& ctx) {
     w.BeginObject().Member("measurement_id", ids.front()).Member("run_id", run);
     PrintJson(w.EndObject());
   } else {
-    std::printf("measurement %lld added to run %lld: %s layer, %s, width %s\n",
+    // The database stores the block layer a typed thickness stands for; say which it was.
+    const Length layer = [&] {
+      Result<Length> l = calibdb::BlockLayerFor(m.thickness);
+      return l ? *l : m.thickness;
+    }();
+    const std::string taken = std::abs(layer.mm() - m.thickness.mm()) > 1e-9
+                                  ? " (" + Len(m.thickness, ctx.unit, 2) + ", as typed)"
+                                  : "";
+    std::printf("measurement %lld added to run %lld: %s layer%s, %s, width %s\n",
                 static_cast<long long>(ids.front()), static_cast<long long>(run),
-                Len(m.thickness, ctx.unit).c_str(), Flow(m.flow_mm3_per_s, ctx.unit).c_str(),
-                Len(m.width, ctx.unit).c_str());
+                Len(layer, ctx.unit).c_str(), taken.c_str(),
+                Flow(m.flow_mm3_per_s, ctx.unit).c_str(), Len(m.width, ctx.unit).c_str());
   }
   return Status::Ok();
 }
@@ -972,7 +980,7 @@ Status History(Context& ctx) {
   w.BeginObject().Key("history").BeginArray();
   if (!ctx.json) {
     std::printf("%-6s %-20s  %-12s %-17s %s  %s\n", "id", "at", "operator", "action", "entity",
-                "details (lengths in mm, flows in mm3/s)");
+                "details");
   }
   for (const calibdb::AuditEntry& e : entries) {
     if (ctx.json) {
@@ -988,7 +996,8 @@ Status History(Context& ctx) {
     }
     std::printf("%-6lld %s  %-12s %-17s %s%s  %s\n", static_cast<long long>(e.id), e.at.c_str(),
                 e.operator_name.c_str(), e.action.c_str(), e.entity.c_str(),
-                e.entity_id ? (" " + std::to_string(*e.entity_id)).c_str() : "", e.details.c_str());
+                e.entity_id ? (" " + std::to_string(*e.entity_id)).c_str() : "",
+                FormatAuditDetails(e.details, ctx.unit).c_str());
   }
   if (ctx.json) PrintJson(w.EndArray().EndObject());
   return Status::Ok();

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 
 namespace fdm::cli {
@@ -29,6 +31,65 @@ std::string FlowUnit(LengthUnit unit) { return unit == LengthUnit::kInch ? "in3/
 std::string Flow(double flow_mm3_per_s, LengthUnit unit) {
   if (unit == LengthUnit::kInch) return fmt::format("{:.3e}in3/s", flow_mm3_per_s / kMm3PerIn3);
   return fmt::format("{:.4g}mm3/s", flow_mm3_per_s);
+}
+
+namespace {
+
+bool EndsWith(std::string_view s, std::string_view suffix) {
+  return s.size() > suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
+}
+
+std::string DetailValue(std::string_view key, const nlohmann::json& v, LengthUnit unit,
+                        std::string& name) {
+  name = std::string(key);
+  if (v.is_number()) {
+    const double x = v.get<double>();
+    if (EndsWith(key, "_mm3_per_s")) {
+      name.resize(name.size() - 10);
+      return Flow(x, unit);
+    }
+    if (EndsWith(key, "_mm_per_s")) {
+      name.resize(name.size() - 9);
+      return unit == LengthUnit::kInch ? fmt::format("{:.4g}in/s", x / kMillimetresPerInch)
+                                       : fmt::format("{:.4g}mm/s", x);
+    }
+    if (EndsWith(key, "_mm")) {
+      name.resize(name.size() - 3);
+      return Len(Length::Mm(x), unit, 2);
+    }
+    if (EndsWith(key, "_c")) {
+      name.resize(name.size() - 2);
+      return Temp(x);
+    }
+    return v.is_number_integer() ? std::to_string(v.get<int64_t>()) : fmt::format("{:g}", x);
+  }
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_null()) return "none";
+  if (v.is_array()) {
+    std::string out;
+    for (const nlohmann::json& e : v) {
+      std::string ignored;
+      if (!out.empty()) out += ",";
+      out += DetailValue("", e, unit, ignored);
+    }
+    return out.empty() ? "none" : out;
+  }
+  return v.dump();
+}
+
+}  // namespace
+
+std::string FormatAuditDetails(std::string_view details_json, LengthUnit unit) {
+  const nlohmann::json doc = nlohmann::json::parse(details_json, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return std::string(details_json);
+  std::string out;
+  for (const auto& [key, value] : doc.items()) {
+    std::string name;
+    std::string text = DetailValue(key, value, unit, name);
+    if (!out.empty()) out += "  ";
+    out += name + " " + text;
+  }
+  return out;
 }
 
 std::string FormatProfile(const calibdb::Profile& p, LengthUnit unit) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fdm/calibdb/calibration_block.h"
@@ -21,6 +22,12 @@ std::string Len(Length length, LengthUnit unit, int extra_decimals = 0);
 std::string FlowUnit(LengthUnit unit);
 // "1.234mm3/s" or "7.53e-05in3/s".
 std::string Flow(double flow_mm3_per_s, LengthUnit unit);
+
+// An audit entry's details (a JSON object in millimetres) as "key value" pairs in `unit`: keys
+// ending in _mm are lengths, _mm3_per_s flows, _mm_per_s speeds, _c temperatures; the unit
+// suffix is dropped from the key and written after the value. Text that is not a JSON object is
+// returned as it is.
+std::string FormatAuditDetails(std::string_view details_json, LengthUnit unit);
 
 // Text blocks.
 std::string FormatProfile(const calibdb::Profile& p, LengthUnit unit);

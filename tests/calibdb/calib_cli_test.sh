@@ -80,6 +80,9 @@ for h in 0.005 0.0075 0.010 0.015; do
 done
 expect 0 "measure in mm with z and quality" -- c measure --run "$run" --thickness 0.127mm --flow 1.1mm3/s --width 0.43mm --z 0.05in --quality "slight curl" --units mm
 contains "width 0.4300mm"
+cp "$db" "$db.copy"  # a side measurement that the counts below do not include
+expect 0 "measure with a metric thickness near a block layer" -- "$fdmctl" calib measure --db "$db.copy" --run "$run" --thickness 0.13mm --flow 1.1mm3/s --width 0.43mm --units mm
+contains "0.1270mm layer (0.130000mm, as typed)"
 
 # Errors on measure: exit codes and messages, nothing written.
 expect 64 "measure without unit" -- c measure --run "$run" --thickness 0.005 --flow 1mm3/s --width 0.014in
@@ -137,6 +140,10 @@ contains "mm3/s"
 expect 0 "history" -- c history --profile p400-t12-290-50-raster --limit 5
 contains "activate"
 contains "justin"
+lacks "_mm"
+expect 0 "history in millimetres" -- c history --profile p400-t12-290-50-raster --units mm --limit 20
+contains "rms_residual "
+contains "mm  "
 expect 0 "history json" -- c history --json --limit 1000
 json_check "history lists every change" \
   "[e['action'] for e in d['history']].count('add-measurements') == 17 and d['history'][-1]['action'] == 'create-database' and d['history'][-2]['action'] == 'create-profile'"
@@ -374,7 +381,9 @@ expect 0 "walk: fits and their rms under headers" -- w show --profile $profile
 contains "rms resid. (in)"
 contains "thickness (in)  valid widths (in)"
 expect 0 "walk: history has a header" -- w history --limit 2
-contains "details (lengths in mm, flows in mm3/s)"
+contains "entity  details"
+contains "rms_residual 0.0"
+lacks "rms_residual_mm"
 expect 0 "walk: ask the model for a flow" -- w flow --profile $profile --thickness 0.010in --width 0.022in
 contains "0.02200in road at 0.0100in layer: flow"
 contains "from the 0.0100in layer curve of fit $wfit"
