@@ -3,7 +3,11 @@
 // exports and imports them. Commands that only read open the database read only; only init and
 // import create one.
 #include <pwd.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char** environ;
 
 #include <algorithm>
 #include <charconv>
@@ -14,6 +18,8 @@
 #include <map>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "args.h"
 #include "calib_output.h"
 #include "commands.h"
@@ -21,6 +27,8 @@
 #include "fdm/calibdb/database.h"
 #include "fdm/calibdb/defaults.h"
 #include "fdm/calibdb/exchange.h"
+#include "fdm/calibdb/measurement_sheet.h"
+#include "fdm/calibdb/residuals.h"
 #include "fdm/calibdb/stored_flow_model.h"
 #include "fdm/calibdb/thickness_steps.h"
 #include "fdm/common/atomic_file.h"
@@ -35,7 +43,7 @@ using calibdb::CalibrationDb;
 constexpr const char* kDefaultDb = "fdm-calib.sqlite";
 
 const std::vector<FlagSpec> kCommonFlags = {
-    {"db", true, "the database (default $FDM_CALIB_DB, else ./fdm-calib.sqlite)", "FILE"},
+    {"db", true, "the database", "FILE", kDefaultDb, false, "FDM_CALIB_DB"},
     {"units", true, "unit lengths and flows are printed in: in (default) or mm", "UNIT"},
     {"json", false, "print one JSON document (lengths in mm, keys say so)", ""},
     {"operator", true, "who is recorded for a change (default: the login name)", "NAME"},
@@ -53,10 +61,14 @@ constexpr const char* kUsage =
     "  profiles             list profiles, machines, materials, nozzles; --add NAME makes one\n"
     "  materials            --add NAME adds a material\n"
     "  new-run              record a calibration run and print its test block plan\n"
-    "  measure              add a measured road width to a run\n"
+    "  plan                 the test block and the flows to command, recording nothing\n"
+    "  measure              add a measured road width (or a sheet: --file) to a run\n"
+    "  sheet RUN            print a blank measurement sheet for a run's block\n"
     "  withdraw             withdraw a wrong measurement (kept, left out of later fits)\n"
     "  fit                  fit flow curves to a profile's measurements (stored, not active)\n"
     "  activate             make a fit the one its profile uses\n"
+    "  flow                 ask the active fit for a flow (--width) or a width (--flow)\n"
+    "  plot                 write a fit's curves and points as SVG (or PNG)\n"
     "  show                 a profile, a run (--run) or a fit (--fit)\n"
     "  history              the audit log, newest first\n"
     "  export               write a profile's runs, measurements and fits as JSON or CSV\n"
@@ -188,11 +200,122 @@ std::unique_ptr<calibdb::StoredFlowModel> ActiveModel(CalibrationDb& db,
   return m ? std::move(*m) : nullptr;
 }
 
-std::vector<calibdb::ThicknessStep> StepsOf(const calibdb::FitRecord& fit) {
+// What a fit's residuals and steps are shown against: the measurements of its runs; the steps
+// leave out the flagged ones and those the fit left out.
+struct FitEvidence {
+  calibdb::ResidualReport residuals;
+  std::vector<calibdb::ThicknessStep> steps;
+};
+
+Result<FitEvidence> EvidenceOf(CalibrationDb& db, const calibdb::FitRecord& fit) {
+  FDM_ASSIGN_OR_RETURN(const std::vector<calibdb::Measurement> ms, db.FitMeasurements(fit.id));
   std::vector<calibdb::FlowCurve> curves;
   for (const calibdb::StoredCurve& c : fit.curves) curves.push_back(c.curve);
-  return calibdb::ThicknessSteps(curves);
+  FitEvidence e;
+  e.residuals = calibdb::ComputeResiduals(curves, ms);
+  std::vector<calibdb::FitPoint> points;
+  for (const calibdb::MeasurementResidual& r : e.residuals.rows) {
+    // The step is the machine's, not a typo's: flagged points stay out of its means.
+    if (r.flagged || std::find(fit.left_out.begin(), fit.left_out.end(), r.measurement_id) !=
+                         fit.left_out.end()) {
+      continue;
+    }
+    points.push_back({r.thickness, r.flow_mm3_per_s, r.width});
+  }
+  e.steps = calibdb::ThicknessSteps(curves, points);
+  return e;
 }
+
+Status PrintFit(const Context& ctx, CalibrationDb& db, const calibdb::FitRecord& fit) {
+  FDM_ASSIGN_OR_RETURN(const FitEvidence e, EvidenceOf(db, fit));
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("fit");
+    WriteFitJson(w, fit);
+    w.Key("residuals");
+    WriteResidualsJson(w, e.residuals, fit.left_out);
+    w.Key("steps");
+    WriteStepsJson(w, e.steps);
+    PrintJson(w.EndObject());
+  } else {
+    std::printf("%s%s%s", FormatFit(fit, ctx.unit).c_str(),
+                FormatResiduals(e.residuals, fit.left_out, ctx.unit).c_str(),
+                FormatSteps(e.steps, ctx.unit).c_str());
+  }
+  return Status::Ok();
+}
+
+// The roads to build and measure in each band, with the flow to command for each: from the
+// profile's active fit where it covers the width, else from the stadium-road default at the
+// profile's head speed (derived, not measured). `source` says which.
+std::vector<calibdb::PlannedRoad> PlanRoads(const calibdb::CalibrationBlockPlan& plan,
+                                            const calibdb::StoredFlowModel* model,
+                                            double head_speed_mm_per_s, std::string* source) {
+  std::vector<calibdb::PlannedRoad> roads;
+  bool all_from_model = model != nullptr, any_from_model = false;
+  double base = 0.0;
+  for (size_t b = 0; b < plan.bands.size(); ++b) {
+    const calibdb::LayerBand& band = plan.bands[b];
+    const double top = base + band.layers * band.thickness.mm();
+    for (Length w : calibdb::CalibrationRoadWidths()) {
+      calibdb::PlannedRoad r{band.thickness, w, 0.0, Length::Mm(0.5 * (base + top)),
+                             static_cast<int>(b)};
+      Result<double> q = model ? model->FlowRate(band.thickness, w)
+                               : Result<double>(Status::NotFound("no active fit"));
+      if (q) {
+        r.flow_mm3_per_s = *q;
+        any_from_model = true;
+      } else {
+        all_from_model = false;
+        const calibdb::ContinuousCoefficients k = calibdb::StadiumCoefficients();
+        r.flow_mm3_per_s = (w.mm() - k.c1 * band.thickness.mm()) * band.thickness.mm() *
+                           head_speed_mm_per_s / k.k0;
+      }
+      roads.push_back(r);
+    }
+    base = top;
+  }
+  *source = all_from_model   ? "the profile's active fit"
+            : any_from_model ? "the active fit where it covers the width, else the stadium-road "
+                               "default (derived, not measured)"
+                             : "the stadium-road default, derived, not measured: no active fit "
+                               "covers these widths";
+  return roads;
+}
+
+std::string FormatRoads(const std::vector<calibdb::PlannedRoad>& roads, LengthUnit unit,
+                        const std::string& source) {
+  const std::string u(LengthUnitSymbol(unit));
+  std::string out = "roads to build and measure in each band (flows from " + source + "):\n";
+  out += fmt::format("  {:<6}{:<16}{:<17}{:<22}{}\n", "band", "thickness (" + u + ")",
+                     "road width (" + u + ")", "command flow (" + FlowUnit(unit) + ")",
+                     "z middle (" + u + ")");
+  for (const calibdb::PlannedRoad& r : roads) {
+    out += fmt::format("  {:<6}{:<16}{:<17}{:<22}{}\n", r.band + 1, Len(r.thickness, unit),
+                       Len(r.width, unit), Flow(r.flow_mm3_per_s, unit), Len(r.z, unit));
+  }
+  return out;
+}
+
+// The run named by the positional argument or --run.
+Result<int64_t> RunArgument(const Args& a) {
+  if (!a.positional().empty()) {
+    if (a.positional().size() > 1 || a.Has("run")) {
+      return Status::InvalidArgument("name one run, as RUN or --run ID");
+    }
+    const std::string& v = a.positional().front();
+    int64_t id = 0;
+    auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), id);
+    if (v.empty() || ec != std::errc() || end != v.data() + v.size() || id <= 0) {
+      return Status::InvalidArgument("run '" + v + "' is not a positive whole number");
+    }
+    return id;
+  }
+  return ParseId(a, "run");
+}
+
+Status WritePlot(const Context& ctx, CalibrationDb& db, const calibdb::FitRecord& fit,
+                 const std::string& out);
 
 // ---- the commands --------------------------------------------------------------------------
 
@@ -319,14 +442,19 @@ Status Withdraw(Context& ctx) {
   return Status::Ok();
 }
 
-Status NewRun(Context& ctx) {
-  FDM_ASSIGN_OR_RETURN(std::string profile, Required(ctx.args, "profile"));
-  calibdb::FlowSetting flow = calibdb::FlowSetting::kDefault;
-  if (auto f = ctx.args.Get("flow")) {
+// --flow default|adjusted, default when absent.
+Result<calibdb::FlowSetting> FlowSettingFlag(const Args& a) {
+  if (auto f = a.Get("flow")) {
     Result<calibdb::FlowSetting> parsed = calibdb::ParseFlowSetting(*f);
     if (!parsed) return Status::InvalidArgument("--flow: " + parsed.error().message());
-    flow = *parsed;
+    return *parsed;
   }
+  return calibdb::FlowSetting::kDefault;
+}
+
+Status NewRun(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(std::string profile, Required(ctx.args, "profile"));
+  FDM_ASSIGN_OR_RETURN(const calibdb::FlowSetting flow, FlowSettingFlag(ctx.args));
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
   FDM_ASSIGN_OR_RETURN(calibdb::CalibrationRun run,
                        db.CreateRun(profile, flow, ctx.actor, ctx.args.Get("notes").value_or("")));
@@ -340,18 +468,60 @@ Status NewRun(Context& ctx) {
     WritePlanJson(w, plan, model.get());
     PrintJson(w.EndObject());
   } else {
-    std::printf("%s%s", FormatRun(run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str());
+    FDM_ASSIGN_OR_RETURN(const calibdb::Profile p, db.GetProfile(run.profile));
+    std::string source;
+    const std::vector<calibdb::PlannedRoad> roads =
+        PlanRoads(plan, model.get(), p.head_speed_mm_per_s, &source);
+    std::printf("%s%s%s", FormatRun(run).c_str(), FormatPlan(plan, model.get(), ctx.unit).c_str(),
+                FormatRoads(roads, ctx.unit, source).c_str());
     std::printf(
-        "record widths with: fdmctl calib measure --run %lld --thickness T --flow Q "
-        "--width W\n",
-        static_cast<long long>(run.id));
+        "print a sheet with: fdmctl calib sheet %lld > sheet.csv; fill it in, then: fdmctl calib "
+        "measure %lld --file sheet.csv\n",
+        static_cast<long long>(run.id), static_cast<long long>(run.id));
+  }
+  return Status::Ok();
+}
+
+// measure RUN --file SHEET: every row of a filled-in sheet, all or nothing.
+Status MeasureSheet(Context& ctx, int64_t run, const std::string& file) {
+  for (const char* flag : {"thickness", "flow", "width", "z", "position", "quality"}) {
+    if (ctx.args.Has(flag)) {
+      return Status::InvalidArgument("--" + std::string(flag) +
+                                     " does not go with --file: the sheet holds every value");
+    }
+  }
+  FDM_ASSIGN_OR_RETURN(InputFile bytes, InputFile::Read(file, kTableInputLimitBytes));
+  FDM_ASSIGN_OR_RETURN(const std::vector<calibdb::SheetRow> rows,
+                       calibdb::ParseMeasurementSheet(bytes.bytes(), file));
+  std::vector<calibdb::Measurement> ms;
+  for (const calibdb::SheetRow& r : rows) ms.push_back(r.measurement);
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
+  Result<std::vector<int64_t>> ids = db.AddMeasurements(
+      run, ms, ctx.actor, [&](size_t i) { return fmt::format("{}: line {}", file, rows[i].line); });
+  if (!ids) {
+    // A value the library refuses is bad data in the file, not a wrong flag.
+    if (ids.error().code() == StatusCode::kInvalidArgument) {
+      return Status::DataError(ids.error().message() + " (nothing was added)");
+    }
+    return ids.error();
+  }
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("run_id", run).Key("measurement_ids").BeginArray();
+    for (int64_t id : *ids) w.Int(id);
+    PrintJson(w.EndArray().EndObject());
+  } else {
+    std::printf("%zu measurements added to run %lld from %s (ids %lld to %lld)\n", ids->size(),
+                static_cast<long long>(run), file.c_str(), static_cast<long long>(ids->front()),
+                static_cast<long long>(ids->back()));
   }
   return Status::Ok();
 }
 
 Status Measure(Context& ctx) {
   const Args& a = ctx.args;
-  FDM_ASSIGN_OR_RETURN(int64_t run, ParseId(a, "run"));
+  FDM_ASSIGN_OR_RETURN(int64_t run, RunArgument(a));
+  if (auto file = a.Get("file")) return MeasureSheet(ctx, run, *file);
   calibdb::Measurement m;
   for (auto [flag, target] :
        {std::pair<const char*, Length*>{"thickness", &m.thickness}, {"width", &m.width}}) {
@@ -378,10 +548,18 @@ Status Measure(Context& ctx) {
     w.BeginObject().Member("measurement_id", ids.front()).Member("run_id", run);
     PrintJson(w.EndObject());
   } else {
-    std::printf("measurement %lld added to run %lld: %s layer, %s, width %s\n",
+    // The database stores the block layer a typed thickness stands for; say which it was.
+    const Length layer = [&] {
+      Result<Length> l = calibdb::BlockLayerFor(m.thickness);
+      return l ? *l : m.thickness;
+    }();
+    const std::string taken = std::abs(layer.mm() - m.thickness.mm()) > 1e-9
+                                  ? " (" + Len(m.thickness, ctx.unit, 2) + ", as typed)"
+                                  : "";
+    std::printf("measurement %lld added to run %lld: %s layer%s, %s, width %s\n",
                 static_cast<long long>(ids.front()), static_cast<long long>(run),
-                Len(m.thickness, ctx.unit).c_str(), Flow(m.flow_mm3_per_s, ctx.unit).c_str(),
-                Len(m.width, ctx.unit).c_str());
+                Len(layer, ctx.unit).c_str(), taken.c_str(),
+                Flow(m.flow_mm3_per_s, ctx.unit).c_str(), Len(m.width, ctx.unit).c_str());
   }
   return Status::Ok();
 }
@@ -402,7 +580,12 @@ Status FitCommand(Context& ctx) {
       return Status::InvalidArgument("--segments: '" + *s + "' is not a whole number from 1 to 8");
     }
     request.segments = n;
+    if (request.model != calibdb::FlowModelKind::kPiecewiseLog) {
+      return Status::InvalidArgument(
+          "--segments applies to --model piecewise_log only; the continuous model has none");
+    }
   }
+  request.exclude_flagged = a.Has("exclude-flagged");
   if (auto runs = a.Get("runs")) {
     for (size_t pos = 0; pos <= runs->size();) {
       size_t comma = std::min(runs->find(',', pos), runs->size());
@@ -420,16 +603,9 @@ Status FitCommand(Context& ctx) {
   request.notes = a.Get("notes").value_or("");
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
   FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.Fit(profile, request, ctx.actor));
-  const std::vector<calibdb::ThicknessStep> steps = StepsOf(fit);
-  if (ctx.json) {
-    JsonWriter w;
-    w.BeginObject().Key("fit");
-    WriteFitJson(w, fit);
-    w.Key("steps");
-    WriteStepsJson(w, steps);
-    PrintJson(w.EndObject());
-  } else {
-    std::printf("%s%s", FormatFit(fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
+  FDM_RETURN_IF_ERROR(PrintFit(ctx, db, fit));
+  if (auto plot = a.Get("plot")) FDM_RETURN_IF_ERROR(WritePlot(ctx, db, fit, *plot));
+  if (!ctx.json) {
     std::printf(
         "not active yet: the profile keeps its current curves until fdmctl calib activate "
         "--fit %lld\n",
@@ -438,11 +614,51 @@ Status FitCommand(Context& ctx) {
   return Status::Ok();
 }
 
+// What a profile loses by switching from `before` to `after`: thicknesses no longer calibrated
+// and valid width ranges that shrink.
+std::vector<std::string> ActivationWarnings(const calibdb::FitRecord& before,
+                                            const calibdb::FitRecord& after, LengthUnit unit) {
+  std::vector<std::string> out;
+  for (const calibdb::StoredCurve& b : before.curves) {
+    const calibdb::FlowCurve* match = nullptr;
+    for (const calibdb::StoredCurve& a : after.curves) {
+      if (std::fabs(a.curve.thickness().mm() - b.curve.thickness().mm()) <=
+          calibdb::kSameThicknessMm) {
+        match = &a.curve;
+      }
+    }
+    if (!match) {
+      out.push_back(
+          fmt::format("the {} layer is no longer calibrated (fit {} had it, fit {} "
+                      "has no curve for it)",
+                      Len(b.curve.thickness(), unit), before.id, after.id));
+      continue;
+    }
+    const double tol = 1e-9;
+    if (match->min_width().mm() > b.curve.min_width().mm() + tol ||
+        match->max_width().mm() < b.curve.max_width().mm() - tol) {
+      out.push_back(fmt::format(
+          "the valid roads at {} shrink from {} to {} (fit {}) to {} to {} "
+          "(fit {})",
+          Len(b.curve.thickness(), unit), Len(b.curve.min_width(), unit, 2),
+          Len(b.curve.max_width(), unit, 2), before.id, Len(match->min_width(), unit, 2),
+          Len(match->max_width(), unit, 2), after.id));
+    }
+  }
+  return out;
+}
+
 Status Activate(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(int64_t fit_id, ParseId(ctx.args, "fit"));
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kWrite));
-  FDM_ASSIGN_OR_RETURN(bool changed, db.Activate(fit_id, ctx.actor));
   FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(fit_id));
+  Result<calibdb::FitRecord> previous = db.ActiveFit(fit.profile);
+  FDM_ASSIGN_OR_RETURN(bool changed, db.Activate(fit_id, ctx.actor));
+  if (changed && previous) {
+    for (const std::string& w : ActivationWarnings(*previous, fit, ctx.unit)) {
+      std::fprintf(stderr, "%s: warning: %s\n", ctx.name.c_str(), w.c_str());
+    }
+  }
   if (ctx.json) {
     JsonWriter w;
     w.BeginObject().Member("fit_id", fit_id).Member("profile", fit.profile);
@@ -454,6 +670,198 @@ Status Activate(Context& ctx) {
     std::printf("fit %lld already is the active fit of profile %s; nothing changed\n",
                 static_cast<long long>(fit_id), fit.profile.c_str());
   }
+  return Status::Ok();
+}
+
+Status PrintPlan(const Context& ctx, const calibdb::CalibrationBlockPlan& plan,
+                 const calibdb::StoredFlowModel* model,
+                 const std::vector<calibdb::PlannedRoad>& roads, const std::string& source) {
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Key("plan");
+    WritePlanJson(w, plan, model);
+    w.Member("flows_from", source).Key("roads").BeginArray();
+    for (const calibdb::PlannedRoad& r : roads) {
+      w.BeginObject().Member("band", r.band + 1).Member("thickness_mm", r.thickness.mm());
+      w.Member("road_width_mm", r.width.mm()).Member("flow_mm3_per_s", r.flow_mm3_per_s);
+      w.Member("z_mm", r.z.mm()).EndObject();
+    }
+    PrintJson(w.EndArray().EndObject());
+  } else {
+    std::printf("%s%s", FormatPlan(plan, model, ctx.unit).c_str(),
+                FormatRoads(roads, ctx.unit, source).c_str());
+  }
+  return Status::Ok();
+}
+
+// plan --profile P: the block and its roads for a new run, recording nothing.
+Status Plan(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(std::string name, Required(ctx.args, "profile"));
+  FDM_ASSIGN_OR_RETURN(const calibdb::FlowSetting flow, FlowSettingFlag(ctx.args));
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(const calibdb::Profile profile, db.GetProfile(name));
+  const calibdb::ParameterSet set{profile.liquefier_c, profile.chamber_c, profile.style, flow};
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(set);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, name);
+  std::string source;
+  const std::vector<calibdb::PlannedRoad> roads =
+      PlanRoads(plan, model.get(), profile.head_speed_mm_per_s, &source);
+  if (!ctx.json) {
+    std::printf("plan for profile %s, parameter set %s (no run recorded)\n", name.c_str(),
+                calibdb::FormatParameterSet(set).c_str());
+  }
+  return PrintPlan(ctx, plan, model.get(), roads, source);
+}
+
+// sheet RUN: a blank measurement sheet for the run's block.
+Status Sheet(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(const int64_t id, RunArgument(ctx.args));
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(const calibdb::CalibrationRun run, db.GetRun(id));
+  FDM_ASSIGN_OR_RETURN(const calibdb::Profile profile, db.GetProfile(run.profile));
+  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run.parameters);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run.profile);
+  std::string source;
+  const std::vector<calibdb::PlannedRoad> roads =
+      PlanRoads(plan, model.get(), profile.head_speed_mm_per_s, &source);
+  const std::string text = calibdb::FormatBlankSheet(
+      roads, ctx.unit,
+      fmt::format("measurement sheet for run {} ({}), profile {}, {}; flows from {}", run.id,
+                  run.uid, run.profile, calibdb::FormatParameterSet(run.parameters), source));
+  const std::string out = ctx.args.Get("out").value_or("");
+  if (out.empty() || out == "-") {
+    std::fputs(text.c_str(), stdout);
+    return Status::Ok();
+  }
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(out, text));
+  std::fprintf(stderr, "wrote a sheet of %zu roads for run %lld to %s\n", roads.size(),
+               static_cast<long long>(id), out.c_str());
+  return Status::Ok();
+}
+
+// Whether `program` is an executable file in a directory of $PATH.
+std::string FindOnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (!path) return "";
+  std::string dirs = path;
+  for (size_t pos = 0; pos <= dirs.size();) {
+    const size_t colon = std::min(dirs.find(':', pos), dirs.size());
+    const std::string candidate = dirs.substr(pos, colon - pos) + "/" + program;
+    if (colon > pos && ::access(candidate.c_str(), X_OK) == 0) return candidate;
+    pos = colon + 1;
+  }
+  return "";
+}
+
+// Writes the plot of `fit` to `out`: SVG, written atomically; PNG through rsvg-convert when it is
+// installed (FailedPrecondition saying so otherwise).
+Status WritePlot(const Context& ctx, CalibrationDb& db, const calibdb::FitRecord& fit,
+                 const std::string& out) {
+  FDM_ASSIGN_OR_RETURN(const FitEvidence e, EvidenceOf(db, fit));
+  const std::string svg = FlowCurvesSvg(fit, e.residuals, ctx.unit);
+  const bool png = out.size() >= 4 && out.compare(out.size() - 4, 4, ".png") == 0;
+  if (!png) {
+    FDM_RETURN_IF_ERROR(WriteFileAtomically(out, svg));
+    std::fprintf(stderr, "wrote the curves of fit %lld to %s\n", static_cast<long long>(fit.id),
+                 out.c_str());
+    return Status::Ok();
+  }
+  const std::string converter = FindOnPath("rsvg-convert");
+  if (converter.empty()) {
+    return Status::FailedPrecondition(
+        "a PNG needs rsvg-convert, which is not installed; write an SVG (--out curves.svg) or "
+        "install librsvg2-bin");
+  }
+  const std::string tmp_svg = out + ".tmp.svg", tmp_png = out + ".tmp.png";
+  FDM_RETURN_IF_ERROR(WriteFileAtomically(tmp_svg, svg));
+  const std::vector<std::string> argv = {converter, "-o", tmp_png, tmp_svg};
+  std::vector<char*> cargv;
+  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+  cargv.push_back(nullptr);
+  pid_t pid = 0;
+  int status = -1;
+  const bool ran =
+      ::posix_spawn(&pid, converter.c_str(), nullptr, nullptr, cargv.data(), environ) == 0 &&
+      ::waitpid(pid, &status, 0) == pid;
+  std::remove(tmp_svg.c_str());
+  if (!ran || !WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
+      std::rename(tmp_png.c_str(), out.c_str()) != 0) {
+    std::remove(tmp_png.c_str());
+    return Status::IoError("could not write " + out + " with rsvg-convert");
+  }
+  std::fprintf(stderr, "wrote the curves of fit %lld to %s\n", static_cast<long long>(fit.id),
+               out.c_str());
+  return Status::Ok();
+}
+
+// plot --profile P [--fit ID] --out FILE.
+Status Plot(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(const std::string out, Required(ctx.args, "out"));
+  if (ctx.args.Has("fit") == ctx.args.Has("profile")) {
+    return Status::InvalidArgument("name --profile (its active fit) or --fit");
+  }
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  calibdb::FitRecord fit;
+  if (ctx.args.Has("fit")) {
+    FDM_ASSIGN_OR_RETURN(const int64_t id, ParseId(ctx.args, "fit"));
+    FDM_ASSIGN_OR_RETURN(fit, db.GetFit(id));
+  } else {
+    FDM_ASSIGN_OR_RETURN(fit, db.ActiveFit(*ctx.args.Get("profile")));
+  }
+  return WritePlot(ctx, db, fit, out);
+}
+
+// flow --profile P --thickness T (--width W | --flow F): what the slicer will use.
+Status FlowQuery(Context& ctx) {
+  const Args& a = ctx.args;
+  FDM_ASSIGN_OR_RETURN(const std::string profile, Required(a, "profile"));
+  FDM_ASSIGN_OR_RETURN(const std::string t, Required(a, "thickness"));
+  Result<Length> h = ParseLength(t);
+  if (!h) return Status::InvalidArgument("--thickness: " + h.error().message());
+  if (a.Has("width") == a.Has("flow")) {
+    return Status::InvalidArgument("give --width (for its flow) or --flow (for its width)");
+  }
+  std::optional<Length> width;
+  std::optional<double> flow;
+  if (auto w = a.Get("width")) {
+    Result<Length> l = ParseLength(*w);
+    if (!l) return Status::InvalidArgument("--width: " + l.error().message());
+    width = *l;
+  } else {
+    Result<double> q = ParseFlow(*a.Get("flow"));
+    if (!q) return Status::InvalidArgument("--flow: " + q.error().message());
+    flow = *q;
+  }
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(const calibdb::FitRecord fit, db.ActiveFit(profile));
+  FDM_ASSIGN_OR_RETURN(std::unique_ptr<calibdb::StoredFlowModel> model,
+                       calibdb::LoadFlowModel(db, profile));
+  FDM_ASSIGN_OR_RETURN(const slicer::WidthRange range, model->RoadWidthRange(*h));
+  if (width) {
+    FDM_ASSIGN_OR_RETURN(const double q, model->FlowRate(*h, *width));
+    flow = q;
+  } else {
+    FDM_ASSIGN_OR_RETURN(const Length w, model->RoadWidth(*h, *flow));
+    width = w;
+  }
+  if (ctx.json) {
+    JsonWriter w;
+    w.BeginObject().Member("profile", profile).Member("fit_id", fit.id);
+    w.Member("model", calibdb::FlowModelKindName(fit.model)).Member("layer_thickness_mm", h->mm());
+    w.Member("road_width_mm", width->mm()).Member("flow_mm3_per_s", *flow);
+    w.Member("min_width_mm", range.min.mm()).Member("max_width_mm", range.max.mm());
+    PrintJson(w.EndObject());
+    return Status::Ok();
+  }
+  std::printf("%s road at %s layer: flow %s\n", Len(*width, ctx.unit, 1).c_str(),
+              Len(*h, ctx.unit).c_str(), Flow(*flow, ctx.unit).c_str());
+  std::printf(
+      "  from the %s layer curve of fit %lld (%s, %s, active) of profile %s, valid for "
+      "roads %s to %s\n",
+      Len(*h, ctx.unit).c_str(), static_cast<long long>(fit.id),
+      std::string(calibdb::FlowModelKindName(fit.model)).c_str(),
+      std::string(calibdb::FitOriginName(fit.origin)).c_str(), profile.c_str(),
+      Len(range.min, ctx.unit, 2).c_str(), Len(range.max, ctx.unit, 2).c_str());
   return Status::Ok();
 }
 
@@ -480,18 +888,7 @@ Status ShowRun(Context& ctx, CalibrationDb& db, int64_t id) {
 
 Status ShowFit(Context& ctx, CalibrationDb& db, int64_t id) {
   FDM_ASSIGN_OR_RETURN(calibdb::FitRecord fit, db.GetFit(id));
-  const std::vector<calibdb::ThicknessStep> steps = StepsOf(fit);
-  if (ctx.json) {
-    JsonWriter w;
-    w.BeginObject().Key("fit");
-    WriteFitJson(w, fit);
-    w.Key("steps");
-    WriteStepsJson(w, steps);
-    PrintJson(w.EndObject());
-  } else {
-    std::printf("%s%s", FormatFit(fit, ctx.unit).c_str(), FormatSteps(steps, ctx.unit).c_str());
-  }
-  return Status::Ok();
+  return PrintFit(ctx, db, fit);
 }
 
 Status ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
@@ -525,16 +922,19 @@ Status ShowProfile(Context& ctx, CalibrationDb& db, const std::string& name) {
   }
   std::printf("%s", FormatProfile(p, ctx.unit).c_str());
   if (active) {
-    std::printf("\nactive %s%s", FormatFit(*active, ctx.unit).c_str(),
-                FormatSteps(StepsOf(*active), ctx.unit).c_str());
+    std::printf("\nactive ");
+    FDM_RETURN_IF_ERROR(PrintFit(ctx, db, *active));
   } else {
     std::printf("\nno active fit\n");
   }
-  std::printf("\nfits:\n");
+  std::printf("\nfits:\n  %-5s %-14s %-8s %-21s %-7s %-16s\n", "id", "model", "origin", "stored",
+              "points", ("rms resid. (" + std::string(LengthUnitSymbol(ctx.unit)) + ")").c_str());
   for (const calibdb::FitRecord& f : fits) {
-    std::printf("  %-5lld %-14s %-8s %s%s\n", static_cast<long long>(f.id),
+    std::printf("  %-5lld %-14s %-8s %-21s %-7lld %-16s%s\n", static_cast<long long>(f.id),
                 std::string(calibdb::FlowModelKindName(f.model)).c_str(),
                 std::string(calibdb::FitOriginName(f.origin)).c_str(), f.created_at.c_str(),
+                static_cast<long long>(f.points),
+                f.rms_mm ? Len(Length::Mm(*f.rms_mm), ctx.unit, 1).c_str() : "-",
                 f.active ? "  ACTIVE" : "");
   }
   std::printf("runs:\n");
@@ -578,6 +978,10 @@ Status History(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(std::vector<calibdb::AuditEntry> entries, db.History(filter));
   JsonWriter w;
   w.BeginObject().Key("history").BeginArray();
+  if (!ctx.json) {
+    std::printf("%-6s %-20s  %-12s %-17s %s  %s\n", "id", "at", "operator", "action", "entity",
+                "details");
+  }
   for (const calibdb::AuditEntry& e : entries) {
     if (ctx.json) {
       w.BeginObject().Member("id", e.id).Member("at", e.at).Member("operator", e.operator_name);
@@ -592,7 +996,8 @@ Status History(Context& ctx) {
     }
     std::printf("%-6lld %s  %-12s %-17s %s%s  %s\n", static_cast<long long>(e.id), e.at.c_str(),
                 e.operator_name.c_str(), e.action.c_str(), e.entity.c_str(),
-                e.entity_id ? (" " + std::to_string(*e.entity_id)).c_str() : "", e.details.c_str());
+                e.entity_id ? (" " + std::to_string(*e.entity_id)).c_str() : "",
+                FormatAuditDetails(e.details, ctx.unit).c_str());
   }
   if (ctx.json) PrintJson(w.EndArray().EndObject());
   return Status::Ok();
@@ -700,17 +1105,35 @@ const std::map<std::string, Subcommand>& Subcommands() {
         "Usage: fdmctl calib new-run --profile NAME [--flow default|adjusted]\n\n"
         "Records a calibration run now and prints the test block to build: 1.0 x 1.0 x 0.72 in,\n"
         "36 x 0.0050, 24 x 0.0075, 18 x 0.0100, 12 x 0.0150 in layers, bottom to top.\n"}},
+      {"plan",
+       {Plan,
+        {{"profile", true, "the profile to calibrate (required)", "NAME"},
+         {"flow", true, "default or adjusted road widths (default: default)", "SETTING"}},
+        "Usage: fdmctl calib plan --profile NAME [--flow default|adjusted]\n\n"
+        "Prints the test block and the roads to build and measure in each band, with the flow\n"
+        "to command for each, without recording a run.\n"}},
+      {"sheet",
+       {Sheet,
+        {{"run", true, "the run (or name it as RUN)", "ID"},
+         {"out", true, "the file to write (default: standard output)", "FILE"}},
+        "Usage: fdmctl calib sheet RUN [--out FILE] [--units in|mm]\n\n"
+        "Prints a blank measurement sheet (CSV, units in the header) for the run's block: one\n"
+        "row a road, width left to fill in. Read it back with 'fdmctl calib measure RUN "
+        "--file'.\n"}},
       {"measure",
        {Measure,
-        {{"run", true, "the run measured (required)", "ID"},
+        {{"run", true, "the run measured (or name it as RUN)", "ID"},
+         {"file", true, "a filled-in sheet (CSV, units in the header): every row, all or none",
+          "FILE"},
          {"thickness", true, "layer thickness, e.g. 0.005in (required)", "LENGTH"},
          {"flow", true, "commanded flow rate, e.g. 1.3mm3/s (required)", "FLOW"},
          {"width", true, "measured road width, e.g. 0.0142in (required)", "LENGTH"},
          {"z", true, "height on the block where it was measured", "LENGTH"},
          {"position", true, "where on the part, e.g. 'north face'", "TEXT"},
          {"quality", true, "remarks on quality: curl, gaps, delamination", "TEXT"}},
-        "Usage: fdmctl calib measure --run ID --thickness L --flow Q --width W [OPTIONS]\n\n"
-        "Adds one measured road to a run.\n"}},
+        "Usage: fdmctl calib measure RUN --thickness L --flow Q --width W [OPTIONS]\n"
+        "       fdmctl calib measure RUN --file SHEET.csv\n\n"
+        "Adds one measured road to a run, or every row of a sheet (all or none).\n"}},
       {"withdraw",
        {Withdraw,
         {{"measurement", true, "the measurement withdrawn (required)", "ID"},
@@ -730,10 +1153,31 @@ const std::map<std::string, Subcommand>& Subcommands() {
          {"model", true, "continuous (default) or piecewise_log", "MODEL"},
          {"segments", true, "piecewise_log: logarithmic pieces per thickness (default 1)", "N"},
          {"runs", true, "only these runs, e.g. 1,3 (default: all of the profile)", "IDS"},
-         {"notes", true, "free text kept with the fit", "TEXT"}},
+         {"notes", true, "free text kept with the fit", "TEXT"},
+         {"plot", true, "also write the curves and points (SVG, or PNG with rsvg-convert)", "FILE"},
+         {"exclude-flagged", false,
+          "fit again without the measurements flagged as outliers (modified z-score above 3.5)",
+          ""}},
         "Usage: fdmctl calib fit --profile NAME [--model continuous|piecewise_log]\n\n"
         "Fits flow curves to the profile's measurements and stores them, not active. Prints\n"
         "the residuals and the width step between adjacent thicknesses at equal flow.\n"}},
+      {"flow",
+       {FlowQuery,
+        {{"profile", true, "the profile asked (required)", "NAME"},
+         {"thickness", true, "layer thickness, e.g. 0.010in (required)", "LENGTH"},
+         {"width", true, "road width: print the flow that lays it", "LENGTH"},
+         {"flow", true, "flow rate: print the width it lays", "FLOW"}},
+        "Usage: fdmctl calib flow --profile NAME --thickness T (--width W | --flow Q)\n\n"
+        "Asks the profile's active fit what the slicer will use, with the curve and range.\n"}},
+      {"plot",
+       {Plot,
+        {{"profile", true, "plot the profile's active fit", "NAME"},
+         {"fit", true, "plot this fit", "ID"},
+         {"out", true, "the file: .svg, or .png when rsvg-convert is installed (required)",
+          "FILE"}},
+        "Usage: fdmctl calib plot (--profile NAME | --fit ID) --out curves.svg\n\n"
+        "Plots road width against flow per thickness: the fitted curves over their valid\n"
+        "ranges, the measured points and the flagged outliers.\n"}},
       {"activate",
        {Activate,
         {{"fit", true, "the fit to use from now on (required)", "ID"}},
@@ -795,7 +1239,7 @@ int RunCalib(const std::vector<std::string>& argv) {
     return kExitOk;
   }
   ctx.args = std::move(*args);
-  if (sub != "import" && !ctx.args.positional().empty()) {
+  if (sub != "import" && sub != "measure" && sub != "sheet" && !ctx.args.positional().empty()) {
     return Usage(ctx, "unexpected argument '" + ctx.args.positional().front() + "'");
   }
   if (auto u = ctx.args.Get("units")) {
@@ -804,13 +1248,7 @@ int RunCalib(const std::vector<std::string>& argv) {
     ctx.unit = *unit;
   }
   ctx.json = ctx.args.Has("json");
-  if (auto db = ctx.args.Get("db")) {
-    ctx.db_path = *db;
-  } else if (const char* env = std::getenv("FDM_CALIB_DB"); env && *env) {
-    ctx.db_path = env;
-  } else {
-    ctx.db_path = kDefaultDb;
-  }
+  ctx.db_path = ctx.args.Get("db").value_or(kDefaultDb);
   ctx.actor = ctx.args.Get("operator").value_or(LoginName());
   if (ctx.actor.empty()) return Usage(ctx, "--operator must not be empty");
   const Status s = it->second.run(ctx);

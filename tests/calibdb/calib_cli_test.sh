@@ -46,7 +46,7 @@ contains "$profile"
 contains "active fit 1 (continuous, default"
 expect 0 "show the defaults" -- c show --profile $profile
 contains "DEFAULTS, not measurements"
-contains "step +0.00000in"
+contains "no measurements at both thicknesses: no step to state"
 
 # A 290/50 raster profile, the thesis' best setting.
 expect 0 "add profile" -- c profiles --add p400-t12-290-50-raster --liquefier 290 --chamber 50 --style raster
@@ -71,7 +71,7 @@ json_check "plan has 36/24/18/12 layers" \
 # Measurements: about what a stadium road with a slightly wider spread gives, in both units.
 n=0
 for h in 0.005 0.0075 0.010 0.015; do
-  for w in 0.015 0.020 0.026 0.032; do
+  for w in 0.016 0.020 0.026 0.032; do
     q=$(python3 -c "h=$h*25.4; w=$w*25.4; print('%.4f' % (20.32*(w*h-0.2146*h*h)*(0.96+0.4*h)))")
     wm=$(python3 -c "print('%.5f' % ($w + 0.0002*(($n % 3) - 1)))")
     expect 0 "measure $h $w" -- c measure --run "$run" --thickness "${h}in" --flow "${q}mm3/s" --width "${wm}in" --position "north face" --operator kim
@@ -80,6 +80,9 @@ for h in 0.005 0.0075 0.010 0.015; do
 done
 expect 0 "measure in mm with z and quality" -- c measure --run "$run" --thickness 0.127mm --flow 1.1mm3/s --width 0.43mm --z 0.05in --quality "slight curl" --units mm
 contains "width 0.4300mm"
+cp "$db" "$db.copy"  # a side measurement that the counts below do not include
+expect 0 "measure with a metric thickness near a block layer" -- "$fdmctl" calib measure --db "$db.copy" --run "$run" --thickness 0.13mm --flow 1.1mm3/s --width 0.43mm --units mm
+contains "0.1270mm layer (0.130000mm, as typed)"
 
 # Errors on measure: exit codes and messages, nothing written.
 expect 64 "measure without unit" -- c measure --run "$run" --thickness 0.005 --flow 1mm3/s --width 0.014in
@@ -104,12 +107,15 @@ json_check "17 measurements" "len(d['measurements']) == 17"
 expect 0 "fit continuous" -- c fit --profile p400-t12-290-50-raster --operator justin
 contains "continuous, fit, not active"
 contains "rms resid."
-contains "width step between adjacent thicknesses at equal flow"
-contains "0.0050in -> 0.0075in  step +0.00000in"
+contains "width step between adjacent thicknesses at equal commanded width"
+contains "residual (in)"
+lacks "FLAGGED"
 fit=$(echo "$out" | sed -n 's/^fit \([0-9]*\) of profile.*/\1/p')
 expect 0 "fit piecewise, json" -- c fit --profile p400-t12-290-50-raster --model piecewise_log --json
-json_check "piecewise steps are not zero" \
-  "d['fit']['model'] == 'piecewise_log' and len(d['steps']) == 3 and max(s['max_abs_step_mm'] for s in d['steps']) > 1e-3 and not d['fit']['active']"
+json_check "piecewise steps are measured" \
+  "d['fit']['model'] == 'piecewise_log' and len(d['steps']) == 3 and all(s['measured'] and abs(s['step_mm']) < 0.02 for s in d['steps']) and not d['fit']['active']"
+expect 64 "segments with the continuous model" -- c fit --profile p400-t12-290-50-raster --segments 2
+contains "--segments applies to --model piecewise_log only"
 expect 64 "bad model" -- c fit --profile p400-t12-290-50-raster --model cubic
 contains "unknown flow model 'cubic'"
 expect 66 "fit unknown profile" -- c fit --profile nope
@@ -126,14 +132,18 @@ contains "active fit $fit"
 contains "ACTIVE"
 contains "290/50-raster-adjusted"
 expect 0 "show fit json" -- c show --fit "$fit" --json
-json_check "active continuous fit with 4 curves" \
-  "d['fit']['active'] and d['fit']['model'] == 'continuous' and len(d['fit']['curves']) == 4 and all(abs(s['max_abs_step_mm']) < 1e-9 for s in d['steps'])"
+json_check "active continuous fit with 4 curves and its residuals" \
+  "d['fit']['active'] and d['fit']['model'] == 'continuous' and len(d['fit']['curves']) == 4 and len(d['residuals']['measurements']) == 17 and d['residuals']['flagged'] == []"
 expect 0 "new run uses the active curves for its plan" -- c new-run --profile p400-t12-290-50-raster --units mm
 contains "mm3/s"
 
 expect 0 "history" -- c history --profile p400-t12-290-50-raster --limit 5
 contains "activate"
 contains "justin"
+lacks "_mm"
+expect 0 "history in millimetres" -- c history --profile p400-t12-290-50-raster --units mm --limit 20
+contains "rms_residual "
+contains "mm  "
 expect 0 "history json" -- c history --json --limit 1000
 json_check "history lists every change" \
   "[e['action'] for e in d['history']].count('add-measurements') == 17 and d['history'][-1]['action'] == 'create-database' and d['history'][-2]['action'] == 'create-profile'"
@@ -244,6 +254,24 @@ grep -q '^withdrawal,.*caliper on the wrong road' "$tmp/w.csv" && passes=$((pass
 expect 0 "import with the withdrawal" -- "$fdmctl" calib import "$tmp/w.csv" --db "$tmp/fresh-json.sqlite" --json
 json_check "the withdrawal is added to the present run" "d['withdrawals_added'] == 1"
 
+# An outlier is flagged and named, and left out when asked; impossible widths are refused.
+expect 0 "a mistyped width" -- c measure --run "$run" --thickness 0.010in --flow 2.6mm3/s --width 0.0405in --json
+typo=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['measurement_id'])")
+expect 0 "fit flags it" -- c fit --profile p400-t12-290-50-raster
+contains "FLAGGED"
+contains "flagged as outliers: measurements $typo"
+expect 0 "fit --exclude-flagged leaves it out" -- c fit --profile p400-t12-290-50-raster --exclude-flagged --json
+json_check "the flagged measurement is left out" "d['fit']['left_out'] == [$typo] if 'left_out' in d['fit'] else d['residuals']['left_out'] == [$typo]"
+expect 64 "a width narrower than the tip" -- c measure --run "$run" --thickness 0.005in --flow 1mm3/s --width 0.010in
+contains "narrower than nozzle 't12''s bore"
+expect 64 "a width beyond the physical bound" -- c measure --run "$run" --thickness 0.010in --flow 2mm3/s --width 0.2in
+contains "wider than 3 times"
+expect 0 "a metric thickness near a layer is that layer" -- c measure --run "$run" --thickness 0.19mm --flow 2mm3/s --width 0.02in
+contains "0.0075in layer"
+expect 64 "a thickness near no layer gets a suggestion" -- c measure --run "$run" --thickness 0.14mm --flow 2mm3/s --width 0.02in
+contains "did you mean 0.1270mm (0.0050in)?"
+c withdraw --measurement "$typo" --reason "typed 0.0405 for 0.0205" >/dev/null
+
 # A byte-order mark at the start of an imported file is accepted, in both formats.
 for fmt in json csv; do
   printf '\xef\xbb\xbf' | cat - "$tmp/e.$fmt" > "$tmp/bom.$fmt"
@@ -285,6 +313,111 @@ if [[ $(id -u) -eq 0 ]] && command -v setpriv >/dev/null; then
   done
   expect 74 "a write in a read-only folder" -- as 4343 "$fdmctl" calib new-run --profile $profile --db "$ro/c.sqlite"
 fi
+
+# The whole procedure with a sheet: plan, new run, blank sheet, filled in (one width mistyped),
+# measured as one batch, fitted with the outlier flagged and left out, activated, exported and
+# imported.
+wdb=$tmp/walk.sqlite
+w() { "$fdmctl" calib "$@" --db "$wdb"; }
+expect 0 "walk: init" -- w init
+expect 0 "walk: plan records nothing" -- w plan --profile $profile
+contains "no run recorded"
+contains "command flow (in3/s)"
+contains "1     0.0050in        0.0300in"
+expect 0 "walk: plan json" -- w plan --profile $profile --json --units mm
+json_check "plan has three roads a band" "len(d['roads']) == 12 and sorted(set(round(r['road_width_mm'] / 25.4, 3) for r in d['roads'])) == [0.016, 0.022, 0.03]"
+expect 0 "walk: still no run" -- w show --profile $profile --json
+json_check "plan recorded no run" "d['runs'] == []"
+expect 0 "walk: new run" -- w new-run --profile $profile
+contains "roads to build and measure in each band"
+wrun=$(echo "$out" | sed -n 's/^run \([0-9]*\) .*/\1/p')
+expect 0 "walk: blank sheet" -- w sheet "$wrun" --units mm
+contains "thickness_mm,flow_mm3_per_s,width_mm,z_mm,position,quality"
+echo "$out" > "$tmp/sheet.csv"
+expect 65 "walk: an unfilled sheet" -- w measure "$wrun" --file "$tmp/sheet.csv"
+contains "line 4: width is empty"
+python3 - "$tmp/sheet.csv" "$tmp/filled.csv" "$tmp/badsheet.csv" <<'PY'
+import sys
+src, good, bad = sys.argv[1:]
+lines = open(src).read().splitlines()
+out = []
+n = 0
+for l in lines:
+    if l.startswith('#') or l.startswith('thickness'):
+        out.append(l); continue
+    f = l.split(',')
+    h, q = float(f[0]), float(f[1])
+    wmm = (q / (h * 20.32) * (0.97 + 0.3 * h) + 0.2146 * h) + 0.002 * ((n % 3) - 1)
+    if n == 7: wmm *= 2.2   # one width mistyped
+    f[2] = '%.4f' % wmm
+    out.append(','.join(f)); n += 1
+open(good, 'w').write('\ufeff' + '\n'.join(out) + '\n')
+b = list(out)
+f = b[4].split(','); f[2] = '0.5x'; b[4] = ','.join(f)
+f = b[9].split(','); f[0] = '0.3'; b[9] = ','.join(f)
+open(bad, 'w').write('\n'.join(b) + '\n')
+PY
+expect 65 "walk: a bad sheet names its lines" -- w measure "$wrun" --file "$tmp/badsheet.csv"
+contains "badsheet.csv: line 5: width '0.5x' is not a number"
+contains "badsheet.csv: line 10: layer thickness 0.3mm"
+contains "nothing was added"
+expect 0 "walk: nothing of the bad sheet was added" -- w show --run "$wrun" --json
+json_check "no measurements yet" "d['measurements'] == []"
+expect 0 "walk: measure the sheet" -- w measure "$wrun" --file "$tmp/filled.csv"
+contains "12 measurements added to run $wrun"
+expect 0 "walk: fit flags the mistyped width" -- w fit --profile $profile --json
+json_check "one outlier flagged" "len(d['residuals']['flagged']) == 1 and d['residuals']['left_out'] == []"
+flagged=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['residuals']['flagged'][0])")
+rms_with=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['fit']['rms_residual_mm'])")
+expect 0 "walk: fit --exclude-flagged" -- w fit --profile $profile --exclude-flagged
+contains "FLAGGED, left out"
+contains "left out as outliers (modified z-score above 3.5): measurements $flagged"
+wfit=$(echo "$out" | sed -n 's/^fit \([0-9]*\) of profile.*/\1/p')
+expect 0 "walk: the refit is closer" -- w show --fit "$wfit" --json
+json_check "rms drops without the outlier" "d['fit']['rms_residual_mm'] < $rms_with / 3 and d['fit']['points'] == 11"
+expect 0 "walk: activate warns what the profile loses" -- w activate --fit "$wfit"
+contains "warning: the valid roads at 0.0050in shrink from 0.012000in to 0.040000in (fit 1)"
+expect 0 "walk: fits and their rms under headers" -- w show --profile $profile
+contains "rms resid. (in)"
+contains "thickness (in)  valid widths (in)"
+expect 0 "walk: history has a header" -- w history --limit 2
+contains "entity  details"
+contains "rms_residual 0.0"
+lacks "rms_residual_mm"
+expect 0 "walk: ask the model for a flow" -- w flow --profile $profile --thickness 0.010in --width 0.022in
+contains "0.02200in road at 0.0100in layer: flow"
+contains "from the 0.0100in layer curve of fit $wfit"
+contains "valid for roads"
+expect 0 "walk: and back" -- w flow --profile $profile --thickness 0.010in --width 0.022in --json
+q=$(echo "$out" | python3 -c "import json,sys; print(json.load(sys.stdin)['flow_mm3_per_s'])")
+expect 0 "walk: the inverse" -- w flow --profile $profile --thickness 0.010in --flow "${q}mm3/s" --json
+json_check "width round-trips" "abs(d['road_width_mm'] - 0.022 * 25.4) < 1e-9"
+expect 66 "walk: an uncalibrated thickness" -- w flow --profile $profile --thickness 0.008in --width 0.02in
+expect 64 "walk: width and flow at once" -- w flow --profile $profile --thickness 0.010in --width 0.02in --flow 1mm3/s
+expect 0 "walk: plot" -- w plot --fit "$wfit" --out "$tmp/curves.svg" --units mm
+python3 - "$tmp/curves.svg" "$flagged" <<'PY' && passes=$((passes + 1)) || { echo "FAIL: the plot"; failures=$((failures + 1)); }
+import sys, xml.etree.ElementTree as ET
+ns = {'s': 'http://www.w3.org/2000/svg'}
+root = ET.parse(sys.argv[1]).getroot()
+curves = root.findall('.//s:polyline[@class="curve"]', ns)
+points = root.findall('.//s:circle[@class="point"]', ns)
+outliers = root.findall('.//s:circle[@class="outlier"]', ns)
+labels = {t.get('class'): t.text for t in root.findall('.//s:text', ns) if t.get('class') in ('x-label', 'y-label')}
+assert len(curves) == 4 and all(len(c.get('points').split()) > 10 for c in curves), curves
+assert len(points) == 11 and [o.get('data-measurement') for o in outliers] == [sys.argv[2]], (points, outliers)
+assert labels == {'x-label': 'flow (mm3/s)', 'y-label': 'road width (mm)'}, labels
+PY
+if command -v rsvg-convert >/dev/null; then
+  expect 0 "walk: plot as png" -- w plot --fit "$wfit" --out "$tmp/curves.png"
+else
+  expect 1 "walk: png without a converter says so" -- w plot --fit "$wfit" --out "$tmp/curves.png"
+  contains "a PNG needs rsvg-convert, which is not installed"
+fi
+expect 0 "walk: fit --plot writes the plot too" -- w fit --profile $profile --exclude-flagged --plot "$tmp/fit.svg"
+[[ -s "$tmp/fit.svg" ]] && passes=$((passes + 1)) || { echo "FAIL: fit --plot wrote nothing"; failures=$((failures + 1)); }
+expect 0 "walk: export" -- w export --profile $profile --out "$tmp/walk.json"
+expect 0 "walk: import" -- "$fdmctl" calib import "$tmp/walk.json" --db "$tmp/walk-copy.sqlite"
+contains "12 measurements"
 
 echo "calib cli: $passes passed, $failures failed"
 [[ $failures -eq 0 ]]

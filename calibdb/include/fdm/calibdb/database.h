@@ -77,6 +77,9 @@ struct FitRequest {
   int segments = 1;              // piecewise_log only
   std::vector<int64_t> run_ids;  // empty: every run of the profile
   std::string notes;
+  // Fit once, flag outliers (residuals.h), and fit again without them; the fit's notes and
+  // audit entry name the measurements left out.
+  bool exclude_flagged = false;
 };
 
 struct HistoryFilter {
@@ -129,6 +132,11 @@ class CalibrationDb {
   Result<std::vector<int64_t>> AddMeasurements(int64_t run_id,
                                                const std::vector<Measurement>& measurements,
                                                std::string_view actor);
+  // The same, naming a refused measurement i by `describe(i)` (e.g. "sheet.csv: line 7").
+  Result<std::vector<int64_t>> AddMeasurements(int64_t run_id,
+                                               const std::vector<Measurement>& measurements,
+                                               std::string_view actor,
+                                               const std::function<std::string(size_t)>& describe);
   // The run's measurements, withdrawn ones included (with their Withdrawal).
   Result<std::vector<Measurement>> ListMeasurements(int64_t run_id);
   // Withdraws a measurement: it stays, with who withdrew it, when and why, and fits leave it out
@@ -138,11 +146,16 @@ class CalibrationDb {
                                    std::string_view actor);
 
   // Fits curves to the measurements (not withdrawn) of the requested runs of `profile` and
-  // stores them as a new fit, not active. Returns the stored fit with its residuals.
+  // stores them as a new fit, not active. Returns the stored fit with its residuals, and in
+  // `left_out` the flagged measurements it left out when request.exclude_flagged.
   Result<FitRecord> Fit(std::string_view profile, const FitRequest& request,
                         std::string_view actor);
+  // The measurements of the runs `fit_id` came from that are not withdrawn now, oldest first:
+  // what its residuals and steps are shown against. Empty for defaults and imported tables.
+  Result<std::vector<Measurement>> FitMeasurements(int64_t fit_id);
   // Makes `fit_id` the fit its profile uses from now on; earlier fits stay. Returns false, and
-  // writes nothing, when it already is the active fit.
+  // writes nothing, when it already is the active fit. FailedPrecondition, writing nothing, when
+  // the slicer could not load the fit as a model (StoredFlowModel::FromCurves refuses it).
   Result<bool> Activate(int64_t fit_id, std::string_view actor);
   Result<FitRecord> GetFit(int64_t fit_id);
   // The profile's fits, oldest first, with `active` set on the one in use.
