@@ -409,6 +409,12 @@ assert labels == {'x-label': 'flow (mm3/s)', 'y-label': 'road width (mm)'}, labe
 PY
 if command -v rsvg-convert >/dev/null; then
   expect 0 "walk: plot as png" -- w plot --fit "$wfit" --out "$tmp/curves.png"
+  if [[ "$(head -c 8 "$tmp/curves.png" | od -An -tx1 | tr -d ' \n')" == 89504e470d0a1a0a ]] &&
+     [[ ! -e "$tmp/curves.png.tmp.svg" && ! -e "$tmp/curves.png.tmp.png" ]]; then
+    passes=$((passes + 1))
+  else
+    echo "FAIL: curves.png is not a PNG, or temporary files were left"; failures=$((failures + 1))
+  fi
 else
   expect 1 "walk: png without a converter says so" -- w plot --fit "$wfit" --out "$tmp/curves.png"
   contains "a PNG needs rsvg-convert, which is not installed"
