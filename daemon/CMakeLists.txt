@@ -6,14 +6,19 @@ add_library(fdmctl_core STATIC fdmctl/args.cc fdmctl/output_folder.cc)
 target_include_directories(fdmctl_core PUBLIC fdmctl)
 target_link_libraries(fdmctl_core PUBLIC fdm_common PRIVATE fdm_warnings)
 
-# fdmctl: the command-line client (offline part tools now; the daemon's client later).
+# fdmctl: the command-line client (offline part tools now; the daemon's client later). slice and
+# plan run their jobs through the pipeline library, with the flags and the run of job_*.cc.
 add_executable(fdmctl
   fdmctl/main.cc
   fdmctl/info_command.cc
   fdmctl/generate_command.cc
-  fdmctl/slice_command.cc)
+  fdmctl/job_flags.cc
+  fdmctl/job_run.cc
+  fdmctl/slice_command.cc
+  fdmctl/plan_command.cc)
 target_compile_definitions(fdmctl PRIVATE FDM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(fdmctl PRIVATE fdmctl_core fdm_mesh fdm_meshgen fdm_slicer fdm_warnings)
+target_link_libraries(fdmctl PRIVATE fdmctl_core fdm_mesh fdm_meshgen fdm_slicer fdm_pipeline
+                      fdm_warnings)
 
 # fdmctl calib: the calibration database. Without it (FDM_CALIBDB=OFF) the command says so.
 if(TARGET fdm_calibdb)
@@ -22,10 +27,6 @@ if(TARGET fdm_calibdb)
 else()
   target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)
 endif()
-
-# fdmctl plan: the job pipeline (roads, programs, G-code, estimate).
-target_sources(fdmctl PRIVATE fdmctl/plan_command.cc fdmctl/job_flags.cc)
-target_link_libraries(fdmctl PRIVATE fdm_pipeline)
 
 # fdmctl machines and fdmctl link: USB discovery and recorded-session decoding.
 target_sources(fdmctl PRIVATE fdmctl/machines_command.cc fdmctl/link_command.cc)

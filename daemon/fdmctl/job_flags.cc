@@ -1,27 +1,43 @@
 #include "job_flags.h"
 
+#include <fmt/format.h>
+
 #include <sstream>
 
 namespace fdm::cli {
+namespace {
 
-std::vector<FlagSpec> BuildJobFlags() {
+// A default length as the help shows it and the parser reads it back: "0.03in".
+std::string Inches(Length l) { return fmt::format("{:g}in", l.in()); }
+
+}  // namespace
+
+std::vector<FlagSpec> BuildJobFlags(const FlagSpec& out) {
+  const slicer::SlicingParameters p;
+  std::string thicknesses;
+  for (Length t : p.thicknesses) thicknesses += (thicknesses.empty() ? "" : ",") + Inches(t);
   return {
-      {"method", true, "local, conventional, uniform or all (default all)", "METHOD"},
-      {"units", true, "unit of the numbers in the STL files: mm (default) or in", "UNIT"},
+      {"method", true, "local, conventional, uniform or all", "METHOD", "all"},
+      out,
+      {"units", true, "unit of the numbers in the STL files: mm, cm, m or in", "UNIT", "mm"},
+      {"scale", true, "multiply every coordinate by FACTOR after the unit", "FACTOR", "1"},
       {"place", true, "where the next part's lowest corner goes: X,Y[,Z] (once per part)", "XYZ"},
-      {"gap", true, "gap between automatically placed parts (default 0.25in)", "LENGTH"},
-      {"l-max", true, "thick slab height L_max (default 0.030in)", "LENGTH"},
-      {"l-min", true, "thinnest layer L_min (default 0.005in)", "LENGTH"},
-      {"c-max", true, "cusp height tolerance C_max (default 0.00354in)", "LENGTH"},
-      {"thicknesses", true, "calibrated thin layers (default 0.005in,0.0075in,0.015in)", "LIST"},
-      {"proximity", true, "contour matching: proximity tolerance (default 1.0in)", "LENGTH"},
-      {"virtual-tolerance", true, "contour matching: virtual test tolerance (default 0in)",
-       "LENGTH"},
-      {"uniform-thickness", true, "layer thickness of the uniform method (default 0.005in)",
-       "LENGTH"},
+      {"gap", true, "gap between automatically placed parts", "LENGTH",
+       Inches(slicer::LayoutOptions{}.gap)},
+      {"l-max", true, "thick slab height L_max", "LENGTH", Inches(p.l_max)},
+      {"l-min", true, "thinnest layer L_min", "LENGTH", Inches(p.l_min)},
+      {"c-max", true, "cusp height tolerance C_max", "LENGTH", Inches(p.c_max)},
+      {"thicknesses", true, "calibrated thin layers", "LIST", thicknesses},
+      {"proximity", true, "contour matching: proximity tolerance", "LENGTH", Inches(p.proximity)},
+      {"virtual-tolerance", true, "contour matching: virtual test tolerance", "LENGTH",
+       Inches(p.virtual_tolerance)},
+      {"uniform-thickness", true, "layer thickness of the uniform method", "LENGTH",
+       Inches(p.uniform_thickness)},
       {"section-y", true, "y of the side view's section plane (default: middle of the build)",
        "LENGTH"},
       {"repair", false, "close simple holes in the parts before slicing", ""},
+      {"allow-overlap", false, "build the union of parts placed into each other (else refused)",
+       ""},
   };
 }
 
@@ -29,7 +45,7 @@ Status LengthFlag(const Args& args, const std::string& flag, Length& out) {
   auto v = args.Get(flag);
   if (!v) return Status::Ok();
   Result<Length> l = ParseLength(*v);
-  if (!l) return l.error().WithContext("--" + flag);
+  if (!l) return l.error().WithContext(args.Source(flag));
   out = *l;
   return Status::Ok();
 }
@@ -62,9 +78,8 @@ Result<slicer::SlicingParameters> ParametersFrom(const Args& args) {
   return p;
 }
 
-Result<std::vector<slicer::SlicingMethod>> MethodsFrom(const Args& args,
-                                                       const std::string& fallback) {
-  const std::string name = args.Get("method").value_or(fallback);
+Result<std::vector<slicer::SlicingMethod>> MethodsFrom(const Args& args) {
+  const std::string name = args.Get("method").value_or("all");
   if (name == "all") {
     return std::vector<slicer::SlicingMethod>{slicer::SlicingMethod::kUniform,
                                               slicer::SlicingMethod::kConventional,
@@ -96,6 +111,35 @@ Result<std::vector<mesh::Vec3>> Placements(const Args& args, size_t parts) {
                                    " parts: give it once per part, or not at all");
   }
   return out;
+}
+
+Result<pipeline::Job> JobFrom(const Args& args) {
+  const auto& files = args.positional();
+  if (files.empty()) return Status::InvalidArgument("no STL file given (see --help)");
+  pipeline::Job job;
+  FDM_ASSIGN_OR_RETURN(job.params, ParametersFrom(args));
+  FDM_ASSIGN_OR_RETURN(job.methods, MethodsFrom(args));
+  Result<LengthUnit> unit = ParseLengthUnit(args.Get("units").value_or("mm"));
+  if (!unit) return unit.error().WithContext("--units");
+  job.load.stl.units = *unit;
+  FDM_ASSIGN_OR_RETURN(job.load.stl.scale, ParseFactor("scale", args.Get("scale").value_or("1")));
+  job.load.repair = args.Has("repair");
+  FDM_RETURN_IF_ERROR(LengthFlag(args, "gap", job.layout.gap));
+  FDM_ASSIGN_OR_RETURN(const std::vector<mesh::Vec3> places, Placements(args, files.size()));
+  for (size_t i = 0; i < files.size(); ++i) {
+    pipeline::JobPart part{files[i], files[i], std::nullopt, std::nullopt};
+    if (!places.empty()) part.corner_mm = places[i];
+    job.parts.push_back(std::move(part));
+  }
+  job.allow_overlap = args.Has("allow-overlap");
+  return job;
+}
+
+Result<std::optional<double>> SectionYMm(const Args& args) {
+  if (!args.Has("section-y")) return std::optional<double>();
+  Length y;
+  FDM_RETURN_IF_ERROR(LengthFlag(args, "section-y", y));
+  return std::optional<double>(y.mm());
 }
 
 }  // namespace fdm::cli

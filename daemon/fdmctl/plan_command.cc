@@ -1,10 +1,5 @@
 // fdmctl plan: the whole job through the pipeline library: parts to programs, G-code, pictures
 // and the table of what each slicing method costs.
-#include <unistd.h>
-
-#include <atomic>
-#include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +10,7 @@
 #include "commands.h"
 #include "fdm/common/json_writer.h"
 #include "job_flags.h"
+#include "job_run.h"
 
 #if FDM_PIPELINE_CALIBDB
 #include "fdm/calibdb/defaults.h"
@@ -48,9 +44,8 @@ constexpr const char* kHelp =
     "\n";
 
 std::vector<FlagSpec> Flags() {
-  std::vector<FlagSpec> f = BuildJobFlags();
+  std::vector<FlagSpec> f = BuildJobFlags({"out", true, "the output folder (required)", "DIR"});
   const std::vector<FlagSpec> own = {
-      {"out", true, "the output folder (required)", "DIR"},
       {"profile", true, "the calibration profile (default p400-t12-270-70-raster)", "P"},
       {"db", true, "the calibration database (default $FDM_CALIB_DB, else ./fdm-calib.sqlite)",
        "FILE"},
@@ -70,7 +65,6 @@ std::vector<FlagSpec> Flags() {
 
 int Fail(const Status& s) {
   std::fprintf(stderr, "fdmctl plan: %s\n", s.message().c_str());
-  if (s.code() == StatusCode::kCancelled) return 130;
   return ExitCodeFor(s);
 }
 
@@ -87,12 +81,6 @@ Result<int> IntFlag(const Args& args, const std::string& flag, int lo, int hi, i
 }
 
 #if FDM_PIPELINE_CALIBDB
-
-std::atomic<pipeline::CancelToken*> g_cancel{nullptr};
-
-extern "C" void OnInterrupt(int) {
-  if (pipeline::CancelToken* t = g_cancel.load()) t->Cancel();
-}
 
 // The database to read, or none: --db, else $FDM_CALIB_DB, else ./fdm-calib.sqlite if it exists.
 std::optional<std::string> DatabasePath(const Args& args) {
@@ -123,41 +111,6 @@ Result<pipeline::CalibratedProfile> ProfileFrom(const Args& args) {
   return p;
 }
 
-// A progress line on stderr once a job has run for a second: rewritten in place on a terminal,
-// one line per finished stage otherwise.
-class ProgressLine {
- public:
-  explicit ProgressLine(bool quiet) : quiet_(quiet), tty_(::isatty(2) == 1) {}
-  ~ProgressLine() { Done(); }
-  void operator()(std::string_view stage, double fraction) {
-    if (quiet_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - start_ < std::chrono::seconds(1)) return;
-    const int pct = static_cast<int>(fraction * 100);
-    if (tty_) {
-      if (stage == stage_ && pct == pct_) return;
-      std::fprintf(stderr, "\rfdmctl plan: %-20.*s %3d%%", static_cast<int>(stage.size()),
-                   stage.data(), pct);
-      shown_ = true;
-    } else if (fraction >= 1.0) {
-      std::fprintf(stderr, "fdmctl plan: %.*s done\n", static_cast<int>(stage.size()),
-                   stage.data());
-    }
-    stage_ = stage;
-    pct_ = pct;
-  }
-  void Done() {
-    if (shown_) std::fprintf(stderr, "\r%60s\r", "");
-    shown_ = false;
-  }
-
- private:
-  bool quiet_, tty_, shown_ = false;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  std::string stage_;
-  int pct_ = -1;
-};
-
 void PrintSteps(const pipeline::MethodResult& m, bool all) {
   const auto& steps = m.program.time.steps;
   if (steps.empty()) return;
@@ -182,38 +135,21 @@ void PrintSteps(const pipeline::MethodResult& m, bool all) {
 }
 
 int Run(const Args& args) {
-  const auto& files = args.positional();
-  if (files.empty()) return Fail(Status::InvalidArgument("no STL file given (see --help)"));
+  if (args.positional().empty()) {
+    return Fail(Status::InvalidArgument("no STL file given (see --help)"));
+  }
   const auto out = args.Get("out");
   if (!out || out->empty()) return Fail(Status::InvalidArgument("--out DIR is required"));
-  Result<slicer::SlicingParameters> params = ParametersFrom(args);
-  if (!params) return Fail(params.error());
-  Result<std::vector<slicer::SlicingMethod>> methods = MethodsFrom(args, "all");
-  if (!methods) return Fail(methods.error());
-  Result<std::vector<mesh::Vec3>> places = Placements(args, files.size());
-  if (!places) return Fail(places.error());
+  Result<pipeline::Job> parsed = JobFrom(args);
+  if (!parsed) return Fail(parsed.error());
+  pipeline::Job job = std::move(*parsed);
   Result<int> perimeters = IntFlag(args, "perimeters", 1, 20, 1);
   if (!perimeters) return Fail(perimeters.error());
   Result<int> threads = IntFlag(args, "threads", 1, 64, 0);
   if (!threads) return Fail(threads.error());
 
-  pipeline::Job job;
-  job.params = *params;
-  job.methods = *methods;
   job.gcode = args.Has("gcode");
   job.threads = *threads;
-  job.load.repair = args.Has("repair");
-  if (auto u = args.Get("units")) {
-    Result<LengthUnit> unit = ParseLengthUnit(*u);
-    if (!unit) return Fail(unit.error().WithContext("--units"));
-    job.load.stl.units = *unit;
-  }
-  if (Status st = LengthFlag(args, "gap", job.layout.gap); !st.ok()) return Fail(st);
-  for (size_t i = 0; i < files.size(); ++i) {
-    pipeline::JobPart part{files[i], files[i], std::nullopt, std::nullopt};
-    if (!places->empty()) part.corner_mm = (*places)[i];
-    job.parts.push_back(std::move(part));
-  }
   Result<pipeline::CalibratedProfile> profile = ProfileFrom(args);
   if (!profile) return Fail(profile.error());
   job.profile = profile->profile;
@@ -231,26 +167,19 @@ int Run(const Args& args) {
   pipeline::OutputOptions output;
   output.gcode = job.gcode;
   output.layer_pictures = !args.Has("no-layer-svgs");
-  if (args.Get("section-y")) {
-    Length y;
-    if (Status st = LengthFlag(args, "section-y", y); !st.ok()) return Fail(st);
-    output.section_y_mm = y.mm();
-  }
+  Result<std::optional<double>> section_y = SectionYMm(args);
+  if (!section_y) return Fail(section_y.error());
+  output.section_y_mm = *section_y;
 
-  pipeline::CancelToken cancel;
-  g_cancel.store(&cancel);
-  auto previous = std::signal(SIGINT, OnInterrupt);
-  ProgressLine progress(args.Has("quiet"));
-  pipeline::RunControl control;
-  control.cancel = &cancel;
-  control.progress = [&](std::string_view stage, double f) { progress(stage, f); };
-  Result<pipeline::JobResult> result = pipeline::RunJob(job, control);
-  Status written = result ? pipeline::WriteJobOutput(*result, *out, output, control) : Status::Ok();
-  progress.Done();
-  std::signal(SIGINT, previous);
-  g_cancel.store(nullptr);
+  // Ctrl-C cancels the job and its writing, not what is printed after.
+  auto run_job = [&]() -> Result<pipeline::JobResult> {
+    JobRun run("fdmctl plan", args.Has("quiet"));
+    FDM_ASSIGN_OR_RETURN(pipeline::JobResult r, pipeline::RunJob(job, run.control()));
+    FDM_RETURN_IF_ERROR(pipeline::WriteJobOutput(r, *out, output, run.control()));
+    return r;
+  };
+  Result<pipeline::JobResult> result = run_job();
   if (!result) return Fail(result.error());
-  if (!written.ok()) return Fail(written);
 
   if (args.Has("json")) {
     JsonWriter json;
@@ -263,8 +192,6 @@ int Run(const Args& args) {
     std::printf("%s\n", json.str().c_str());
     return kExitOk;
   }
-  for (const std::string& w : result->warnings)
-    std::fprintf(stderr, "fdmctl plan: warning: %s\n", w.c_str());
   const mesh::Vec3 size = mesh::Bounds(result->build.mesh.mesh).size();
   std::printf("build: %zu part%s, %.4f x %.4f x %.4f in; %zu slabs of %.4f in\n",
               result->parts.size(), result->parts.size() == 1 ? "" : "s", size.x / 25.4,

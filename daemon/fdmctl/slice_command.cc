@@ -1,62 +1,39 @@
-// fdmctl slice: slices a build of STL parts by uniform, conventional or local adaptive slicing,
-// writes SSL, CLI, SVG layers and a side view, and prints what each method costs.
+// fdmctl slice: slices a build of STL parts by uniform, conventional or local adaptive slicing
+// (the pipeline's job, stopped after slicing), writes SSL, CLI, SVG layers and a side view, and
+// prints what each method costs.
 #include <fmt/format.h>
 
-#include <cmath>
-#include <sstream>
+#include <optional>
 
 #include "args.h"
 #include "commands.h"
 #include "fdm/common/json_writer.h"
 #include "fdm/common/units.h"
-#include "fdm/slicer/build_layout.h"
-#include "fdm/slicer/build_plan.h"
+#include "fdm/pipeline/pipeline.h"
 #include "fdm/slicer/plan_writers.h"
-#include "fdm/slicer/slab_decomposition.h"
+#include "job_flags.h"
+#include "job_run.h"
 #include "output_folder.h"
 
 namespace fdm::cli {
 namespace {
 
 using slicer::BuildPlan;
-using slicer::SlicingMethod;
 using slicer::SlicingParameters;
 
-// A default length as the help shows it and the parser reads it back: "0.03in".
-std::string Inches(Length l) { return fmt::format("{:g}in", l.in()); }
-
-// The flag table, with the defaults taken from SlicingParameters and LayoutOptions, so --help
-// shows the values that are used.
+// The build job's flags (job_flags.h), with slice's own.
 std::vector<FlagSpec> Flags() {
-  const SlicingParameters p;
-  std::string thicknesses;
-  for (Length t : p.thicknesses) thicknesses += (thicknesses.empty() ? "" : ",") + Inches(t);
-  return {
-      {"method", true, "local, conventional, uniform or all", "METHOD", "all"},
-      {"out", true, "folder for the SSL, CLI and SVG files, replaced whole (default: none)", "DIR"},
-      {"units", true, "unit of the numbers in the STL files: mm, cm, m or in", "UNIT", "mm"},
-      {"scale", true, "multiply every coordinate by FACTOR after the unit", "FACTOR", "1"},
-      {"place", true, "where the next part's lowest corner goes: X,Y[,Z] (once per part)", "XYZ"},
-      {"gap", true, "gap between automatically placed parts", "LENGTH",
-       Inches(slicer::LayoutOptions{}.gap)},
-      {"l-max", true, "thick slab height L_max", "LENGTH", Inches(p.l_max)},
-      {"l-min", true, "thinnest layer L_min", "LENGTH", Inches(p.l_min)},
-      {"c-max", true, "cusp height tolerance C_max", "LENGTH", Inches(p.c_max)},
-      {"thicknesses", true, "calibrated thin layers", "LIST", thicknesses},
-      {"proximity", true, "contour matching: proximity tolerance", "LENGTH", Inches(p.proximity)},
-      {"virtual-tolerance", true, "contour matching: virtual test tolerance", "LENGTH",
-       Inches(p.virtual_tolerance)},
-      {"uniform-thickness", true, "layer thickness of the uniform method", "LENGTH",
-       Inches(p.uniform_thickness)},
-      {"section-y", true, "y of the side view's section plane (default: middle of the build)",
-       "LENGTH"},
-      {"repair", false, "close simple holes in the parts before slicing", ""},
-      {"allow-overlap", false, "build the union of parts placed into each other (else refused)",
-       ""},
+  std::vector<FlagSpec> f = BuildJobFlags(
+      {"out", true, "folder for the SSL, CLI and SVG files, replaced whole (default: none)",
+       "DIR"});
+  const std::vector<FlagSpec> own = {
       {"no-layer-svgs", false, "do not write one SVG per machine z step", ""},
       {"explain", false, "print every slab's contour pairs, the deciding tests and each alpha", ""},
       {"json", false, "print the results as one JSON document", ""},
+      {"quiet", false, "no progress line on stderr", ""},
   };
+  f.insert(f.end(), own.begin(), own.end());
+  return f;
 }
 
 constexpr const char* kHelp =
@@ -84,66 +61,6 @@ constexpr const char* kHelp =
     "Parts are placed in a row on the platform unless --place gives every part's offset.\n"
     "Every length needs its unit (0.030in, 0.76mm).\n"
     "\n";
-
-Status LengthFlag(const Args& args, const std::string& flag, Length& out) {
-  auto v = args.Get(flag);
-  if (!v) return Status::Ok();
-  Result<Length> l = ParseLength(*v);
-  if (!l) return l.error().WithContext(args.Source(flag));
-  out = *l;
-  return Status::Ok();
-}
-
-std::vector<std::string> SplitCommas(const std::string& s) {
-  std::vector<std::string> parts;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) parts.push_back(item);
-  return parts;
-}
-
-Result<SlicingParameters> ParametersFrom(const Args& args) {
-  SlicingParameters p;
-  FDM_RETURN_IF_ERROR(LengthFlag(args, "l-max", p.l_max));
-  FDM_RETURN_IF_ERROR(LengthFlag(args, "l-min", p.l_min));
-  FDM_RETURN_IF_ERROR(LengthFlag(args, "c-max", p.c_max));
-  FDM_RETURN_IF_ERROR(LengthFlag(args, "proximity", p.proximity));
-  FDM_RETURN_IF_ERROR(LengthFlag(args, "virtual-tolerance", p.virtual_tolerance));
-  FDM_RETURN_IF_ERROR(LengthFlag(args, "uniform-thickness", p.uniform_thickness));
-  if (auto list = args.Get("thicknesses")) {
-    p.thicknesses.clear();
-    for (const std::string& item : SplitCommas(*list)) {
-      Result<Length> l = ParseLength(item);
-      if (!l) return l.error().WithContext("--thicknesses");
-      p.thicknesses.push_back(*l);
-    }
-  }
-  FDM_RETURN_IF_ERROR(slicer::Validate(p));
-  return p;
-}
-
-Result<std::vector<mesh::Vec3>> Placements(const Args& args, size_t parts) {
-  std::vector<mesh::Vec3> out;
-  for (const std::string& place : args.GetAll("place")) {
-    std::vector<std::string> xyz = SplitCommas(place);
-    if (xyz.size() < 2 || xyz.size() > 3) {
-      return Status::InvalidArgument("--place '" + place + "': give X,Y or X,Y,Z");
-    }
-    double v[3] = {0, 0, 0};
-    for (size_t k = 0; k < xyz.size(); ++k) {
-      Result<Length> l = ParseLength(xyz[k]);
-      if (!l) return l.error().WithContext("--place");
-      v[k] = l->mm();
-    }
-    out.push_back({v[0], v[1], v[2]});
-  }
-  if (!out.empty() && out.size() != parts) {
-    return Status::InvalidArgument("--place was given " + std::to_string(out.size()) +
-                                   " times for " + std::to_string(parts) +
-                                   " parts: give it once per part, or not at all");
-  }
-  return out;
-}
 
 // Lengths in inches, areas in square inches: the units of the thesis' tables.
 double In(double mm) { return mm / kMillimetresPerInch; }
@@ -235,16 +152,17 @@ std::string PartName(const slicer::Build& build, uint32_t part) {
 }
 
 // Per part and method: what it was drawn as against what its layers deposit.
-void PrintParts(const slicer::Build& build, const std::vector<BuildPlan>& plans) {
+void PrintParts(const pipeline::JobResult& result) {
   fmt::print("\n{:<13} {:<24} {:>12} {:>12} {:>8} {:>10} {:>10}\n", "method", "part", "mesh volume",
              "deposited", "error", "height", "built");
   fmt::print("{:<13} {:<24} {:>12} {:>12} {:>8} {:>10} {:>10}\n", "", "", "in3", "in3", "%", "in",
              "in");
   constexpr double kIn3 = kMillimetresPerInch * kMillimetresPerInch * kMillimetresPerInch;
-  for (const BuildPlan& plan : plans) {
+  for (const pipeline::MethodResult& m : result.methods) {
+    const BuildPlan& plan = m.plan;
     for (const slicer::PartSummary& p : plan.summary.parts) {
       if (p.mesh_volume_mm3 == 0.0 && p.deposited_volume_mm3 == 0.0) continue;  // united away
-      std::string name = PartName(build, p.part);
+      std::string name = PartName(result.build, p.part);
       if (name.size() > 24) name = "..." + name.substr(name.size() - 21);
       const double error = p.mesh_volume_mm3 != 0.0
                                ? 100.0 * (p.deposited_volume_mm3 / p.mesh_volume_mm3 - 1.0)
@@ -257,8 +175,10 @@ void PrintParts(const slicer::Build& build, const std::vector<BuildPlan>& plans)
   }
 }
 
-void PrintSummary(const slicer::Build& build, const slicer::SlabDecomposition& slabs,
-                  const SlicingParameters& params, const std::vector<BuildPlan>& plans) {
+void PrintSummary(const pipeline::JobResult& result) {
+  const slicer::Build& build = result.build;
+  const slicer::SlabDecomposition& slabs = result.slabs;
+  const SlicingParameters& params = slabs.params;
   const mesh::Vec3 size = mesh::Bounds(build.mesh.mesh).size();
   fmt::print("build: {} part{}, {:.4f} x {:.4f} x {:.4f} in, {} slabs of {:.4f} in\n",
              build.parts.size(), build.parts.size() == 1 ? "" : "s", In(size.x), In(size.y),
@@ -267,76 +187,52 @@ void PrintSummary(const slicer::Build& build, const slicer::SlabDecomposition& s
              "layers", "regions", "area-passes", "perimeter", "worst cusp", "(reachable)");
   fmt::print("{:<13} {:>8} {:>8} {:>8} {:>14} {:>13} {:>12} {:>12}\n", "", "", "", "", "in2", "in",
              "in", "in");
-  for (const BuildPlan& plan : plans) {
+  for (const pipeline::MethodResult& m : result.methods) {
+    const BuildPlan& plan = m.plan;
     const auto& s = plan.summary;
     fmt::print("{:<13} {:>8} {:>8} {:>8} {:>14.3f} {:>13.2f} {:>12.5f} {:>12.5f}\n",
                slicer::SlicingMethodName(plan.method), s.machine_steps, s.layers,
                plan.regions.size(), In2(s.area_passes_mm2), In(s.perimeter_mm), In(s.worst_cusp_mm),
                In(s.worst_cusp_reachable_mm));
   }
-  if (plans.size() == 3) {
-    const double u = plans[0].summary.area_passes_mm2, c = plans[1].summary.area_passes_mm2,
-                 l = plans[2].summary.area_passes_mm2;
+  if (result.methods.size() == 3) {
+    const double u = result.methods[0].plan.summary.area_passes_mm2,
+                 c = result.methods[1].plan.summary.area_passes_mm2,
+                 l = result.methods[2].plan.summary.area_passes_mm2;
     fmt::print(
         "local adaptive deposits {:.1f}% less area than conventional and {:.1f}% less than "
         "uniform\n",
         100.0 * (c - l) / c, 100.0 * (u - l) / u);
   }
-  PrintParts(build, plans);
+  PrintParts(result);
   if (slabs.open_contours > 0) {
     fmt::print("warning: {} open contours (the mesh has holes)\n", slabs.open_contours);
   }
 }
 
-void PrintJson(const slicer::Build& build, const slicer::SlabDecomposition& slabs,
-               const SlicingParameters& params, const std::vector<BuildPlan>& plans) {
+void PrintJson(const pipeline::JobResult& result) {
+  const slicer::SlabDecomposition& slabs = result.slabs;
   JsonWriter out;
   out.BeginObject();
   out.Key("parts").BeginArray();
-  for (const slicer::PlacedPart& p : build.parts) {
+  for (const slicer::PlacedPart& p : result.build.parts) {
     out.BeginObject().Member("name", p.name);
     out.Key("offset_mm").BeginArray().Number(p.offset_mm.x).Number(p.offset_mm.y);
     out.Number(p.offset_mm.z).EndArray().EndObject();
   }
   out.EndArray();
   out.Member("slabs", static_cast<uint64_t>(slabs.slabs.size()));
-  out.Member("l_max_mm", params.l_max.mm());
+  out.Member("l_max_mm", slabs.params.l_max.mm());
   out.Key("methods").BeginArray();
-  for (const BuildPlan& plan : plans) WriteSummaryJson(out, plan);
+  for (const pipeline::MethodResult& m : result.methods) WriteSummaryJson(out, m.plan);
   out.EndArray().EndObject();
   fmt::print("{}\n", out.str());
 }
 
-Result<std::vector<SlicingMethod>> Methods(const Args& args) {
-  const std::string name = *args.Get("method");
-  if (name == "all") {
-    return std::vector<SlicingMethod>{SlicingMethod::kUniform, SlicingMethod::kConventional,
-                                      SlicingMethod::kLocal};
-  }
-  Result<SlicingMethod> m = slicer::ParseSlicingMethod(name);
-  if (!m) return m.error().WithContext("--method");
-  return std::vector<SlicingMethod>{*m};
-}
-
 Status Slice(const Args& args) {
-  const auto& files = args.positional();
-  if (files.empty()) return Status::InvalidArgument("no STL file given (see --help)");
-  FDM_ASSIGN_OR_RETURN(const SlicingParameters params, ParametersFrom(args));
-  FDM_ASSIGN_OR_RETURN(const std::vector<SlicingMethod> methods, Methods(args));
-  mesh::MeshLoadOptions load;
-  Result<LengthUnit> unit = ParseLengthUnit(*args.Get("units"));
-  if (!unit) return unit.error().WithContext("--units");
-  load.stl.units = *unit;
-  FDM_ASSIGN_OR_RETURN(load.stl.scale, ParseFactor("scale", *args.Get("scale")));
-  load.repair = args.Has("repair");
-  slicer::LayoutOptions layout;
-  FDM_RETURN_IF_ERROR(LengthFlag(args, "gap", layout.gap));
-  FDM_ASSIGN_OR_RETURN(const std::vector<mesh::Vec3> places, Placements(args, files.size()));
-  std::optional<Length> section_y;
-  if (args.Has("section-y")) {
-    section_y.emplace();
-    FDM_RETURN_IF_ERROR(LengthFlag(args, "section-y", *section_y));
-  }
+  FDM_ASSIGN_OR_RETURN(pipeline::Job job, JobFrom(args));
+  job.roads = false;
+  FDM_ASSIGN_OR_RETURN(const std::optional<double> section_y, SectionYMm(args));
   // The output folder is checked before the slicing, which may take long.
   std::optional<OutputFolder> out;
   if (auto dir = args.Get("out")) {
@@ -344,47 +240,31 @@ Status Slice(const Args& args) {
     out.emplace(std::move(folder));
   }
 
-  std::vector<slicer::PartPlacement> parts;
-  for (size_t i = 0; i < files.size(); ++i) {
-    FDM_ASSIGN_OR_RETURN(mesh::PreparedMesh part, mesh::LoadMesh(files[i], load));
-    if (!part.watertight() && !part.mesh.facets.empty()) {
-      fmt::print(stderr, "fdmctl slice: warning: {} is not watertight ({} open edges){}\n",
-                 files[i], part.report.open_edges,
-                 load.repair ? "" : "; --repair closes simple holes");
+  // Ctrl-C cancels the job and its writing, not what is printed after.
+  std::optional<JobRun> run;
+  run.emplace("fdmctl slice", args.Has("quiet"));
+  const pipeline::RunControl& control = run->control();
+  FDM_ASSIGN_OR_RETURN(const pipeline::JobResult result, pipeline::RunJob(job, control));
+  if (args.Has("explain")) PrintExplain(result.slabs);
+  if (out) {
+    const mesh::Box3 box = mesh::Bounds(result.build.mesh.mesh);
+    const double y = section_y.value_or(0.5 * (box.min.y + box.max.y));
+    for (const pipeline::MethodResult& m : result.methods) {
+      const std::string stem(slicer::SlicingMethodName(m.plan.method));
+      if (control.cancelled()) return Status::Cancelled("the job was cancelled while writing");
+      FDM_RETURN_IF_ERROR(
+          slicer::WritePlanFiles(m.plan, out->path(), stem, y, !args.Has("no-layer-svgs")));
+      control.Report("write " + stem, 1.0);
     }
-    slicer::PartPlacement p{files[i], std::move(part), std::nullopt};
-    if (!places.empty()) p.corner_mm = places[i];
-    parts.push_back(std::move(p));
+    if (control.cancelled()) return Status::Cancelled("the job was cancelled while writing");
+    FDM_RETURN_IF_ERROR(out->Commit());
   }
-  FDM_ASSIGN_OR_RETURN(slicer::Build build, slicer::LayOutBuild(std::move(parts), layout));
-  FDM_ASSIGN_OR_RETURN(slicer::SlabDecomposition slabs,
-                       slicer::DecomposeIntoSlabs(build.mesh, params, build.shell_part));
-  if (!slabs.part_overlaps.empty()) {
-    if (!args.Has("allow-overlap")) return slicer::OverlapError(build, slabs.part_overlaps);
-    build.shell_part = slicer::UniteOverlappingParts(build, slabs.part_overlaps);
-    FDM_ASSIGN_OR_RETURN(slabs, slicer::DecomposeIntoSlabs(build.mesh, params, build.shell_part));
-  }
-  if (args.Has("explain")) PrintExplain(slabs);
-
-  const mesh::Box3 box = mesh::Bounds(build.mesh.mesh);
-  const double y = section_y ? section_y->mm() : 0.5 * (box.min.y + box.max.y);
-  std::vector<BuildPlan> plans;
-  for (SlicingMethod m : methods) {
-    FDM_ASSIGN_OR_RETURN(BuildPlan plan,
-                         slicer::PlanLayers(build.mesh, slabs, m, build.shell_part));
-    if (out) {
-      FDM_RETURN_IF_ERROR(slicer::WritePlanFiles(plan, out->path(),
-                                                 std::string(slicer::SlicingMethodName(m)), y,
-                                                 !args.Has("no-layer-svgs")));
-    }
-    plans.push_back(std::move(plan));
-  }
-  if (out) FDM_RETURN_IF_ERROR(out->Commit());
+  run.reset();
 
   if (args.Has("json")) {
-    PrintJson(build, slabs, params, plans);
+    PrintJson(result);
   } else {
-    PrintSummary(build, slabs, params, plans);
+    PrintSummary(result);
     if (out) fmt::print("files written to {}\n", out->destination());
   }
   return Status::Ok();

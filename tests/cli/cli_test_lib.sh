@@ -3,17 +3,23 @@
 failures=0
 passes=0
 
+# exit_is WANT GOT DESCRIPTION OUTPUT: counts a pass when the exit codes agree, else a failure
+# with the start of OUTPUT.
+exit_is() {
+  if [[ $2 -ne $1 ]]; then
+    echo "FAIL: $3: exit $2, wanted $1"; echo "$4" | head -20; failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+
 # expect CODE DESCRIPTION -- COMMAND...: runs COMMAND, checks its exit code; output in $out.
 expect() {
   local want=$1 what=$2
   shift 3
   out=$("$@" 2>&1)
   local got=$?
-  if [[ $got -ne $want ]]; then
-    echo "FAIL: $what: exit $got, wanted $want"; echo "$out" | head -20; failures=$((failures + 1))
-  else
-    passes=$((passes + 1))
-  fi
+  exit_is "$want" "$got" "$what" "$out"
 }
 
 # expect_stdout CODE DESCRIPTION -- COMMAND...: as expect, but $out is the standard output only
@@ -24,11 +30,7 @@ expect_stdout() {
   out=$("$@" 2>"${TMPDIR:-/tmp}/cli_test_err.$$")
   local got=$?
   err=$(cat "${TMPDIR:-/tmp}/cli_test_err.$$"); rm -f "${TMPDIR:-/tmp}/cli_test_err.$$"
-  if [[ $got -ne $want ]]; then
-    echo "FAIL: $what: exit $got, wanted $want"; echo "$err" | head -20; failures=$((failures + 1))
-  else
-    passes=$((passes + 1))
-  fi
+  exit_is "$want" "$got" "$what" "$err"
 }
 
 # json_ok EXPR: the last output parses as JSON (strict UTF-8), and the Python expression EXPR
@@ -48,4 +50,20 @@ contains() {
   else
     passes=$((passes + 1))
   fi
+}
+
+# interrupt CODE DESCRIPTION SECONDS -- COMMAND...: runs COMMAND in the background, sends it
+# SIGINT (Ctrl-C) after SECONDS, waits for it and checks its exit code; output in $out.
+interrupt() {
+  local want=$1 what=$2 after=$3
+  shift 4
+  local log="${TMPDIR:-/tmp}/cli_test_int.$$"
+  "$@" >"$log" 2>&1 &
+  local pid=$!
+  sleep "$after"
+  kill -INT "$pid" 2>/dev/null
+  wait "$pid"
+  local got=$?
+  out=$(cat "$log"); rm -f "$log"
+  exit_is "$want" "$got" "$what" "$out"
 }

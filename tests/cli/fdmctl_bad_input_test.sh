@@ -111,11 +111,26 @@ expect 74 "slice that cannot write all its files" -- bash -c \
   "trap '' XFSZ; ulimit -f 100; exec '$fdmctl' slice '$tmp/s.stl' --method all \
    --uniform-thickness 0.015in --out '$tmp/out'"
 contains "File too large"
-if [[ "$(listing "$tmp/out")" == "$before" ]]; then passes=$((passes + 1)); else
-  echo "FAIL: a failed run changed the earlier output"; failures=$((failures + 1)); fi
-leftover=$(find "$tmp" -maxdepth 1 -name '.out.partial-*')
-if [[ -z "$leftover" ]]; then passes=$((passes + 1)); else
-  echo "FAIL: a failed run left $leftover"; failures=$((failures + 1)); fi
+# out_kept WHAT: the earlier output is as it was and no temporary folder is left.
+out_kept() {
+  if [[ "$(listing "$tmp/out")" == "$before" ]]; then passes=$((passes + 1)); else
+    echo "FAIL: $1 changed the earlier output"; failures=$((failures + 1)); fi
+  leftover=$(find "$tmp" -maxdepth 1 -name '.out.partial-*')
+  if [[ -z "$leftover" ]]; then passes=$((passes + 1)); else
+    echo "FAIL: $1 left $leftover"; failures=$((failures + 1)); fi
+}
+out_kept "a failed run"
+# Ctrl-C: the job stops at its next layer or stage, exits 130 and writes nothing; the earlier
+# output stays as it was. (Slicing and writing this sphere by all methods takes seconds.)
+expect 0 "generate a part that takes seconds to slice" -- "$fdmctl" generate sphere --size 4in \
+  --facets 60000 --out "$tmp/slow.stl"
+interrupt 130 "slice interrupted by Ctrl-C" 1 -- "$fdmctl" slice "$tmp/slow.stl" --out "$tmp/out"
+contains "cancelled"
+out_kept "an interrupted run"
+interrupt 130 "slice interrupted into a new folder" 1 -- "$fdmctl" slice "$tmp/slow.stl" \
+  --out "$tmp/new-out"
+if [[ ! -e "$tmp/new-out" ]]; then passes=$((passes + 1)); else
+  echo "FAIL: an interrupted run wrote new-out"; failures=$((failures + 1)); fi
 mkdir -p "$tmp/mine"; echo "notes" > "$tmp/mine/notes.txt"
 expect 64 "slice into a folder that no run wrote" -- "$fdmctl" slice "$tmp/s.stl" --out "$tmp/mine"
 contains "holds files that no earlier run wrote"

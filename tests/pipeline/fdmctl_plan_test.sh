@@ -59,6 +59,26 @@ expect 65 "broken part into an existing folder" -- "$fdmctl" plan bad.stl --out 
 [[ -s o2/local.fdmprog ]] && passes=$((passes + 1)) || { echo "FAIL: o2 was damaged"; failures=$((failures + 1)); }
 ls -a | grep -q '\.tmp-' && { echo "FAIL: a temporary folder was left"; ls -a; failures=$((failures + 1)); } || passes=$((passes + 1))
 
+# Ctrl-C: the job stops at its next layer or stage, exits 130 and writes nothing; an existing
+# folder stays as it was.
+expect 0 "generate a part that takes seconds to plan" -- "$fdmctl" generate sphere --size 4in \
+  --facets 60000 --out slow.stl
+interrupt 130 "plan interrupted by Ctrl-C" 1 -- "$fdmctl" plan slow.stl --out o2
+contains "cancelled"
+[[ -s o2/local.fdmprog ]] && passes=$((passes + 1)) || { echo "FAIL: o2 was damaged"; failures=$((failures + 1)); }
+interrupt 130 "plan interrupted into a new folder" 1 -- "$fdmctl" plan slow.stl --out o-int
+[[ ! -e o-int ]] && passes=$((passes + 1)) || { echo "FAIL: an interrupted plan wrote o-int"; failures=$((failures + 1)); }
+ls -a | grep -q '\.tmp-' && { echo "FAIL: a temporary folder was left"; ls -a; failures=$((failures + 1)); } || passes=$((passes + 1))
+
+# Parts placed into each other are refused, as slice refuses them, unless their union is asked.
+expect 0 "generate 10mm block" -- "$fdmctl" generate block --size 10mm --out b10.stl
+expect 65 "plan overlapping parts" -- "$fdmctl" plan b10.stl b10.stl --place 0mm,0mm \
+  --place 6mm,0mm --out o-overlap --method local --quiet
+contains "overlap: their solids share x 6.000mm .. 10.000mm"
+[[ ! -e o-overlap ]] && passes=$((passes + 1)) || { echo "FAIL: a refused plan wrote o-overlap"; failures=$((failures + 1)); }
+expect 0 "plan overlapping parts united" -- "$fdmctl" plan b10.stl b10.stl --place 0mm,0mm \
+  --place 6mm,0mm --out o-overlap --method local --quiet --allow-overlap
+
 expect 0 "json" -- "$fdmctl" plan s.stl --out o3 --method local --json --quiet
 contains '"estimated_time_s"'
 contains '"built_in_profile": true'

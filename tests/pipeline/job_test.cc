@@ -1,5 +1,6 @@
-// The pipeline as a library: progress and cancellation, determinism across runs and thread
-// counts, flows from the model, the calibration block's z steps, volume and G-code of a build.
+// The pipeline as a library: progress, warnings and cancellation, determinism across runs and
+// thread counts, flows from the model, the calibration block's z steps, volume and G-code of a
+// build, a job that stops after slicing, parts placed into each other.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -226,6 +227,92 @@ TEST(Job, MissingPartFileIsNotFoundNamingIt) {
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code(), StatusCode::kNotFound);
   EXPECT_NE(r.error().message().find("/nonexistent/missing.stl"), std::string::npos);
+}
+
+// A job that stops after slicing (fdmctl slice) needs no flow model and no valid profile, lays
+// no roads, and its plans are the slicer's own for the placed build.
+TEST(Job, StoppedAfterSlicingNeedsNoFlowModelAndGivesTheSlicersPlans) {
+  Job job;
+  job.parts.push_back({"sphere", "", mesh::MakeSphere({0, 0, 0}, kIn / 2, 20000), std::nullopt});
+  job.parts.push_back({"block", "", mesh::MakeBlock({0, 0, 0}, {kIn, kIn, kIn}), std::nullopt});
+  job.methods = {slicer::SlicingMethod::kUniform, slicer::SlicingMethod::kConventional,
+                 slicer::SlicingMethod::kLocal};
+  job.roads = false;
+  job.profile.liquefier_c = -1;  // not looked at
+  Result<JobResult> r = RunJob(job);
+  ASSERT_TRUE(r) << r.error().ToString();
+  ASSERT_EQ(r->methods.size(), 3u);
+
+  std::vector<slicer::PartPlacement> parts;
+  for (const JobPart& p : job.parts) {
+    Result<mesh::PreparedMesh> m = mesh::PrepareMesh(*p.mesh, p.name);
+    ASSERT_TRUE(m) << m.error().ToString();
+    parts.push_back({p.name, std::move(*m), std::nullopt});
+  }
+  Result<slicer::Build> build = slicer::LayOutBuild(std::move(parts));
+  ASSERT_TRUE(build) << build.error().ToString();
+  Result<slicer::SlabDecomposition> slabs =
+      slicer::DecomposeIntoSlabs(build->mesh, job.params, build->shell_part);
+  ASSERT_TRUE(slabs) << slabs.error().ToString();
+  EXPECT_EQ(r->slabs.slabs.size(), slabs->slabs.size());
+  for (size_t i = 0; i < job.methods.size(); ++i) {
+    const MethodResult& m = r->methods[i];
+    Result<slicer::BuildPlan> plan =
+        slicer::PlanLayers(build->mesh, *slabs, job.methods[i], build->shell_part);
+    ASSERT_TRUE(plan) << plan.error().ToString();
+    EXPECT_EQ(m.plan.method, job.methods[i]);
+    EXPECT_EQ(m.plan.summary.machine_steps, plan->summary.machine_steps);
+    EXPECT_EQ(m.plan.summary.layers, plan->summary.layers);
+    EXPECT_EQ(m.plan.regions.size(), plan->regions.size());
+    EXPECT_DOUBLE_EQ(m.plan.summary.area_passes_mm2, plan->summary.area_passes_mm2);
+    EXPECT_TRUE(m.steps.empty());
+    EXPECT_TRUE(m.program.commands.empty());
+    EXPECT_EQ(m.report.roads, 0u);
+  }
+}
+
+Job TwoBlocksSixMillimetresApart() {
+  Job job;
+  for (double x : {0.0, 6.0}) {
+    job.parts.push_back(
+        {"block", "", mesh::MakeBlock({0, 0, 0}, {10, 10, 10}), mesh::Vec3{x, 0.0, 0.0}});
+  }
+  job.roads = false;
+  return job;
+}
+
+TEST(Job, PartsPlacedIntoEachOtherAreRefusedUnlessTheirUnionIsAsked) {
+  Job job = TwoBlocksSixMillimetresApart();
+  Result<JobResult> refused = RunJob(job);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code(), StatusCode::kDataError);
+  EXPECT_NE(refused.error().message().find("overlap"), std::string::npos)
+      << refused.error().message();
+
+  job.allow_overlap = true;
+  Result<JobResult> united = RunJob(job);
+  ASSERT_TRUE(united) << united.error().ToString();
+  double deposited = 0.0;
+  for (const slicer::PartSummary& p : united->methods.at(0).plan.summary.parts) {
+    deposited += p.deposited_volume_mm3;
+  }
+  EXPECT_NEAR(deposited, 1600.0, 16.0);  // the union, laid once: 16 x 10 x 10 mm
+}
+
+// Warnings reach the caller as they are found, so a job that fails later has still shown them.
+TEST(Job, WarningsAreReportedAsTheyAreFoundEvenWhenTheJobFailsLater) {
+  Job job = TwoBlocksSixMillimetresApart();
+  job.parts[0].mesh = mesh::MakeSphereWithHoles({5, 5, 5}, 5, 2000, 3);
+  job.parts[1].corner_mm = mesh::Vec3{20, 0, 5};  // above the platform: refused by the layout
+  std::vector<std::string> warnings;
+  RunControl control;
+  control.warning = [&](std::string_view w) { warnings.emplace_back(w); };
+  Result<JobResult> r = RunJob(job, control);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("above the platform"), std::string::npos)
+      << r.error().message();
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("is not watertight"), std::string::npos) << warnings[0];
 }
 
 }  // namespace

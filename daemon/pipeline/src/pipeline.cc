@@ -35,7 +35,9 @@ struct LoadedPart {
   hwlink::SourcePart source;
 };
 
-Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& load) {
+// `fingerprint`: also hash the file's bytes for the program's header, which reads it twice.
+Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& load,
+                            bool fingerprint) {
   LoadedPart out;
   out.source.name = part.name;
   if (part.mesh) {
@@ -44,7 +46,7 @@ Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& lo
     out.placement = {part.name, std::move(m), part.corner_mm};
     return out;
   }
-  {
+  if (fingerprint) {
     // The fingerprint of the bytes as read; the file is then read again by the mesh loader.
     FDM_ASSIGN_OR_RETURN(InputFile file, InputFile::Read(part.path, kMeshInputLimitBytes));
     const std::string_view b = file.bytes();
@@ -54,7 +56,9 @@ Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& lo
   Result<mesh::PreparedMesh> m = mesh::LoadMesh(part.path, load);
   if (!m) {
     // A file that vanished between the two reads is missing input, not a broken one.
-    if (m.error().code() == StatusCode::kIoError) return Status::NotFound(m.error().message());
+    if (fingerprint && m.error().code() == StatusCode::kIoError) {
+      return Status::NotFound(m.error().message());
+    }
     return m.error();
   }
   out.placement = {part.name, std::move(*m), part.corner_mm};
@@ -173,9 +177,11 @@ Result<PlanRoads> LayPlanRoads(const slicer::BuildPlan& plan, const slicer::Flow
 Result<JobResult> RunJob(const Job& job, const RunControl& control) {
   if (job.parts.empty()) return Status::InvalidArgument("the job has no parts");
   if (job.methods.empty()) return Status::InvalidArgument("the job has no slicing method");
-  if (!job.flow) return Status::InvalidArgument("the job has no flow model");
   FDM_RETURN_IF_ERROR(slicer::Validate(job.params));
-  FDM_RETURN_IF_ERROR(Validate(job.profile));
+  if (job.roads) {
+    if (!job.flow) return Status::InvalidArgument("the job has no flow model");
+    FDM_RETURN_IF_ERROR(Validate(job.profile));
+  }
 
   JobResult result;
   std::vector<slicer::PartPlacement> placements;
@@ -184,13 +190,15 @@ Result<JobResult> RunJob(const Job& job, const RunControl& control) {
   for (size_t i = 0; i < job.parts.size(); ++i) {
     if (control.cancelled()) return CancelledAt("loading the parts");
     control.Report("load", static_cast<double>(i) / job.parts.size());
-    FDM_ASSIGN_OR_RETURN(LoadedPart p, LoadPart(job.parts[i], job.load));
+    FDM_ASSIGN_OR_RETURN(LoadedPart p, LoadPart(job.parts[i], job.load, job.roads));
     watertight.push_back(p.placement.part.watertight());
-    if (!watertight.back()) {
+    // A part without facets is refused by the layout; it gets no warning first.
+    if (!watertight.back() && !p.placement.part.mesh.facets.empty()) {
       result.warnings.push_back(
           fmt::format("{} is not watertight ({} open edges){}", p.placement.name,
                       p.placement.part.report.open_edges,
                       job.load.repair ? "" : "; --repair closes simple holes"));
+      control.Warn(result.warnings.back());
     }
     sources.push_back(p.source);
     placements.push_back(std::move(p.placement));
@@ -223,10 +231,17 @@ Result<JobResult> RunJob(const Job& job, const RunControl& control) {
   }
   if (control.cancelled()) return CancelledAt("laying out the build");
   control.Report("slice", 0.0);
-  FDM_ASSIGN_OR_RETURN(result.slabs, slicer::DecomposeIntoSlabs(result.build.mesh, job.params));
+  slicer::Build& placed = result.build;
+  FDM_ASSIGN_OR_RETURN(result.slabs,
+                       slicer::DecomposeIntoSlabs(placed.mesh, job.params, placed.shell_part));
+  if (!result.slabs.part_overlaps.empty()) {
+    if (!job.allow_overlap) return slicer::OverlapError(placed, result.slabs.part_overlaps);
+    placed.shell_part = slicer::UniteOverlappingParts(placed, result.slabs.part_overlaps);
+    if (control.cancelled()) return CancelledAt("slicing");
+    FDM_ASSIGN_OR_RETURN(result.slabs,
+                         slicer::DecomposeIntoSlabs(placed.mesh, job.params, placed.shell_part));
+  }
   control.Report("slice", 1.0);
-
-  const double head_speed = job.flow->HeadSpeedMmPerS();
   for (slicer::SlicingMethod method : job.methods) {
     const std::string name(SlicingMethodName(method));
     if (control.cancelled()) return CancelledAt("slicing " + name);
@@ -241,6 +256,7 @@ Result<JobResult> RunJob(const Job& job, const RunControl& control) {
     rep.layers = m.plan.summary.layers;
     rep.area_passes_mm2 = m.plan.summary.area_passes_mm2;
     if (job.roads) {
+      const double head_speed = job.flow->HeadSpeedMmPerS();
       FDM_ASSIGN_OR_RETURN(PlanRoads laid, LayPlanRoads(m.plan, *job.flow, job.profile.roads,
                                                         job.threads, control, "roads " + name));
       if (control.cancelled()) return CancelledAt("the program for " + name);

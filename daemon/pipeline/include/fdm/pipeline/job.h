@@ -33,9 +33,14 @@ struct Job {
   std::vector<slicer::SlicingMethod> methods = {slicer::SlicingMethod::kLocal};
   slicer::SlicingParameters params;
   BuildProfile profile;
-  // The profile's calibrated flow model. REQUIRES: not null, and outlives the job.
+  // The profile's calibrated flow model. REQUIRES: not null when `roads`, and outlives the job.
   const slicer::FlowModel* flow = nullptr;
-  bool roads = true;   // false: stop after slicing (what fdmctl slice needs)
+  // Parts placed into each other are refused (DataError naming both and where they overlap)
+  // unless this asks for their union, laid once.
+  bool allow_overlap = false;
+  // false: stop after slicing (each method's plan, no roads or program; `flow` and `profile` are
+  // not used, and the parts are read once, without the fingerprint a program needs).
+  bool roads = true;
   bool gcode = false;  // also write G-code
   int threads = 0;     // workers for the roads; 0: one per hardware thread, at most 8
 };

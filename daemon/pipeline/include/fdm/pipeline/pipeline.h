@@ -58,7 +58,7 @@ struct MethodResult {
 
 struct PartReport {
   std::string name;
-  hwlink::SourcePart source;  // name, hash, bytes
+  hwlink::SourcePart source;  // name, hash, bytes (of a file: 0 when the job made no roads)
   mesh::Vec3 offset_mm;
   mesh::Box3 bounds_mm;
   double volume_mm3 = 0.0;
@@ -71,11 +71,12 @@ struct JobResult {
   slicer::SlabDecomposition slabs;
   double parts_volume_mm3 = 0.0;
   std::vector<MethodResult> methods;
-  std::vector<std::string> warnings;  // e.g. a part that is not watertight
+  std::vector<std::string> warnings;  // e.g. a part that is not watertight; also sent to Warn
 };
 
 // Runs `job`. Errors: those of loading (NotFound, DataError naming the file), layout (DataError
-// for a part outside the envelope or without facets), slicing, roads (NotFound for a thickness the
+// for a part outside the envelope or without facets), slicing (DataError for parts placed into
+// each other, unless `job.allow_overlap`), roads (NotFound for a thickness the
 // profile has no curve for, OutOfRange for a road width outside a curve), Cancelled when
 // `control` says so.
 Result<JobResult> RunJob(const Job& job, const RunControl& control = {});
