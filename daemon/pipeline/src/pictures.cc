@@ -1,28 +1,13 @@
 #include "fdm/pipeline/pictures.h"
-#include "fdm/common/units.h"
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cmath>
 #include <iterator>
 
+#include "fdm/common/units.h"
+#include "fdm/slicer/plan_writers.h"
+
 namespace fdm::pipeline {
-namespace {
-
-std::string_view Colour(double thickness_mm, const slicer::SlicingParameters& p) {
-  static constexpr std::string_view kPalette[] = {"#2f6fd0", "#2ca25f", "#f08c20", "#d7301f",
-                                                  "#7b3294"};
-  std::vector<double> sorted;
-  for (Length t : p.thicknesses) sorted.push_back(t.mm());
-  std::sort(sorted.begin(), sorted.end());
-  for (size_t i = 0; i < sorted.size() && i < 5; ++i) {
-    if (std::abs(sorted[i] - thickness_mm) < 1e-6) return kPalette[i];
-  }
-  return "#8c8c8c";
-}
-
-}  // namespace
 
 std::string RoadsSvg(const MethodResult& m, size_t step_index) {
   const StepRoads& step = m.steps.at(step_index);
@@ -51,7 +36,7 @@ std::string RoadsSvg(const MethodResult& m, size_t step_index) {
   roads::GridPoint pos{0, 0};
   bool started = false;
   for (const RoadGroup& g : step.groups) {
-    const std::string_view colour = Colour(g.thickness_mm, m.plan.params);
+    const std::string colour = slicer::ThicknessColour(g.thickness_mm, m.plan.params);
     for (const roads::LaidRoad& lr : g.ordered.roads) {
       const roads::Road& r = lr.road;
       if (started && !(pos == r.points.front())) {

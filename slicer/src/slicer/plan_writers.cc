@@ -25,19 +25,6 @@ void Appendf(std::string& out, fmt::format_string<T...> format, T&&... args) {
 
 double In(double mm) { return mm / kMillimetresPerInch; }
 
-// A colour per thickness: the calibrated thicknesses, thinnest first, get blue, green, orange,
-// red, purple; any other thickness grey.
-std::string ThicknessColour(double thickness_mm, const SlicingParameters& p) {
-  static const char* kPalette[] = {"#2f6fd0", "#2ca25f", "#f08c20", "#d7301f", "#7b3294"};
-  std::vector<double> sorted;
-  for (Length t : p.thicknesses) sorted.push_back(t.mm());
-  std::sort(sorted.begin(), sorted.end());
-  for (size_t i = 0; i < sorted.size() && i < 5; ++i) {
-    if (std::abs(sorted[i] - thickness_mm) < 1e-9) return kPalette[i];
-  }
-  return "#8c8c8c";
-}
-
 // Layers grouped by (tick, thickness), in order: the SSL records.
 std::map<std::pair<int64_t, int64_t>, std::vector<const Layer*>> ByZAndThickness(
     const BuildPlan& plan) {
@@ -57,6 +44,17 @@ void AppendLe(std::string& out, const void* p, size_t n) {
 static_assert(std::endian::native == std::endian::little, "CLI binary is little-endian");
 
 }  // namespace
+
+std::string ThicknessColour(double thickness_mm, const SlicingParameters& p) {
+  static const char* kPalette[] = {"#2f6fd0", "#2ca25f", "#f08c20", "#d7301f", "#7b3294"};
+  std::vector<double> sorted;
+  for (Length t : p.thicknesses) sorted.push_back(t.mm());
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t i = 0; i < sorted.size() && i < 5; ++i) {
+    if (std::abs(sorted[i] - thickness_mm) < 1e-9) return kPalette[i];
+  }
+  return "#8c8c8c";
+}
 
 std::string SslText(const BuildPlan& plan, const std::string& name) {
   std::string out = "Slice V0\nFILE(" + name + ")\nUNITS(INCH)\nSLICES()\n";

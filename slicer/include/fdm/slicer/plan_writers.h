@@ -15,6 +15,11 @@
 
 namespace fdm::slicer {
 
+// The colour pictures give a layer of `thickness_mm` (an SVG colour, "#2f6fd0"): the calibrated
+// thicknesses of `params`, thinnest first, are blue, green, orange, red, purple; any other
+// thickness is grey.
+std::string ThicknessColour(double thickness_mm, const SlicingParameters& params);
+
 std::string SslText(const BuildPlan& plan, const std::string& name);
 
 enum class CliEncoding { kAscii, kBinary };
