@@ -11,6 +11,7 @@
 #include "fdm/common/json_writer.h"
 #include "job_flags.h"
 #include "job_run.h"
+#include "output_folder.h"
 
 #if FDM_PIPELINE_CALIBDB
 #include "fdm/calibdb/defaults.h"
@@ -36,7 +37,8 @@ constexpr const char* kHelp =
     "(<method>.roads/NNNNN.svg per z step, <method>.side.svg) and the build-time estimate per z\n"
     "step (<method>.steps.csv); report.txt and report.json hold the table it prints: z steps,\n"
     "roads, deposition and travel length, material volume, estimated build time, area-passes.\n"
-    "The output folder is written whole or not at all.\n"
+    "The output folder is written whole or not at all, and must be new, empty, or one that an\n"
+    "earlier run wrote.\n"
     "\n"
     "The profile and its flow curves come from the calibration database (--db FILE, else\n"
     "$FDM_CALIB_DB, else ./fdm-calib.sqlite); when there is none, the built-in defaults a new\n"
@@ -171,11 +173,15 @@ int Run(const Args& args) {
   if (!section_y) return Fail(section_y.error());
   output.section_y_mm = *section_y;
 
+  // The output folder is checked before the job, which may take long.
+  Result<OutputFolder> folder = OutputFolder::Begin(*out);
+  if (!folder) return Fail(folder.error());
   // Ctrl-C cancels the job and its writing, not what is printed after.
   auto run_job = [&]() -> Result<pipeline::JobResult> {
     JobRun run("fdmctl plan", args.Has("quiet"));
     FDM_ASSIGN_OR_RETURN(pipeline::JobResult r, pipeline::RunJob(job, run.control()));
-    FDM_RETURN_IF_ERROR(pipeline::WriteJobOutput(r, *out, output, run.control()));
+    FDM_RETURN_IF_ERROR(pipeline::WriteJobOutput(r, folder->path(), output, run.control()));
+    FDM_RETURN_IF_ERROR(folder->Commit());
     return r;
   };
   Result<pipeline::JobResult> result = run_job();

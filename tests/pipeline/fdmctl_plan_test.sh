@@ -29,8 +29,13 @@ expect 0 "generate a block wider than the envelope" -- "$fdmctl" generate block 
 expect 65 "part outside the envelope" -- "$fdmctl" plan big.stl --out o
 contains "envelope"
 expect 66 "unknown profile without a database" -- "$fdmctl" plan s.stl --out o --profile nope
-expect 74 "output folder under a missing folder" -- "$fdmctl" plan s.stl --out missing/o --quiet
-contains "missing/"
+expect 74 "output folder below a regular file" -- "$fdmctl" plan s.stl --out s.stl/o --quiet
+contains "s.stl/"
+# The output folder replaces only a folder that an earlier run wrote.
+mkdir mine; echo notes > mine/notes.txt
+expect 64 "plan into a folder that no run wrote" -- "$fdmctl" plan s.stl --out mine --quiet
+contains "holds files that no earlier run wrote"
+[[ $(cat mine/notes.txt) == notes ]] && passes=$((passes + 1)) || { echo "FAIL: plan touched a folder it did not own"; failures=$((failures + 1)); }
 
 expect 0 "plan two parts, all methods, G-code" -- "$fdmctl" plan s.stl b.stl --out o --gcode --quiet
 contains "built-in defaults"
@@ -57,7 +62,7 @@ expect 0 "plan into an existing folder" -- "$fdmctl" plan s.stl --out o2 --metho
 # A failing plan leaves an existing folder as it was.
 expect 65 "broken part into an existing folder" -- "$fdmctl" plan bad.stl --out o2 --quiet
 [[ -s o2/local.fdmprog ]] && passes=$((passes + 1)) || { echo "FAIL: o2 was damaged"; failures=$((failures + 1)); }
-ls -a | grep -q '\.tmp-' && { echo "FAIL: a temporary folder was left"; ls -a; failures=$((failures + 1)); } || passes=$((passes + 1))
+ls -a | grep -q '\.partial-' && { echo "FAIL: a temporary folder was left"; ls -a; failures=$((failures + 1)); } || passes=$((passes + 1))
 
 # Ctrl-C: the job stops at its next layer or stage, exits 130 and writes nothing; an existing
 # folder stays as it was.
@@ -68,7 +73,7 @@ contains "cancelled"
 [[ -s o2/local.fdmprog ]] && passes=$((passes + 1)) || { echo "FAIL: o2 was damaged"; failures=$((failures + 1)); }
 interrupt 130 "plan interrupted into a new folder" 1 -- "$fdmctl" plan slow.stl --out o-int
 [[ ! -e o-int ]] && passes=$((passes + 1)) || { echo "FAIL: an interrupted plan wrote o-int"; failures=$((failures + 1)); }
-ls -a | grep -q '\.tmp-' && { echo "FAIL: a temporary folder was left"; ls -a; failures=$((failures + 1)); } || passes=$((passes + 1))
+ls -a | grep -q '\.partial-' && { echo "FAIL: a temporary folder was left"; ls -a; failures=$((failures + 1)); } || passes=$((passes + 1))
 
 # Parts placed into each other are refused, as slice refuses them, unless their union is asked.
 expect 0 "generate 10mm block" -- "$fdmctl" generate block --size 10mm --out b10.stl

@@ -1,7 +1,6 @@
-// Writing a job's results to a folder, whole or not at all: everything goes into a temporary
-// folder beside the destination, which is renamed into place when complete (atomically replacing
-// an existing folder of that name), so a reader never sees a partial output and a failed or
-// cancelled job leaves the destination as it was.
+// Writing a job's results into a folder. The folder is the caller's: to have it whole or absent,
+// write into a temporary folder that is put in place once everything is written (fdmctl plan
+// writes into its OutputFolder, which also refuses to replace a folder no run wrote).
 //
 // Per method: <method>.fdmprog (docs/PROGRAM.md), <method>.gcode (when asked), <method>.side.svg
 // (the build cut at y, layers coloured by thickness), <method>.roads/NNNNN.svg (one per z step,
@@ -26,8 +25,8 @@ struct OutputOptions {
   std::optional<double> section_y_mm;  // the side view's plane; none: the build's middle
 };
 
-// IoError naming the path that could not be written (or the destination, when it exists and is
-// not a folder); Cancelled, with nothing written, when `control` says so.
+// Writes the files into `dir`. REQUIRES: `dir` is an existing folder. IoError naming the path
+// that could not be written; Cancelled when `control` says so (the caller then discards `dir`).
 Status WriteJobOutput(const JobResult& result, const std::string& dir, const OutputOptions& options,
                       const RunControl& control = {});
 
