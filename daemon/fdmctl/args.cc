@@ -146,6 +146,17 @@ std::optional<int> ParseOrExit(std::string_view command, const std::vector<std::
   return std::nullopt;
 }
 
+int RunCommand(std::string_view command, const std::vector<std::string>& argv,
+               const std::vector<FlagSpec>& flags, std::string_view help,
+               const std::function<Status(const Args&)>& body) {
+  Args args;
+  if (std::optional<int> exit = ParseOrExit(command, argv, flags, help, args)) return *exit;
+  const Status st = body(args);
+  if (st.ok()) return kExitOk;
+  fmt::print(stderr, "{}: {}\n", command, st.message());
+  return ExitCodeFor(st);
+}
+
 Result<double> ParseFactor(const std::string& flag, const std::string& text) {
   double value = 0.0;
   const char* end = text.data() + text.size();

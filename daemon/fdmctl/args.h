@@ -87,6 +87,12 @@ std::optional<int> ParseOrExit(std::string_view command, const std::vector<std::
                                const std::vector<FlagSpec>& flags, std::string_view help,
                                Args& args);
 
+// Runs a command on `argv`: ParseOrExit, then `body` on the arguments. A failure of `body` is
+// printed on stderr as "COMMAND: message" and gives the status's exit code (ExitCodeFor).
+int RunCommand(std::string_view command, const std::vector<std::string>& argv,
+               const std::vector<FlagSpec>& flags, std::string_view help,
+               const std::function<Status(const Args&)>& body);
+
 // The value of a positive scale-factor flag (--scale 0.001): a finite number in (0, 1e6].
 // InvalidArgument naming the flag otherwise.
 Result<double> ParseFactor(const std::string& flag, const std::string& text);

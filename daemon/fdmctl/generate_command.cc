@@ -201,16 +201,8 @@ Status Generate(const Args& args) {
 }  // namespace
 
 int RunGenerate(const std::vector<std::string>& argv) {
-  Result<Args> args = Args::Parse(argv, kFlags);
-  if (args && args->help()) {
-    fmt::print("{}\n{}{}", FormatUsage("fdmctl generate SHAPE", kFlags), Help(),
-               FormatFlags(kFlags));
-    return kExitOk;
-  }
-  const Status st = args ? Generate(*args) : args.error();
-  if (st.ok()) return kExitOk;
-  fmt::print(stderr, "fdmctl generate: {}\n", st.message());
-  return ExitCodeFor(st);
+  return RunCommand("fdmctl generate", argv, kFlags,
+                    FormatUsage("fdmctl generate SHAPE", kFlags) + "\n" + Help(), Generate);
 }
 
 }  // namespace fdm::cli

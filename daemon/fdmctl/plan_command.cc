@@ -65,10 +65,7 @@ std::vector<FlagSpec> Flags() {
   return f;
 }
 
-int Fail(const Status& s) {
-  std::fprintf(stderr, "fdmctl plan: %s\n", s.message().c_str());
-  return ExitCodeFor(s);
-}
+#if FDM_PIPELINE_CALIBDB
 
 Result<int> IntFlag(const Args& args, const std::string& flag, int lo, int hi, int fallback) {
   auto v = args.Get(flag);
@@ -81,8 +78,6 @@ Result<int> IntFlag(const Args& args, const std::string& flag, int lo, int hi, i
   }
   return static_cast<int>(n);
 }
-
-#if FDM_PIPELINE_CALIBDB
 
 // The database to read, or none: --db, else $FDM_CALIB_DB, else ./fdm-calib.sqlite if it exists.
 std::optional<std::string> DatabasePath(const Args& args) {
@@ -136,81 +131,66 @@ void PrintSteps(const pipeline::MethodResult& m, bool all) {
   }
 }
 
-int Run(const Args& args) {
-  if (args.positional().empty()) {
-    return Fail(Status::InvalidArgument("no STL file given (see --help)"));
-  }
+Status Plan(const Args& args) {
+  if (args.positional().empty()) return Status::InvalidArgument("no STL file given (see --help)");
   const auto out = args.Get("out");
-  if (!out || out->empty()) return Fail(Status::InvalidArgument("--out DIR is required"));
-  Result<pipeline::Job> parsed = JobFrom(args);
-  if (!parsed) return Fail(parsed.error());
-  pipeline::Job job = std::move(*parsed);
-  Result<int> perimeters = IntFlag(args, "perimeters", 1, 20, 1);
-  if (!perimeters) return Fail(perimeters.error());
-  Result<int> threads = IntFlag(args, "threads", 1, 64, 0);
-  if (!threads) return Fail(threads.error());
-
+  if (!out || out->empty()) return Status::InvalidArgument("--out DIR is required");
+  FDM_ASSIGN_OR_RETURN(pipeline::Job job, JobFrom(args));
+  FDM_ASSIGN_OR_RETURN(const int perimeters, IntFlag(args, "perimeters", 1, 20, 1));
+  FDM_ASSIGN_OR_RETURN(job.threads, IntFlag(args, "threads", 1, 64, 0));
   job.gcode = args.Has("gcode");
-  job.threads = *threads;
-  Result<pipeline::CalibratedProfile> profile = ProfileFrom(args);
-  if (!profile) return Fail(profile.error());
-  job.profile = profile->profile;
-  job.flow = profile->flow.get();
-  job.profile.roads.perimeters = *perimeters;
-  if (Status st = LengthFlag(args, "road-width", job.profile.roads.road_width); !st.ok()) {
-    return Fail(st);
-  }
+  FDM_ASSIGN_OR_RETURN(const pipeline::CalibratedProfile profile, ProfileFrom(args));
+  job.profile = profile.profile;
+  job.flow = profile.flow.get();
+  job.profile.roads.perimeters = perimeters;
+  FDM_RETURN_IF_ERROR(LengthFlag(args, "road-width", job.profile.roads.road_width));
   if (auto fill = args.Get("fill")) {
     Result<roads::FillStyle> style = roads::ParseFillStyle(*fill);
-    if (!style) return Fail(style.error().WithContext("--fill"));
+    if (!style) return style.error().WithContext("--fill");
     job.profile.roads.fill = *style;
   }
-  if (Status st = pipeline::Validate(job.profile); !st.ok()) return Fail(st);
+  FDM_RETURN_IF_ERROR(pipeline::Validate(job.profile));
   pipeline::OutputOptions output;
   output.gcode = job.gcode;
   output.layer_pictures = !args.Has("no-layer-svgs");
-  Result<std::optional<double>> section_y = SectionYMm(args);
-  if (!section_y) return Fail(section_y.error());
-  output.section_y_mm = *section_y;
+  FDM_ASSIGN_OR_RETURN(output.section_y_mm, SectionYMm(args));
 
   // The output folder is checked before the job, which may take long.
-  Result<OutputFolder> folder = OutputFolder::Begin(*out);
-  if (!folder) return Fail(folder.error());
+  FDM_ASSIGN_OR_RETURN(OutputFolder folder, OutputFolder::Begin(*out));
   // Ctrl-C cancels the job and its writing, not what is printed after.
   auto run_job = [&]() -> Result<pipeline::JobResult> {
     JobRun run("fdmctl plan", args.Has("quiet"));
     FDM_ASSIGN_OR_RETURN(pipeline::JobResult r, pipeline::RunJob(job, run.control()));
-    FDM_RETURN_IF_ERROR(pipeline::WriteJobOutput(r, folder->path(), output, run.control()));
-    FDM_RETURN_IF_ERROR(folder->Commit());
+    FDM_RETURN_IF_ERROR(pipeline::WriteJobOutput(r, folder.path(), output, run.control()));
+    FDM_RETURN_IF_ERROR(folder.Commit());
     return r;
   };
-  Result<pipeline::JobResult> result = run_job();
-  if (!result) return Fail(result.error());
+  FDM_ASSIGN_OR_RETURN(const pipeline::JobResult result, run_job());
 
   if (args.Has("json")) {
     JsonWriter json;
     json.BeginObject().Member("out", *out).Member("profile", job.profile.name);
     json.Member("calibration", job.profile.calibration)
-        .Member("built_in_profile", profile->built_in);
+        .Member("built_in_profile", profile.built_in);
     json.Key("report");
-    pipeline::WriteReportJson(json, *result);
+    pipeline::WriteReportJson(json, result);
     json.EndObject();
     std::printf("%s\n", json.str().c_str());
-    return kExitOk;
+    return Status::Ok();
   }
-  const mesh::Vec3 size = mesh::Bounds(result->build.mesh.mesh).size();
+  const mesh::Vec3 size = mesh::Bounds(result.build.mesh.mesh).size();
   std::printf("build: %zu part%s, %.4f x %.4f x %.4f in; %zu slabs of %.4f in\n",
-              result->parts.size(), result->parts.size() == 1 ? "" : "s", size.x / 25.4,
-              size.y / 25.4, size.z / 25.4, result->slabs.slabs.size(), job.params.l_max.in());
+              result.parts.size(), result.parts.size() == 1 ? "" : "s", size.x / 25.4,
+              size.y / 25.4, size.z / 25.4, result.slabs.slabs.size(), job.params.l_max.in());
   std::printf("profile: %s, fit %s%s\n", job.profile.name.c_str(), job.profile.calibration.c_str(),
-              profile->built_in ? " (built-in defaults: no calibration database was found)" : "");
+              profile.built_in ? " (built-in defaults: no calibration database was found)" : "");
   std::printf("roads: %s fill, %d perimeter%s, %s standard width; parts %.3f cm3\n",
               std::string(roads::FillStyleName(job.profile.roads.fill)).c_str(),
               job.profile.roads.perimeters, job.profile.roads.perimeters == 1 ? "" : "s",
               FormatLength(job.profile.roads.road_width, LengthUnit::kInch).c_str(),
-              result->parts_volume_mm3 / 1000.0);
-  std::printf("%s", pipeline::ReportTable(*result).c_str());
-  for (const pipeline::MethodResult& m : result->methods) {
+              result.parts_volume_mm3 / 1000.0);
+  std::printf("%s", pipeline::ReportTable(result).c_str());
+  for (const pipeline::MethodResult& m : result.methods) {
     if (m.report.sliver_area_mm2 > 0.0) {
       std::printf(
           "%s: %.3f mm2 narrower than the narrowest calibrated road (no road lays it); "
@@ -219,8 +199,8 @@ int Run(const Args& args) {
           static_cast<unsigned long long>(m.report.slivers), job.profile.roads.sliver_report_mm2);
     }
   }
-  for (const pipeline::MethodResult& m : result->methods) PrintSteps(m, args.Has("steps"));
-  if (std::optional<pipeline::MethodComparison> c = pipeline::CompareMethods(*result)) {
+  for (const pipeline::MethodResult& m : result.methods) PrintSteps(m, args.Has("steps"));
+  if (std::optional<pipeline::MethodComparison> c = pipeline::CompareMethods(result)) {
     std::printf(
         "percent of uniform: fabrication time uniform %.1f conventional %.1f local %.1f; "
         "area-passes "
@@ -233,7 +213,7 @@ int Run(const Args& args) {
         c->time_points, c->area_points);
   }
   std::printf("files written to %s\n", out->c_str());
-  return kExitOk;
+  return Status::Ok();
 }
 
 #endif  // FDM_PIPELINE_CALIBDB
@@ -241,19 +221,14 @@ int Run(const Args& args) {
 }  // namespace
 
 int RunPlan(const std::vector<std::string>& argv) {
-  const std::vector<FlagSpec> flags = Flags();
-  Result<Args> args = Args::Parse(argv, flags);
-  if (!args) return Fail(args.error());
-  if (args->help()) {
-    std::printf("%s%s", kHelp, FormatFlags(flags).c_str());
-    return kExitOk;
-  }
 #if FDM_PIPELINE_CALIBDB
-  return Run(*args);
+  return RunCommand("fdmctl plan", argv, Flags(), kHelp, Plan);
 #else
-  return Fail(Status::FailedPrecondition(
-      "this fdmctl was built without the calibration database (FDM_CALIBDB=OFF); plan needs its "
-      "flow curves"));
+  return RunCommand("fdmctl plan", argv, Flags(), kHelp, [](const Args&) {
+    return Status::FailedPrecondition(
+        "this fdmctl was built without the calibration database (FDM_CALIBDB=OFF); plan needs its "
+        "flow curves");
+  });
 #endif
 }
 

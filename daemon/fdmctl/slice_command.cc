@@ -274,16 +274,9 @@ Status Slice(const Args& args) {
 
 int RunSlice(const std::vector<std::string>& argv) {
   const std::vector<FlagSpec> flags = Flags();
-  Result<Args> args = Args::Parse(argv, flags);
-  if (args && args->help()) {
-    fmt::print("{}\n{}{}", FormatUsage("fdmctl slice PART.stl [PART.stl ...]", flags), kHelp,
-               FormatFlags(flags));
-    return kExitOk;
-  }
-  const Status st = args ? Slice(*args) : args.error();
-  if (st.ok()) return kExitOk;
-  fmt::print(stderr, "fdmctl slice: {}\n", st.message());
-  return ExitCodeFor(st);
+  return RunCommand("fdmctl slice", argv, flags,
+                    FormatUsage("fdmctl slice PART.stl [PART.stl ...]", flags) + "\n" + kHelp,
+                    Slice);
 }
 
 }  // namespace fdm::cli
