@@ -46,6 +46,19 @@ for m in uniform conventional local; do
     [[ -s "o/$f" ]] && passes=$((passes + 1)) || { echo "FAIL: o/$f missing"; failures=$((failures + 1)); }
   done
 done
+expect 0 "plan a part read from a pipe" -- bash -c "cat b.stl | '$fdmctl' plan /dev/stdin --method local --out piped --quiet"
+contains "files written to piped"
+expect 0 "plan the same part from its file" -- "$fdmctl" plan b.stl --method local --out filed --quiet
+# The program names its source part by the FNV-1a hash of the bytes read: a pipe gives the same.
+if python3 - piped/local.fdmprog filed/local.fdmprog b.stl <<'PY'
+import struct, sys
+h = 0xcbf29ce484222325
+for b in open(sys.argv[3], 'rb').read():
+    h = ((h ^ b) * 0x100000001b3) & 0xffffffffffffffff
+key = struct.pack('<Q', h)
+assert all(key in open(f, 'rb').read(4096) for f in sys.argv[1:3])
+PY
+then passes=$((passes + 1)); else echo "FAIL: a piped part's program lacks its fingerprint"; failures=$((failures + 1)); fi
 grep -q '^;LAYER:0' o/local.gcode && passes=$((passes + 1)) || { echo "FAIL: no ;LAYER: in G-code"; failures=$((failures + 1)); }
 
 expect 0 "the same plan again, into another folder" -- "$fdmctl" plan s.stl b.stl --out o2 --quiet \

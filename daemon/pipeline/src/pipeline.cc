@@ -7,7 +7,6 @@
 #include <mutex>
 #include <thread>
 
-#include "fdm/common/input_file.h"
 #include "fdm/pipeline/gcode_writer.h"
 #include "fdm/roads/layer_roads.h"
 
@@ -35,7 +34,7 @@ struct LoadedPart {
   hwlink::SourcePart source;
 };
 
-// `fingerprint`: also hash the file's bytes for the program's header, which reads it twice.
+// `fingerprint`: also hash the file's bytes for the program's header, as they are read.
 Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& load,
                             bool fingerprint) {
   LoadedPart out;
@@ -46,21 +45,19 @@ Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& lo
     out.placement = {part.name, std::move(m), part.corner_mm};
     return out;
   }
+  // The fingerprint of the bytes as the mesh loader reads them: the file is read once, so a
+  // pipe works and the hash is of exactly the bytes the mesh came from.
+  mesh::MeshLoadOptions options = load;
   if (fingerprint) {
-    // The fingerprint of the bytes as read; the file is then read again by the mesh loader.
-    FDM_ASSIGN_OR_RETURN(InputFile file, InputFile::Read(part.path, kMeshInputLimitBytes));
-    const std::string_view b = file.bytes();
-    out.source.hash = hwlink::Fnv1a64({reinterpret_cast<const uint8_t*>(b.data()), b.size()});
-    out.source.bytes = b.size();
+    out.source.hash = hwlink::Fnv1a64({});
+    options.stl.observe_bytes = [&out](std::string_view b) {
+      out.source.hash =
+          hwlink::Fnv1a64({reinterpret_cast<const uint8_t*>(b.data()), b.size()}, out.source.hash);
+      out.source.bytes += b.size();
+    };
   }
-  Result<mesh::PreparedMesh> m = mesh::LoadMesh(part.path, load);
-  if (!m) {
-    // A file that vanished between the two reads is missing input, not a broken one.
-    if (fingerprint && m.error().code() == StatusCode::kIoError) {
-      return Status::NotFound(m.error().message());
-    }
-    return m.error();
-  }
+  Result<mesh::PreparedMesh> m = mesh::LoadMesh(part.path, options);
+  if (!m) return m.error();
   out.placement = {part.name, std::move(*m), part.corner_mm};
   return out;
 }

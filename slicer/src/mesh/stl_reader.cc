@@ -358,13 +358,23 @@ bool LooksLikeAsciiStl(std::string_view head) {
   return StartsWithSolid(SkipUtf8Bom(head)) && !HasControlBytes(head);
 }
 
+using ByteObserver = std::function<void(std::string_view)>;
+
+// Reads into `dst` from `in`, showing `observe` (when set) what was read.
+Result<size_t> ReadObserved(InputStream& in, std::span<char> dst, const ByteObserver& observe) {
+  Result<size_t> n = in.Read(dst);
+  if (n && *n > 0 && observe) observe(std::string_view(dst.data(), *n));
+  return n;
+}
+
 // Reads from `in` until `bytes` holds `want` bytes or the input ends.
-Status ReadUpTo(InputStream& in, std::string& bytes, uint64_t want) {
+Status ReadUpTo(InputStream& in, std::string& bytes, uint64_t want, const ByteObserver& observe) {
   constexpr size_t kPiece = size_t{1} << 20;
   while (bytes.size() < want) {
     const size_t old = bytes.size();
     bytes.resize(old + static_cast<size_t>(std::min<uint64_t>(kPiece, want - old)));
-    Result<size_t> n = in.Read(std::span<char>(bytes.data() + old, bytes.size() - old));
+    Result<size_t> n =
+        ReadObserved(in, std::span<char>(bytes.data() + old, bytes.size() - old), observe);
     bytes.resize(old + (n ? *n : 0));
     FDM_RETURN_IF_ERROR(n);
     if (*n == 0) break;
@@ -376,7 +386,7 @@ Status ReadUpTo(InputStream& in, std::string& bytes, uint64_t want) {
 // was read so far (the preamble first). Then the input must end: a regular file that changed is
 // refused by InputStream, a stream with more bytes than declared here.
 Status StreamBinaryFacets(InputStream& in, std::string buffer, uint32_t count,
-                          BinaryDecoder& decoder) {
+                          BinaryDecoder& decoder, const ByteObserver& observe) {
   constexpr size_t kPieceFacets = 20000;  // about 1 MiB
   const uint64_t expected = BinaryBytesFor(count);
   size_t begin = kBinaryPreambleBytes;  // the first byte in `buffer` not decoded yet
@@ -396,7 +406,7 @@ Status StreamBinaryFacets(InputStream& in, std::string buffer, uint32_t count,
         std::min<uint64_t>(kPieceFacets * kBinaryFacetBytes, expected - read - buffer.size() + 1));
     const size_t old = buffer.size();
     buffer.resize(old + room);
-    Result<size_t> n = in.Read(std::span<char>(buffer.data() + old, room));
+    Result<size_t> n = ReadObserved(in, std::span<char>(buffer.data() + old, room), observe);
     buffer.resize(old + (n ? *n : 0));
     FDM_RETURN_IF_ERROR(n);
     if (*n == 0) {
@@ -479,7 +489,7 @@ Result<StlReadInfo> ReadStlFile(const std::string& path, const StlReadOptions& o
   const uint64_t size = in.size_at_open();
   std::string bytes;
   if (sized) bytes.reserve(static_cast<size_t>(std::min<uint64_t>(size, kDetectionBytes)));
-  FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kDetectionBytes));
+  FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kDetectionBytes, options.observe_bytes));
   const bool whole = bytes.size() < kDetectionBytes;  // the input ended within its first bytes
   if (!whole && !LooksLikeAsciiStl(bytes)) {
     // Binary: its facets are decoded as they are read, a piece at a time, so the file is never
@@ -498,13 +508,14 @@ Result<StlReadInfo> ReadStlFile(const std::string& path, const StlReadOptions& o
     info.units = options.units;
     info.file_bytes = expected;
     BinaryDecoder decoder(bytes, path, MillimetresPer(options.units) * options.scale, info, sink);
-    FDM_RETURN_IF_ERROR(StreamBinaryFacets(in, std::move(bytes), count, decoder));
+    FDM_RETURN_IF_ERROR(
+        StreamBinaryFacets(in, std::move(bytes), count, decoder, options.observe_bytes));
     return info;
   }
   // Text (or a short input): the parser wants it whole.
   if (!whole) {
     if (sized) bytes.reserve(static_cast<size_t>(size) + 1);
-    FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kMeshInputLimitBytes + 1));
+    FDM_RETURN_IF_ERROR(ReadUpTo(in, bytes, kMeshInputLimitBytes + 1, options.observe_bytes));
   }
   return ReadStlBytes(bytes, path, options, sink);
 }

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,6 +38,10 @@ struct StlReadOptions {
   // A factor every coordinate is multiplied by after the unit (a part too large for the
   // envelope, a model drawn at another scale). REQUIRES: finite and > 0.
   double scale = 1.0;
+  // ReadStlFile only: called with every byte read from the file, in order, each exactly once
+  // (to fingerprint a file that can be read only once, such as a pipe). Not called by
+  // ReadStlBytes, whose caller has the bytes already.
+  std::function<void(std::string_view)> observe_bytes;
 };
 
 // What the reader saw besides the facets.
