@@ -93,6 +93,7 @@ struct Measure {
   size_t stalls = 0;              // times the executor waited for a command that was not there
   uint64_t host_bytes = 0, machine_bytes = 0;
   double seconds = 0;
+  LinkStats host_stats;  // the binary protocol's host counters
 };
 
 // The executor of both machines: one command at a time, `exec_time` each, noting the fill.
@@ -170,8 +171,8 @@ struct Noise {
 // The binary protocol: HostSession and MachineSession over the virtual wire, with `noise` on
 // both directions.
 Measure RunBinary(const std::vector<Command>& program, uint32_t baud, Duration latency,
-                  Duration exec_time, Noise noise = {}) {
-  HostSession host;
+                  Duration exec_time, Noise noise = {}, const HostConfig& hc = {}) {
+  HostSession host(hc);
   MachineConfig mc;
   mc.capacity = kBufferCommands;
   MachineSession machine(mc);
@@ -229,6 +230,7 @@ Measure RunBinary(const std::vector<Command>& program, uint32_t baud, Duration l
   }
   Conclude(m, ex, n, payload, h2m, m2h);
   const LinkStats s = host.stats();
+  m.host_stats = s;
   m.sends_per_command =
       static_cast<double>(s.commands_tx + s.retransmitted_commands) / static_cast<double>(n);
   return m;
@@ -362,13 +364,26 @@ void RunNoisyCase(const std::vector<Command>& program, uint32_t baud) {
   std::printf("\n%u baud, noisy line (bit error rate 1e-4, 1%% of bytes dropped, both ways)\n",
               baud);
   const Measure clean = RunBinary(program, baud, Duration{0}, Duration{0});
-  const Measure noisy =
-      RunBinary(program, baud, Duration{0}, Duration{0}, Noise{1e-4, 0.01, std::mt19937_64{99}});
-  std::printf("  %-8s %12s %10s %22s %12s\n", "line", "commands/s", "seconds", "sends per command",
-              "host bytes");
-  for (const auto& [name, m] : {std::pair{"clean", clean}, std::pair{"noisy", noisy}}) {
-    std::printf("  %-8s %12.0f %10.2f %22.2f %12llu\n", name, m.commands_per_s, m.seconds,
-                m.sends_per_command, static_cast<unsigned long long>(m.host_bytes));
+  const Noise noise{1e-4, 0.01, std::mt19937_64{99}};
+  const Measure noisy = RunBinary(program, baud, Duration{0}, Duration{0}, noise);
+  // The same noisy line with one choice of the host set back to its earlier value.
+  HostConfig window8, floor32;
+  window8.max_frames_in_flight = 8;
+  floor32.min_payload = 32;
+  const Measure noisy_w8 = RunBinary(program, baud, Duration{0}, Duration{0}, noise, window8);
+  const Measure noisy_f32 = RunBinary(program, baud, Duration{0}, Duration{0}, noise, floor32);
+  std::printf("  %-24s %12s %10s %18s %12s %12s %10s %10s\n", "line", "commands/s", "seconds",
+              "sends per command", "host bytes", "DATA frames", "timeouts", "fast resends");
+  for (const auto& [name, m] : {std::pair{"clean", clean}, std::pair{"noisy", noisy},
+                                std::pair{"noisy, 8-frame window", noisy_w8},
+                                std::pair{"noisy, 32-byte floor", noisy_f32}}) {
+    const LinkStats& s = m.host_stats;
+    std::printf("  %-24s %12.0f %10.2f %18.2f %12llu %12llu %10llu %10llu\n", name,
+                m.commands_per_s, m.seconds, m.sends_per_command,
+                static_cast<unsigned long long>(m.host_bytes),
+                static_cast<unsigned long long>(s.data_frames_tx),
+                static_cast<unsigned long long>(s.timeouts),
+                static_cast<unsigned long long>(s.fast_retransmits));
   }
   Target(2 * noisy.commands_per_s >= clean.commands_per_s,
          fmt::format("noisy {:.0f} commands/s >= half of clean {:.0f} ({:.2f}x slower)",

@@ -8,6 +8,7 @@ add_library(fdm_hwlink_protocol
   src/commands.cc
   src/messages.cc
   src/diagnostics.cc
+  src/loss_estimate.cc
   src/host_session.cc
   src/machine_session.cc
   src/recorder.cc

@@ -203,7 +203,7 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
   diag_.stats.credits = static_cast<uint32_t>(credit_limit_ - recv);
   AdvanceExec(exec);
   payload_cap_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
-  cur_payload_ = payload_cap_;
+  UpdatePayloadLimit();
   ResumeUrgent(reply.urgent_next);
   next_ping_ = now + cfg_.heartbeat_interval;
   HostEvent e{HostEvent::Kind::kConnected, exec, recv, reply.machine_id, {}, {}};
@@ -253,18 +253,19 @@ void HostSession::HandleCredit(const CreditReport& report, TimePoint now, bool n
   credit_limit_ = std::max(credit_limit_, recv + report.free);
   diag_.stats.credits = report.free;
   MarkSacked(report, recv);
-  if (!nak || frames_.empty()) return;
   if (machine_.minor >= 1) {
-    // Every frame not held below the highest one held is lost (the line is FIFO); a frame
-    // already sent again is given one smoothed RTT to arrive.
-    uint64_t held_to = acked_;
-    for (const InFlight& fr : frames_) {
-      if (fr.sacked) held_to = fr.end;
-    }
-    if (held_to == acked_) held_to = frames_.front().end;  // the NAK names the first frame
+    // Every frame sent before one that arrived and not itself arrived is lost (the line is
+    // FIFO), whether an ACK, a NAK or a PONG says so.
+    if (ResendOvertaken() || !nak || frames_.empty()) return;
+    bool held = false;
+    for (const InFlight& fr : frames_) held = held || fr.sacked;
+    if (held) return;
+    // A NAK naming no run (the frame behind the gap was not kept): the first frame is lost,
+    // unless it was sent again within one smoothed RTT.
     const Duration guard = have_rtt_ ? srtt_ : cfg_.rto_min;
-    return OnLoss(held_to, now - guard);
+    return OnLoss(frames_.front().end, now - guard);
   }
+  if (!nak || frames_.empty()) return;
   // Several frames behind a lost one each draw a NAK: rewind once per loss, not per NAK.
   const Duration guard = have_rtt_ ? srtt_ : cfg_.rto_min;
   if (last_nak_index_ == acked_ && now - last_nak_time_ < guard) return;
@@ -281,17 +282,62 @@ void HostSession::AdvanceAck(uint64_t recv, TimePoint now) {
   // held beyond a gap (Karn's rule; a frame behind a gap is acknowledged only when the gap fills).
   bool sampled = false;
   while (!frames_.empty() && frames_.front().end <= acked_) {
-    const InFlight& fr = frames_.front();
+    InFlight& fr = frames_.front();
     if (!sampled && !fr.retransmission && !fr.sacked) SampleRtt(now - fr.sent);
     sampled = true;
+    Delivered(fr);
     inflight_bytes_ -= fr.wire_bytes;
     frames_.pop_front();
   }
   if (sent_next_ < acked_) sent_next_ = acked_;  // acked beyond a rewind: skip those
   rtx_deadline_ = frames_.empty() ? kNever : now + rto_;
   ArmProbe(now);
-  // A clean acknowledgement grows the frame size again after a loss shrank it.
-  cur_payload_ = std::min<size_t>(cur_payload_ + 8, payload_cap_);
+}
+
+void HostSession::Delivered(InFlight& fr) {
+  if (!fr.counted) loss_.Delivered(fr.wire_bytes);
+  fr.counted = true;
+  if (!fr.guessed) delivered_xmit_ = std::max(delivered_xmit_, fr.xmit);
+  UpdatePayloadLimit();
+}
+
+void HostSession::CountLost(InFlight& fr) {
+  if (!fr.counted) loss_.Lost(fr.wire_bytes);
+  fr.counted = true;
+  UpdatePayloadLimit();
+}
+
+bool HostSession::ResendOvertaken() {
+  bool any = false;
+  for (InFlight& fr : frames_) {
+    if (fr.sacked || fr.resend || fr.xmit >= delivered_xmit_) continue;
+    fr.resend = true;
+    fr.guessed = false;
+    CountLost(fr);
+    any = true;
+  }
+  diag_.stats.fast_retransmits += any ? 1 : 0;
+  return any;
+}
+
+void HostSession::UpdatePayloadLimit() {
+  cur_payload_ = std::clamp<size_t>(loss_.BestPayload(), cfg_.min_payload, payload_cap_);
+}
+
+uint64_t HostSession::FrameEnd(uint64_t first, uint64_t limit) const {
+  size_t bytes = 0;
+  uint64_t i = first;
+  for (; i < limit; ++i) {
+    const size_t n = store_[i - store_begin_].size();
+    if (bytes > 0 && bytes + n > cur_payload_) {
+      // The limit is the best size rounded down; the command that crosses it goes in when the
+      // larger frame carries more payload per byte sent (and fits the machine's maximum).
+      if (bytes + n <= payload_cap_ && loss_.Goodput(bytes + n) > loss_.Goodput(bytes)) ++i;
+      break;
+    }
+    bytes += n;
+  }
+  return i;
 }
 
 void HostSession::AdvanceExec(uint64_t exec) {
@@ -318,7 +364,11 @@ void HostSession::HandlePong(const FrameView& f, TimePoint now) {
   // Everything sent before the PING has reached the machine or is lost: a loss, resend.
   if (answers_ping && ping_mark_ > acked_ && !frames_.empty()) {
     if (machine_.minor >= 1) {
-      OnLoss(ping_mark_, ping_sent_);
+      // Unless the runs reported are as many as fit (more may be held beyond them).
+      if (report.sack.size() < kMaxSackRanges) {
+        delivered_xmit_ = std::max(delivered_xmit_, ping_xmit_);
+        ResendOvertaken();
+      }
     } else {
       diag_.stats.fast_retransmits += 1;
       Rewind(/*timeout=*/false);
@@ -405,10 +455,10 @@ void HostSession::DropInFlight() {
 }
 
 void HostSession::Rewind(bool timeout) {
-  // Go back N: everything after the last acknowledged command is sent again, in frames that
-  // are halved in size because a loss suggests a noisy line.
+  // Go back N: everything after the last acknowledged command is sent again. The first frame
+  // is lost; what became of the others is unknown.
+  if (!frames_.empty()) CountLost(frames_.front());
   DropInFlight();
-  cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
   if (timeout) {
     diag_.stats.timeouts += 1;
     rto_ = std::min(rto_ * 2, cfg_.rto_max);
@@ -421,7 +471,9 @@ void HostSession::MarkSacked(const CreditReport& report, uint64_t recv) {
     const uint64_t begin = WidenIndex(recv, r.begin_lo), end = WidenIndex(recv, r.end_lo);
     if (begin <= recv || end <= begin) continue;  // corrupt or stale
     for (InFlight& fr : frames_) {
-      if (fr.first >= begin && fr.end <= end) fr.sacked = true;
+      if (fr.sacked || fr.first < begin || fr.end > end) continue;
+      fr.sacked = true;
+      Delivered(fr);
     }
   }
 }
@@ -432,26 +484,38 @@ void HostSession::OnLoss(uint64_t below, TimePoint sent_before) {
     if (fr.first >= below) break;
     if (fr.sacked || fr.resend || (fr.selectively_resent && fr.sent > sent_before)) continue;
     fr.resend = true;
+    fr.guessed = true;
+    CountLost(fr);
     any = true;
   }
-  if (!any) return;
-  diag_.stats.fast_retransmits += 1;
-  cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
+  diag_.stats.fast_retransmits += any ? 1 : 0;
 }
 
 void HostSession::AppendResends(TimePoint now, std::vector<uint8_t>& out) {
-  for (InFlight& fr : frames_) {
-    if (!fr.resend) continue;
-    const uint64_t first = std::max(fr.first, acked_);
+  for (size_t k = 0; k < frames_.size(); ++k) {
+    if (!frames_[k].resend) continue;
+    const uint64_t first = std::max(frames_[k].first, acked_);
+    // A frame cut for a cleaner line goes again in frames of the current size.
+    const uint64_t end = FrameEnd(first, frames_[k].end);
+    if (end < frames_[k].end && frames_.size() < cfg_.max_frames_in_flight) {
+      InFlight rest = frames_[k];
+      rest.first = end;
+      rest.wire_bytes = 0;
+      frames_[k].end = end;
+      frames_.insert(frames_.begin() + static_cast<std::ptrdiff_t>(k) + 1, rest);
+    }
+    InFlight& fr = frames_[k];
     const size_t wire = SendCommands(now, out, first, fr.end);
     inflight_bytes_ = inflight_bytes_ - fr.wire_bytes + wire;
     fr.wire_bytes = wire;
     fr.sent = now;
+    fr.xmit = ++xmit_count_;
+    fr.counted = false;
     fr.retransmission = fr.selectively_resent = true;
     fr.resend = false;
     diag_.stats.retransmitted_frames += 1;
     diag_.stats.retransmitted_commands += fr.end - first;
-    if (probe_deadline_ == kNever) ArmProbe(now);  // the resend may be lost too
+    ArmProbe(now);  // the resend may be lost too: probe 2 SRTT after the last frame sent
   }
 }
 
@@ -510,16 +574,25 @@ void HostSession::OnTimer(TimePoint now) {
   }
   if (now >= rtx_deadline_) {
     if (machine_.minor >= 1) {
-      // Selective: everything in flight that the machine does not hold goes again.
-      diag_.stats.timeouts += 1;
-      // A frame is late when it went out a whole RTO ago (the front one always is).
+      // Selective: every frame the machine does not hold that went out a whole RTO ago goes
+      // again; a frame sent since (a resend) is given its own RTO.
+      TimePoint oldest = kNever;
+      bool any = false;
       for (InFlight& fr : frames_) {
-        fr.resend = !fr.sacked && (&fr == &frames_.front() || now - fr.sent >= rto_);
+        if (fr.sacked || fr.resend) continue;
+        if (now - fr.sent < rto_) {
+          oldest = std::min(oldest, fr.sent);
+          continue;
+        }
+        fr.resend = fr.guessed = any = true;
+        CountLost(fr);
       }
-      rto_ = std::min(rto_ * 2, cfg_.rto_max);
-      diag_.stats.rto = rto_;
-      cur_payload_ = std::max<size_t>(cur_payload_ / 2, cfg_.min_payload);
-      rtx_deadline_ = now + rto_;
+      if (any) {
+        diag_.stats.timeouts += 1;
+        rto_ = std::min(rto_ * 2, cfg_.rto_max);
+        diag_.stats.rto = rto_;
+      }
+      rtx_deadline_ = any || oldest == kNever ? now + rto_ : oldest + rto_;
     } else {
       Rewind(/*timeout=*/true);
     }
@@ -570,6 +643,7 @@ void HostSession::AppendPing(TimePoint now, std::vector<uint8_t>& out) {
   Send(now, out, FrameType::kPing, ping_token_, {});
   ping_sent_ = now;
   ping_mark_ = sent_next_;
+  ping_xmit_ = ++xmit_count_;
   ping_outstanding_ = true;
   ping_due_ = false;
   next_ping_ = now + cfg_.heartbeat_interval;
@@ -591,13 +665,9 @@ void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
   const uint64_t first = sent_next_;
   const uint64_t limit = std::min({next_index_, credit_limit_, hold_from_});
   if (first >= limit) return;  // nothing to send, or no credits
+  const uint64_t i = FrameEnd(first, limit);
   size_t bytes = 0;
-  uint64_t i = first;
-  for (; i < limit; ++i) {
-    const size_t n = store_[i - store_begin_].size();
-    if (bytes > 0 && bytes + n > cur_payload_) break;
-    bytes += n;
-  }
+  for (uint64_t k = first; k < i; ++k) bytes += store_[k - store_begin_].size();
   // Nagle's rule: while frames are in flight, a small frame waits for the acknowledgement
   // (which brings more credits), so that a slow machine does not cause a stream of tiny frames.
   if (i == limit && !frames_.empty() && bytes < cur_payload_ / 2) return;
@@ -607,13 +677,13 @@ void HostSession::AppendData(TimePoint now, std::vector<uint8_t>& out) {
   s.commands_tx += i > fresh_from ? i - fresh_from : 0;
   s.retransmitted_commands += std::min(i, sent_high_) - first;
   for (uint64_t k = fresh_from; k < i; ++k) s.payload_bytes_tx += store_[k - store_begin_].size();
-  frames_.push_back({first, i, wire, now, first < sent_high_});
+  frames_.push_back({first, i, wire, now, ++xmit_count_, first < sent_high_});
   inflight_bytes_ += wire;
   sent_next_ = i;
   sent_high_ = std::max(sent_high_, i);
   sent_max_ = std::max(sent_max_, i);
   if (rtx_deadline_ == kNever) rtx_deadline_ = now + rto_;
-  if (probe_deadline_ == kNever) ArmProbe(now);
+  ArmProbe(now);  // late is 2 SRTT after the latest frame sent
 }
 
 void HostSession::Send(TimePoint now, std::vector<uint8_t>& out, FrameType type, uint16_t seq,

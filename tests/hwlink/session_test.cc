@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <random>
@@ -348,6 +349,7 @@ TEST(Session, LostAcksAreRecoveredWithoutDuplicates) {
   });
   std::vector<Command> program = Program(300);
   link.StreamAndExpectExecuted(program);
+  link.Run(20ms);  // the last ACK may be lost too: the next one or a PONG tells the host
   // The losses happened, and the host still learned that everything was executed.
   EXPECT_GT(dropped, 0);
   EXPECT_EQ(link.host.exec_next(), program.size());
@@ -1174,6 +1176,124 @@ TEST(Session, OldMachineWithoutSelectiveAcknowledgementGetsGoBackN) {
   Link link(SmallFrameHostConfig(), mc);
   StreamWithTheSecondDataFrameLost(link);
   EXPECT_GT(link.host.stats().retransmitted_frames, 1u);
+}
+
+// ---- Throughput under loss: frame size, loss detection, timeouts.
+
+TEST(Session, FrameSizeFollowsTheObservedLossRate) {
+  // Each byte of a DATA frame is lost with probability 1 %: the payload that carries the most
+  // per byte sent is about 26 bytes (P(P + 9) = 9 / 0.01), well below the old floor of 32.
+  Link link(TestHostConfig(), TestMachineConfig(400));
+  link.Connect();
+  std::mt19937 rng(5);
+  link.to_machine = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) != FrameType::kData) return {f};
+    std::bernoulli_distribution whole(std::pow(0.99, static_cast<double>(f.size())));
+    if (!whole(rng)) return {};
+    return {f};
+  };
+  std::vector<Command> program = Program(4000);
+  link.Submit(program);
+  double sum = 0;
+  size_t samples = 0;
+  for (int t = 0; t < 30000 && link.executed.size() < program.size(); ++t) {
+    link.Tick(1ms);
+    if (link.executed.size() > program.size() / 4) {
+      sum += static_cast<double>(link.host.payload_limit());
+      ++samples;
+    }
+  }
+  link.ExpectExecuted(program);
+  ASSERT_GT(samples, 0u);
+  const double mean = sum / static_cast<double>(samples);
+  EXPECT_GE(mean, 18.0);
+  EXPECT_LE(mean, 31.0);
+}
+
+// A host connected to a 1.1 machine of `capacity` slots through a crafted HELLO_REPLY.
+void ConnectByHand(HostSession& host, TimePoint now, uint16_t capacity = 200) {
+  std::vector<uint8_t> out, reply;
+  host.TakeOutbox(now, out);
+  HelloReply r;
+  r.nonce = TestHostConfig().nonce;
+  r.capacity = capacity;
+  r.max_payload = 240;
+  AppendFrame(reply, FrameType::kHelloReply, 0, EncodePayload(r));
+  host.OnBytes(reply, now);
+  ASSERT_EQ(host.state(), HostState::kConnected);
+}
+
+// The first index of every DATA frame in `bytes`.
+std::vector<uint16_t> DataFrameSeqs(const std::vector<uint8_t>& bytes) {
+  std::vector<uint16_t> seqs;
+  for (const Frame& f : SplitFrames(bytes)) {
+    auto parsed = Parse(f);
+    if (parsed && parsed->first == FrameType::kData) seqs.push_back(parsed->second.first);
+  }
+  return seqs;
+}
+
+// An ACK (NAK when `nak`) from an idle machine that received everything below `recv` and holds
+// the runs `sack` beyond it.
+std::vector<uint8_t> CreditFrame(uint16_t recv, std::vector<SackRange> sack, bool nak = false) {
+  std::vector<uint8_t> out;
+  CreditReport r{recv, recv, 200, MachineState::kIdle, std::move(sack)};
+  AppendFrame(out, nak ? FrameType::kNak : FrameType::kAck, recv, EncodeAckPayload(r));
+  return out;
+}
+
+// Six 12-byte roads: with a 32-byte limit, three DATA frames of two, at indices 0, 2 and 4,
+// sent at `now`.
+void SendThreeFrames(HostSession& host, TimePoint now) {
+  for (int i = 0; i < 6; ++i) ASSERT_TRUE(host.Submit(Road{400, 1800, {{100000 + i, 100000}}}));
+  std::vector<uint8_t> out;
+  for (int k = 0; k < 3; ++k) host.TakeOutbox(now, out);  // one DATA frame per output
+  ASSERT_EQ(DataFrameSeqs(out), (std::vector<uint16_t>{0, 2, 4}));
+}
+
+TEST(Session, AckReportingALaterFrameHeldResendsTheLostFrameAtOnce) {
+  // The NAK for the gap was lost; an ACK reports the third frame held but not the second. The
+  // line is FIFO, so the second is lost: it goes again at once, before any probe or timeout.
+  HostSession host(SmallFrameHostConfig());
+  TimePoint now{std::chrono::hours(1)};
+  ConnectByHand(host, now);
+  SendThreeFrames(host, now);
+  now += 2ms;
+  host.OnBytes(CreditFrame(2, {{4, 6}}), now);
+  std::vector<uint8_t> out;
+  host.TakeOutbox(now, out);
+  EXPECT_EQ(DataFrameSeqs(out), (std::vector<uint16_t>{2}));
+  EXPECT_EQ(host.stats().timeouts, 0u);
+}
+
+TEST(Session, TimeoutSparesAFrameResentWithinTheTimeout) {
+  // The first frame is lost, NAKed after 5 ms and sent again. When the timeout of the
+  // first transmission comes (50 ms), the resend has been out only 45 ms: it is not sent a
+  // third time until its own timeout.
+  HostSession host(SmallFrameHostConfig());
+  TimePoint now{std::chrono::hours(1)};
+  const TimePoint start = now;
+  ConnectByHand(host, now);
+  SendThreeFrames(host, now);
+  now += 5ms;
+  host.OnBytes(CreditFrame(0, {{2, 6}}, /*nak=*/true), now);
+  std::vector<uint8_t> out;
+  host.TakeOutbox(now, out);
+  ASSERT_EQ(DataFrameSeqs(out), (std::vector<uint16_t>{0}));
+  const TimePoint resent = now;
+  now = start + TestHostConfig().rto_initial;
+  if (host.NextDeadline() <= now) host.OnTimer(now);
+  out.clear();
+  host.TakeOutbox(now, out);
+  EXPECT_TRUE(DataFrameSeqs(out).empty());
+  EXPECT_EQ(host.stats().timeouts, 0u);
+  now = resent + TestHostConfig().rto_initial;
+  ASSERT_LE(host.NextDeadline(), now);
+  host.OnTimer(now);
+  out.clear();
+  host.TakeOutbox(now, out);
+  EXPECT_EQ(DataFrameSeqs(out), (std::vector<uint16_t>{0}));
+  EXPECT_EQ(host.stats().timeouts, 1u);
 }
 
 }  // namespace

@@ -24,6 +24,7 @@
 #include "fdm/hwlink/diagnostics.h"
 #include "fdm/hwlink/endpoint.h"
 #include "fdm/hwlink/frame_codec.h"
+#include "fdm/hwlink/loss_estimate.h"
 #include "fdm/hwlink/messages.h"
 
 namespace fdm::hwlink {
@@ -49,9 +50,9 @@ struct HostConfig {
   // HELLO retry interval, doubling up to hello_max.
   Duration hello_min = std::chrono::milliseconds(100);
   Duration hello_max = std::chrono::seconds(2);
-  uint16_t max_frames_in_flight = 8;
+  uint16_t max_frames_in_flight = 32;
   uint8_t max_payload = kMaxPayload;  // DATA payload limit on a clean line
-  uint8_t min_payload = 32;           // floor of the adaptive limit on a noisy line
+  uint8_t min_payload = 16;           // floor of the adaptive limit on a noisy line
 };
 
 enum class HostState : uint8_t {
@@ -127,10 +128,14 @@ class HostSession final : public LinkEndpoint {
     uint64_t end;    // one past its last command
     size_t wire_bytes;
     TimePoint sent;
+    uint64_t xmit;        // the order of its latest transmission among everything sent
     bool retransmission;  // held commands sent before (no RTT sample: Karn's rule)
     bool sacked = false;  // the machine reported holding all of it (selective acknowledgement)
     bool resend = false;  // to be sent again, alone, before any new frame
     bool selectively_resent = false;
+    bool counted = false;  // the latest transmission's fate is in loss_
+    // Sent again on a guess (a timeout, a NAK naming no run): which copy arrived is unknown.
+    bool guessed = false;
   };
 
   void EnterHandshake(TimePoint now);
@@ -156,6 +161,18 @@ class HostSession final : public LinkEndpoint {
   // machine) only the frames it does not hold are sent again; otherwise go back N.
   void OnLoss(uint64_t below, TimePoint sent_before);
   void MarkSacked(const CreditReport& report, uint64_t recv);
+  // The frame arrived (acknowledged or reported held): counted as delivered, and if it was sent
+  // only since any guess, everything sent before it that has not arrived is lost.
+  void Delivered(InFlight& fr);
+  // Marks lost, for resending, every frame not held whose latest transmission went out before
+  // one known to have arrived (the line is FIFO). True if one was.
+  bool ResendOvertaken();
+  void CountLost(InFlight& fr);
+  // The payload limit for the loss rate observed, in [min_payload, payload_cap_].
+  void UpdatePayloadLimit();
+  // One past the last command of a frame from `first` (below `limit`): as many as fit in the
+  // payload limit, one more if that carries more payload per byte sent, at least one.
+  uint64_t FrameEnd(uint64_t first, uint64_t limit) const;
   void AppendResends(TimePoint now, std::vector<uint8_t>& out);
   // Appends a DATA frame of the commands [first, end); returns its wire size.
   size_t SendCommands(TimePoint now, std::vector<uint8_t>& out, uint64_t first, uint64_t end);
@@ -212,6 +229,9 @@ class HostSession final : public LinkEndpoint {
   size_t payload_cap_;  // min(max_payload, the machine's max_payload), at least min_payload
   uint64_t last_nak_index_ = UINT64_MAX;
   TimePoint last_nak_time_{};
+  LossEstimate loss_;
+  uint64_t xmit_count_ = 0;      // DATA and PING transmissions so far
+  uint64_t delivered_xmit_ = 0;  // the latest of them known to have arrived
 
   // ---- Retransmission timing (RFC 6298). Invariant: rto_min <= rto_ <= rto_max.
   Duration srtt_{0}, rttvar_{0}, rto_;
@@ -231,6 +251,7 @@ class HostSession final : public LinkEndpoint {
   // a PONG that reports less received than was sent before its PING proves a loss.
   TimePoint probe_deadline_ = kNever;
   uint64_t ping_mark_ = 0;  // sent_next_ when the outstanding PING was sent (0: none)
+  uint64_t ping_xmit_ = 0;  // its transmission order
 
   // ---- Urgent lane. Invariants: urgent_inflight_ implies !urgent_queue_.empty();
   //   abort_pending_ exactly when an abort is queued.
