@@ -64,12 +64,20 @@ void DescribeData(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_r
   index_ref = f.first_index + cmds->size();
 }
 
-std::string DescribeCredit(std::string_view name, const CreditReport& m, uint64_t index_ref,
-                           std::string_view extra) {
+// The summary of an ACK, NAK or PONG, and the runs it reports held (widened like recv_lo;
+// shown inclusive, "held=#9..#11,#20..#24").
+void DescribeCredit(DecodedFrame& f, std::string_view name, const CreditReport& m,
+                    uint64_t index_ref, std::string_view extra) {
   const uint64_t recv = WidenIndex(index_ref, m.recv_lo);
   const uint64_t exec = recv - static_cast<uint16_t>(m.recv_lo - m.exec_lo);
-  return fmt::format("{}{} received<#{} executed<#{} free={} state={}", name, extra, recv, exec,
-                     m.free, MachineStateName(m.state));
+  f.summary = fmt::format("{}{} received<#{} executed<#{} free={} state={}", name, extra, recv,
+                          exec, m.free, MachineStateName(m.state));
+  for (const SackRange& r : m.sack) {
+    const uint64_t begin = WidenIndex(recv, r.begin_lo), end = WidenIndex(recv, r.end_lo);
+    f.held.emplace_back(begin, end);
+    fmt::format_to(std::back_inserter(f.summary), "{}#{}..#{}", f.held.size() == 1 ? " held=" : ",",
+                   begin, end - 1);
+  }
 }
 
 std::string DescribeUrgentAck(std::span<const uint8_t> p, uint16_t seq) {
@@ -104,14 +112,18 @@ void Describe(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref, 
       return;
     case FrameType::kAck:
     case FrameType::kNak:
-      f.summary = DecodeAckPayload(p, f.seq, credit)
-                      ? DescribeCredit(FrameTypeName(type), credit, index_ref, "")
-                      : fmt::format("{} malformed", FrameTypeName(type));
+      if (DecodeAckPayload(p, f.seq, credit)) {
+        DescribeCredit(f, FrameTypeName(type), credit, index_ref, "");
+      } else {
+        f.summary = fmt::format("{} malformed", FrameTypeName(type));
+      }
       return;
     case FrameType::kPong:
-      f.summary = DecodePongPayload(p, credit)
-                      ? DescribeCredit("PONG", credit, index_ref, fmt::format(" token={}", f.seq))
-                      : "PONG malformed";
+      if (DecodePongPayload(p, credit)) {
+        DescribeCredit(f, "PONG", credit, index_ref, fmt::format(" token={}", f.seq));
+      } else {
+        f.summary = "PONG malformed";
+      }
       return;
     case FrameType::kUrgent:
       f.summary = DecodePayload(p, urgent)
@@ -161,6 +173,12 @@ void CountersJson(JsonWriter& out, const StreamDecoder& decoder, Direction d) {
 }
 
 // Appends `json` (a pretty-printed value) as if it stood `depth` levels deep.
+// ACK, NAK and PONG: the frames that report credits and held runs.
+bool IsCreditReport(uint8_t type) {
+  const auto t = static_cast<FrameType>(type);
+  return t == FrameType::kAck || t == FrameType::kNak || t == FrameType::kPong;
+}
+
 void AppendIndented(std::string& out, const std::string& json, size_t depth) {
   for (char c : json) {
     out += c;
@@ -184,6 +202,7 @@ void StreamDecoder::Feed(Direction direction, Duration offset, std::span<const u
     f.wire_size = view->wire_size;
     f.first_index = 0;
     f.commands.clear();
+    f.held.clear();
     Describe(f, view->payload, index_ref_, commands_);
     side.frame_end = side.fed - side.decoder.buffered();
     ++frames_;
@@ -219,6 +238,13 @@ void DecodedJsonStream::Frame(const DecodedFrame& f) {
   if (f.type == static_cast<uint8_t>(FrameType::kData)) {
     w.Member("first_index", f.first_index).Key("commands").BeginArray();
     for (const std::string& c : f.commands) w.String(c);
+    w.EndArray();
+  }
+  if (IsCreditReport(f.type)) {
+    w.Key("held").BeginArray();
+    for (const auto& [first, end] : f.held) {
+      w.BeginObject().Member("first_index", first).Member("end_index", end).EndObject();
+    }
     w.EndArray();
   }
   w.EndObject();

@@ -2,8 +2,12 @@
 // (recordings have their own target, recording_fuzz). The first byte picks the mode; in the
 // session modes the rest is a script of frames that the harness wraps with valid CRCs (so the
 // fuzzer reaches the state machines instead of stopping at the CRC), interleaved with raw noise
-// and clock steps. Invariants of both sessions are checked after every step; a violation is
-// printed and traps.
+// and clock steps. In the lossy-link mode a host streams a program to a real machine through a
+// line whose losses the script decides (frames dropped, bytes dropped, bits flipped), so the
+// loss estimate, the frame sizes it picks and every resend rule are reached; then the line
+// turns clean and the whole program must execute, once each and in order. Invariants of both
+// sessions are checked after every step; a violation is printed and traps.
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <span>
@@ -159,12 +163,100 @@ void FuzzHost(std::span<const uint8_t> data) {
   }
 }
 
+// What the line does to one output of a session: `op` passes it, drops it, drops one byte or
+// flips one bit.
+void Damage(uint8_t op, std::vector<uint8_t>& bytes) {
+  if (bytes.empty()) return;
+  const size_t at = (op / 4u * 13u) % bytes.size();
+  switch (op % 4) {
+    case 1:
+      bytes.clear();
+      break;
+    case 2:
+      bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(at));
+      break;
+    case 3:
+      bytes[at] ^= static_cast<uint8_t>(1u << (op >> 5));
+      break;
+    default:
+      break;
+  }
+}
+
+// A program of commands from 2 to about 240 bytes long.
+std::vector<Command> LossyProgram(size_t n) {
+  std::vector<Command> p;
+  for (size_t i = 0; i < n; ++i) {
+    const int32_t k = static_cast<int32_t>(i);
+    if (i % 3 == 0) {
+      p.push_back(Dwell{static_cast<uint32_t>(i)});
+    } else if (i % 3 == 1) {
+      p.push_back(Travel{{k * 1000, -k}, 1500});
+    } else {
+      Road r{400, 1800, {{k, k}}};
+      for (size_t j = 0; j < i % 60; ++j) r.points.push_back({7, -3});
+      p.push_back(std::move(r));
+    }
+  }
+  return p;
+}
+
+// A host and a 1.0 or 1.1 machine through a lossy line, then a clean one.
+void FuzzLossyLink(std::span<const uint8_t> data) {
+  Script s{data};
+  const uint8_t setup = s.Next();
+  HostConfig hc;
+  hc.max_frames_in_flight = static_cast<uint16_t>(1 + setup % 40);
+  MachineConfig mc;
+  mc.capacity = static_cast<uint16_t>(4 + (setup >> 2) % 60);
+  mc.minor = setup & 0x80 ? 0 : kProtocolMinor;
+  HostSession h(hc);
+  MachineSession m(mc);
+  const std::vector<Command> program = LossyProgram(120);
+  for (const Command& c : program) FUZZ_CHECK(h.Submit(c).has_value());
+  TimePoint now{};
+  std::vector<uint8_t> out;
+  size_t executed = 0;
+  // One exchange each way; `clean` lets every byte through.
+  auto step = [&](bool clean, Duration dt) {
+    out.clear();
+    h.TakeOutbox(now, out);
+    if (!clean) Damage(s.Next(), out);
+    m.OnBytes(out, now);
+    while (m.CanExecute()) {
+      FUZZ_CHECK(m.exec_next() == executed && m.Front() == program[executed]);
+      m.PopExecuted(now);
+      ++executed;
+    }
+    out.clear();
+    m.TakeOutbox(now, out);
+    if (!clean) Damage(s.Next(), out);
+    h.OnBytes(out, now);
+    CheckHost(h);
+    CheckMachine(m);
+    now += dt;
+    if (h.NextDeadline() <= now) h.OnTimer(now);
+    if (m.NextDeadline() <= now) m.OnTimer(now);
+    (void)h.TakeEvents();
+    (void)m.TakeEvents();
+  };
+  // The handshake goes clean (the other modes damage it), the stream as the script says.
+  while (!s.done()) {
+    step(h.state() != HostState::kConnected, std::chrono::microseconds(100 * (s.Next() % 64)));
+  }
+  for (int t = 0; t < 20000 && executed < program.size(); ++t) {
+    step(true, std::chrono::milliseconds(1));
+  }
+  FUZZ_CHECK(h.state() == HostState::kConnected);
+  FUZZ_CHECK(executed == program.size());
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   std::span<const uint8_t> rest(data + 1, size - 1);
-  switch (data[0] % 4) {
+  switch (data[0] % 5) {
     case 0:
       FuzzDecoder(rest);
       break;
@@ -174,8 +266,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 2:
       FuzzMachine(rest);
       break;
-    default:
+    case 3:
       FuzzHost(std::span<const uint8_t>(data, size));
+      break;
+    default:
+      FuzzLossyLink(rest);
       break;
   }
   return 0;

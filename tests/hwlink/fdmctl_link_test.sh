@@ -60,6 +60,29 @@ contains '"first_index": 0'
 contains '"type": "HELLO_REPLY"'
 contains '"commands": 7'
 
+# The machine NAKs a gap and holds commands 9 to 11 beyond it (the vector of docs/PROTOCOL.md):
+# the run is printed, in text and in JSON.
+nak_held="7e 0a 83 07 00 03 00 3c 00 01 01 09 00 0c 00 a8 04 60 74"
+{
+  printf 'FDMLREC1'
+  hex 00 00 1c $hello
+  hex 01 dc 0b 37 $reply
+  hex 00 dc 0b 2e $data
+  hex 01 dc 0b 13 $nak_held
+} > "$tmp/held.rec"
+expect 0 "decode a NAK with a held run" -- "$fdmctl" link decode "$tmp/held.rec"
+contains "M>H NAK received<#7 executed<#3 free=60 state=running held=#9..#11"
+if "$fdmctl" link decode --json "$tmp/held.rec" 2>/dev/null | python3 -c '
+import json, sys
+d = json.load(sys.stdin)
+nak = [f for f in d["frames"] if f["type"] == "NAK"]
+assert len(nak) == 1 and nak[0]["held"] == [{"first_index": 9, "end_index": 12}], d["frames"]'; then
+  passes=$((passes + 1))
+else
+  echo "FAIL: the JSON of a NAK does not list the run it holds"
+  failures=$((failures + 1))
+fi
+
 # A raw capture with line noise and a corrupted copy of the frame before the good one.
 {
   hex 11 22 7e 05

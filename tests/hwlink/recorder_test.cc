@@ -215,6 +215,61 @@ TEST(Recorder, DecoderCountsGarbageAndWidensIndices) {
   EXPECT_GE(s.counters(Direction::kHostToMachine).bytes_skipped, 3u);
 }
 
+TEST(Recorder, DecodePrintsTheRunsAckNakAndPongReportHeld) {
+  // A machine at 70007 holding 70009..70011 and 70020..70024 beyond the gap: the runs are
+  // widened from the received index, across a 16-bit wrap.
+  Recorder rec;
+  TimePoint now{};
+  std::vector<uint8_t> hello, reply, credits;
+  HelloReply r;
+  r.capacity = 64;
+  r.max_payload = 240;
+  r.exec_next = r.recv_next = 70000;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 1, 9, 70000}));
+  AppendFrame(reply, FrameType::kHelloReply, 0, EncodePayload(r));
+  const std::vector<SackRange> runs = {{WireIndex(70009), WireIndex(70012)},
+                                       {WireIndex(70020), WireIndex(70025)}};
+  const CreditReport report{WireIndex(70007), WireIndex(70003), 60, MachineState::kRunning, runs};
+  AppendFrame(credits, FrameType::kNak, report.recv_lo, EncodeAckPayload(report));
+  AppendFrame(credits, FrameType::kAck, report.recv_lo, EncodeAckPayload(report));
+  AppendFrame(credits, FrameType::kPong, 5, EncodePongPayload(report));
+  const CreditReport none{WireIndex(70007), WireIndex(70003), 60, MachineState::kRunning, {}};
+  AppendFrame(credits, FrameType::kAck, none.recv_lo, EncodeAckPayload(none));
+  rec.Record(Direction::kHostToMachine, hello, now);
+  rec.Record(Direction::kMachineToHost, reply, now);
+  rec.Record(Direction::kMachineToHost, credits, now);
+  const Decoded text = Decode(rec.contents());
+  ASSERT_TRUE(text.end.ok()) << text.end.ToString();
+  const std::string held = " held=#70009..#70011,#70020..#70024\n";
+  EXPECT_NE(text.out.find("NAK received<#70007 executed<#70003 free=60 state=running" + held),
+            std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find("ACK received<#70007 executed<#70003 free=60 state=running" + held),
+            std::string::npos)
+      << text.out;
+  EXPECT_NE(
+      text.out.find("PONG token=5 received<#70007 executed<#70003 free=60 state=running" + held),
+      std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find("state=running\n"), std::string::npos) << "an ACK holding nothing";
+  const Decoded json = Decode(rec.contents(), {.json = true});
+  ASSERT_TRUE(json.end.ok());
+  std::string compact;
+  for (char c : json.out) {
+    if (c != ' ' && c != '\n') compact += c;
+  }
+  const std::string held_json =
+      "\"held\":[{\"first_index\":70009,\"end_index\":70012},"
+      "{\"first_index\":70020,\"end_index\":70025}]";
+  size_t count = 0;
+  for (size_t at = compact.find(held_json); at != std::string::npos;
+       at = compact.find(held_json, at + 1)) {
+    ++count;
+  }
+  EXPECT_EQ(count, 3u) << json.out;
+  EXPECT_NE(compact.find("\"held\":[]"), std::string::npos) << json.out;
+}
+
 // What a crash leaves: a recording cut anywhere. Everything before the cut is decoded, in
 // blocks that split record headers too, and the cut is reported with its record and offset.
 TEST(Recorder, TruncatedRecordingDecodesEverythingBeforeTheCut) {

@@ -13,6 +13,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fdm/common/result.h"
@@ -31,6 +32,9 @@ struct DecodedFrame {
   std::string summary;                // one line, without the commands
   uint64_t first_index = 0;           // DATA: absolute index of the first command
   std::vector<std::string> commands;  // DATA: one line per command
+  // ACK, NAK, PONG: the runs the machine holds beyond its received index (selective
+  // acknowledgement), absolute [first, end) pairs, lowest first.
+  std::vector<std::pair<uint64_t, uint64_t>> held;
 };
 
 // Splits the bytes of both directions into frames and describes each. Holds at most one
