@@ -217,12 +217,12 @@ void MachineSession::ApplyUrgent(const UrgentRequest& req) {
       break;
     case UrgentOp::kResume:
       paused_ = false;
-      fault_.reset();
+      ClearFault();
       break;
     case UrgentOp::kAbort:
       RetireQueue(req.next_index);
       paused_ = false;
-      fault_.reset();
+      ClearFault();
       break;
     case UrgentOp::kStatus:
       break;
@@ -277,7 +277,13 @@ void MachineSession::RaiseFaultAt(FaultCode code, uint64_t index, std::string me
   fault_ = FaultReport{code, index, std::move(message)};
   ++fault_seq_;
   fault_due_ = true;
-  (void)now;
+  fault_repeat_at_ = now + cfg_.fault_repeat;
+}
+
+void MachineSession::ClearFault() {
+  fault_.reset();
+  fault_due_ = false;
+  fault_repeat_at_ = kNever;
 }
 
 void MachineSession::SetTemperatures(int16_t liquefier_decidegrees, int16_t chamber_decidegrees) {
@@ -293,6 +299,11 @@ MachineState MachineSession::state() const {
 
 void MachineSession::OnTimer(TimePoint now) {
   if (now >= credit_deadline_) ack_due_ = true;
+  if (now >= fault_repeat_at_) {
+    // A lost FAULT is not left to the next PING: the report goes again on its own.
+    fault_due_ = true;
+    fault_repeat_at_ = now + cfg_.fault_repeat;
+  }
   if (link_alive_ && now - last_rx_ >= cfg_.link_timeout) {
     link_alive_ = false;
     diag_.stats.link_losses += 1;
@@ -302,6 +313,7 @@ void MachineSession::OnTimer(TimePoint now) {
 
 TimePoint MachineSession::NextDeadline() const {
   TimePoint t = ack_due_ ? kNever : credit_deadline_;
+  if (!fault_due_) t = std::min(t, fault_repeat_at_);
   if (link_alive_) t = std::min(t, last_rx_ + cfg_.link_timeout);
   return t;
 }
@@ -326,6 +338,7 @@ void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
   if (fault_due_ && fault_) {
     Send(now, out, FrameType::kFault, fault_seq_, EncodePayload(*fault_));
     fault_due_ = false;
+    fault_repeat_at_ = now + cfg_.fault_repeat;
   }
   if (nak_due_) {
     AppendCredit(now, out, FrameType::kNak, WireIndex(recv_next_));
@@ -389,6 +402,9 @@ Status MachineSession::CheckInvariants() const {
     return bad("credit timer armed with nothing to report");
   }
   if (fault_ && state() != MachineState::kFault) return bad("fault not reported as state");
+  if (fault_.has_value() != (fault_repeat_at_ != kNever)) {
+    return bad("fault report repeat armed exactly while a fault is active");
+  }
   if (!kept_.empty() &&
       (kept_.begin()->first <= recv_next_ || kept_.rbegin()->first >= exec_next_ + cfg_.capacity)) {
     return bad("a kept command outside (recv_next, exec_next + capacity)");

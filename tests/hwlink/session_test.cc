@@ -1032,6 +1032,51 @@ std::vector<FaultReport> Faults(const std::vector<uint8_t>& bytes) {
   return out;
 }
 
+TEST(Session, ActiveFaultIsReportedAgainWithoutPings) {
+  // The FAULT sent when the fault was raised is lost and no PING comes (a host with a slow
+  // heartbeat): the machine reports it again `fault_repeat` after the fault, on its own, and
+  // stops once it is cleared.
+  MachineSession machine(TestMachineConfig());
+  TimePoint now{std::chrono::hours(1)};
+  std::vector<uint8_t> hello, out;
+  AppendFrame(hello, FrameType::kHello, 0, EncodePayload(Hello{1, 1, 9, 0}));
+  machine.OnBytes(hello, now);
+  machine.TakeOutbox(now, out);
+  now += 10ms;
+  machine.RaiseFault(FaultCode::kAxisLimit, "x limit", now);
+  out.clear();
+  machine.TakeOutbox(now, out);  // lost
+  ASSERT_EQ(Faults(out).size(), 1u);
+  const Duration repeat = TestMachineConfig().fault_repeat;
+  EXPECT_EQ(machine.NextDeadline(), now + repeat);
+  now += repeat - 1ms;
+  if (machine.NextDeadline() <= now) machine.OnTimer(now);
+  out.clear();
+  machine.TakeOutbox(now, out);
+  EXPECT_TRUE(Faults(out).empty());
+  now += 1ms;
+  ASSERT_LE(machine.NextDeadline(), now);
+  machine.OnTimer(now);
+  out.clear();
+  machine.TakeOutbox(now, out);
+  std::vector<FaultReport> again = Faults(out);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].code, FaultCode::kAxisLimit);
+  EXPECT_EQ(again[0].message, "x limit");
+  // RESUME clears it: no report after that.
+  std::vector<uint8_t> resume;
+  AppendFrame(resume, FrameType::kUrgent, 0, EncodePayload(UrgentRequest{UrgentOp::kResume, 0}));
+  machine.OnBytes(resume, now);
+  out.clear();
+  machine.TakeOutbox(now, out);
+  EXPECT_NE(machine.state(), MachineState::kFault);
+  now += 10 * repeat;
+  if (machine.NextDeadline() <= now) machine.OnTimer(now);
+  out.clear();
+  machine.TakeOutbox(now, out);
+  EXPECT_TRUE(Faults(out).empty());
+}
+
 TEST(Session, MalformedCommandKeepsTheCommandsBeforeItAndNamesItsIndex) {
   MachineSession machine(TestMachineConfig());
   const TimePoint now{};

@@ -43,6 +43,8 @@ struct MachineConfig {
   // A NAK for the same gap is repeated no sooner.
   Duration nak_interval = std::chrono::milliseconds(2);
   uint64_t first_index = 0;  // exec_next and recv_next at power-up
+  // An active fault is reported again this long after its last report, PINGs or not.
+  Duration fault_repeat = std::chrono::milliseconds(500);
 };
 
 // What happened, for the machine's controller.
@@ -80,8 +82,9 @@ class MachineSession final : public LinkEndpoint {
   // The front command has been executed: frees its slot (reported as a credit).
   // REQUIRES: queued() > 0.
   void PopExecuted(TimePoint now);
-  // Stops execution and reports `code` at the executing command, exec_next() (repeated until
-  // resumed or aborted).
+  // Stops execution and reports `code` at the executing command, exec_next(), at once; the
+  // report is repeated with every PONG and `fault_repeat` after the last one from `now` on,
+  // until resumed or aborted.
   void RaiseFault(FaultCode code, std::string message, TimePoint now);
   // Temperatures reported in URGENT_ACK.
   void SetTemperatures(int16_t liquefier_decidegrees, int16_t chamber_decidegrees);
@@ -113,6 +116,7 @@ class MachineSession final : public LinkEndpoint {
   void DrainKept();
   // RaiseFault naming `index`: the refused command for faults 5 and 6.
   void RaiseFaultAt(FaultCode code, uint64_t index, std::string message, TimePoint now);
+  void ClearFault();
   void HandleUrgent(const FrameView& f);
   void ApplyUrgent(const UrgentRequest& req);
   void RetireQueue(uint64_t host_next);
@@ -154,6 +158,7 @@ class MachineSession final : public LinkEndpoint {
   bool paused_ = false;
   std::optional<FaultReport> fault_;
   uint16_t fault_seq_ = 0;
+  TimePoint fault_repeat_at_ = kNever;  // the next report of fault_ (kNever: none active)
   int16_t liquefier_ = 0, chamber_ = 0;
 
   // ---- Pending output.
