@@ -7,8 +7,11 @@
 // (the line is the limit), the payload share of the host's wire bytes, and, with a machine that
 // executes at 80 % of the link's measured rate, the lowest buffer fill while the program is
 // still arriving. Then, at each baud rate, the same program on a noisy line (bit error rate
-// 1e-4 and 1 % of bytes dropped, both ways) beside the clean line: commands per second and
-// command transmissions per command. Prints PASS/FAIL for each target; exits 1 if one fails.
+// 1e-4 and 1 % of bytes dropped, both ways) beside the clean line: commands per second, command
+// transmissions per command, DATA frames, timeouts and loss-driven resends; and the noisy line
+// again with the host's window at its earlier 8 frames and with the payload floor at its
+// earlier 32 bytes, to show what each choice is worth. Prints PASS/FAIL for each target; exits 1
+// if one fails.
 //
 // Usage: link_paced_bench [--commands N]
 #include <fmt/format.h>
