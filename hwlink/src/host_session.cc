@@ -473,6 +473,7 @@ void HostSession::MarkSacked(const CreditReport& report, uint64_t recv) {
     for (InFlight& fr : frames_) {
       if (fr.sacked || fr.first < begin || fr.end > end) continue;
       fr.sacked = true;
+      fr.resend = false;  // resent on a guess, but the first copy arrived
       Delivered(fr);
     }
   }

@@ -1,7 +1,8 @@
 // HostSession: the host's side of the machine link as a state machine with no I/O. It numbers
 // submitted commands with 64-bit absolute indices, frames them into DATA frames within the
-// machine's credits and the in-flight window, retransmits on timeout (RTT-based, RFC 6298
-// rules, bounded and backed off) or on a NAK, keeps a heartbeat, sends urgent operations ahead
+// machine's credits and the in-flight window, sized for the loss rate it observes (LossEstimate),
+// retransmits on timeout (RTT-based, RFC 6298 rules, bounded and backed off) or as soon as a
+// report shows a later transmission arrived, keeps a heartbeat, sends urgent operations ahead
 // of everything, and on every (re)connection resumes from what the machine reports it holds, so
 // that nothing is executed twice and nothing is skipped.
 //
