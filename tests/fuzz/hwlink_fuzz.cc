@@ -244,8 +244,9 @@ void FuzzLossyLink(std::span<const uint8_t> data) {
   while (!s.done()) {
     step(h.state() != HostState::kConnected, std::chrono::microseconds(100 * (s.Next() % 64)));
   }
-  for (int t = 0; t < 20000 && executed < program.size(); ++t) {
-    step(true, std::chrono::milliseconds(1));
+  // 30 s of clean line: enough for the longest back-off (5 s) and a lost link (3 s) to end.
+  for (int t = 0; t < 6000 && executed < program.size(); ++t) {
+    step(true, std::chrono::milliseconds(5));
   }
   FUZZ_CHECK(h.state() == HostState::kConnected);
   FUZZ_CHECK(executed == program.size());
