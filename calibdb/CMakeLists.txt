@@ -6,7 +6,6 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_library(fdm_calibdb
-  src/sqlite.cc
   src/schema.cc
   src/database_file.cc
   src/validate.cc
@@ -32,4 +31,4 @@ add_library(fdm_calibdb
 target_include_directories(fdm_calibdb PUBLIC include ${PROJECT_SOURCE_DIR}/slicer/include
                            PRIVATE src)
 target_link_libraries(fdm_calibdb PUBLIC fdm_common
-                      PRIVATE SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json fdm_warnings)
+                      PRIVATE fdm_sqlite Eigen3::Eigen nlohmann_json::nlohmann_json fdm_warnings)

@@ -10,3 +10,5 @@ add_library(fdm_common
   src/large_vector.cc)
 target_include_directories(fdm_common PUBLIC include)
 target_link_libraries(fdm_common PUBLIC fmt::fmt PRIVATE fdm_warnings)
+
+add_subdirectory(sqlite)  # fdm_sqlite: the shared SQLite wrapper

@@ -30,3 +30,8 @@ target_link_libraries(fdmctl PRIVATE fdm_pipeline)
 # fdmctl machines and fdmctl link: USB discovery and recorded-session decoding.
 target_sources(fdmctl PRIVATE fdmctl/machines_command.cc fdmctl/link_command.cc)
 target_link_libraries(fdmctl PRIVATE fdm_hwlink)
+
+# fdmd: its configuration, its durable job store, and the daemon itself.
+add_subdirectory(config)    # fdm_daemon_config
+add_subdirectory(jobstore)  # fdm_jobstore
+add_subdirectory(fdmd)      # fdmd

@@ -53,3 +53,5 @@ endif()
 add_subdirectory(hwlink)
 add_subdirectory(roads)
 add_subdirectory(pipeline)
+add_subdirectory(sqlite)
+add_subdirectory(daemon)  # fdmd: configuration and job store

@@ -4,9 +4,9 @@
 
 #include "database_file.h"
 #include "database_impl.h"
+#include "fdm/sqlite/sqlite.h"
 #include "rows.h"
 #include "schema.h"
-#include "sqlite.h"
 #include "validate.h"
 
 namespace fdm::calibdb {

@@ -10,8 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "fdm/sqlite/sqlite.h"
 #include "schema.h"
-#include "sqlite.h"
 
 namespace fdm::calibdb {
 namespace {

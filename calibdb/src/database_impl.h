@@ -15,8 +15,8 @@
 
 #include "fdm/calibdb/database.h"
 #include "fdm/common/json_writer.h"
+#include "fdm/sqlite/sqlite.h"
 #include "rows.h"
-#include "sqlite.h"
 
 namespace fdm::calibdb {
 

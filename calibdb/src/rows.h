@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "fdm/calibdb/records.h"
-#include "sqlite.h"
+#include "fdm/sqlite/sqlite.h"
 
 namespace fdm::calibdb {
 

@@ -9,7 +9,7 @@
 #include <string_view>
 
 #include "fdm/common/result.h"
-#include "sqlite.h"
+#include "fdm/sqlite/sqlite.h"
 
 namespace fdm::calibdb {
 

@@ -13,12 +13,9 @@ add_executable(calibdb_test
   stored_flow_model_test.cc
   exchange_test.cc
   open_test.cc
-  sqlite_test.cc
   process_test.cc)
 target_link_libraries(calibdb_test PRIVATE fdm_calibdb SQLite::SQLite3 fdm_warnings
                       GTest::gtest_main Threads::Threads)
-# The SQLite wrapper is private to the library; its unit test includes it from there.
-target_include_directories(calibdb_test PRIVATE ${PROJECT_SOURCE_DIR}/calibdb/src)
 gtest_discover_tests(calibdb_test TEST_PREFIX "calibdb.")
 
 add_test(NAME calib_cli

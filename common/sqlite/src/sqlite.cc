@@ -1,9 +1,9 @@
-#include "sqlite.h"
+#include "fdm/sqlite/sqlite.h"
 
 #include <cassert>
 #include <utility>
 
-namespace fdm::calibdb::sql {
+namespace fdm::sql {
 
 Status StatusFromCode(int rc, sqlite3* db, std::string_view context) {
   std::string message(context);
@@ -132,7 +132,7 @@ Result<Connection> Connection::Open(const std::string& path, int flags) {
     Status s = StatusFromCode(rc, db, path);
     sqlite3_close_v2(db);
     if ((rc & 0xff) == SQLITE_CANTOPEN && !(flags & SQLITE_OPEN_CREATE)) {
-      return Status::NotFound(path + ": no such calibration database");
+      return Status::NotFound(path + ": no such database file");
     }
     return s;
   }
@@ -209,4 +209,4 @@ Status Transaction::Commit() {
   return Status::Ok();
 }
 
-}  // namespace fdm::calibdb::sql
+}  // namespace fdm::sql

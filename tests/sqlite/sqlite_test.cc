@@ -1,15 +1,15 @@
 // The SQLite wrapper on real files: open modes, a busy database, transactions that roll back, and
 // failures that come back as Status with SQLite's message.
-#include "sqlite.h"
+#include "fdm/sqlite/sqlite.h"
 
 #include <gtest/gtest.h>
 
-#include "test_util.h"
+#include "../common/temp_dir.h"
 
-namespace fdm::calibdb::sql {
+namespace fdm::sql {
 namespace {
 
-using calibdb::testing::TempDir;
+using fdm::testing::TempDir;
 
 constexpr int kCreate = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
 
@@ -135,4 +135,4 @@ TEST(Sqlite, StatusFromCodeMapsByMeaning) {
 }
 
 }  // namespace
-}  // namespace fdm::calibdb::sql
+}  // namespace fdm::sql

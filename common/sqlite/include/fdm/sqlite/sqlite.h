@@ -1,6 +1,7 @@
-// A small RAII layer over the SQLite C API, private to calibdb: a Connection owns one sqlite3
-// handle, a Statement one prepared statement, a Transaction rolls back unless committed. Failures
-// come back as Status with SQLite's message and the caller's context.
+// A small RAII layer over the SQLite C API, shared by the calibration database and the job store:
+// a Connection owns one sqlite3 handle, a Statement one prepared statement, a Transaction rolls
+// back unless committed. Failures come back as Status with SQLite's message and the caller's
+// context. Its users keep it out of their public headers, so SQLite stays inside their sources.
 //
 // Thread-safety: none. A Connection and its Statements belong to one thread at a time.
 #pragma once
@@ -14,7 +15,7 @@
 
 #include "fdm/common/result.h"
 
-namespace fdm::calibdb::sql {
+namespace fdm::sql {
 
 // Maps an SQLite result code to a Status: busy and locked are Unavailable, constraint failures
 // (the schema refused the data) and a damaged or foreign file DataError, refused I/O IoError.
@@ -64,8 +65,8 @@ class Statement {
 
 class Connection {
  public:
-  // Opens `path` with sqlite3_open_v2 `flags`. CantOpen becomes NotFound when the file is
-  // missing and creation was not asked for.
+  // Opens `path` with sqlite3_open_v2 `flags`. CantOpen becomes NotFound ("PATH: no such
+  // database file") when the file is missing and creation was not asked for.
   static Result<Connection> Open(const std::string& path, int flags);
 
   Connection() = default;
@@ -114,4 +115,4 @@ class Transaction {
   Connection* db_ = nullptr;  // null once committed, rolled back or moved from
 };
 
-}  // namespace fdm::calibdb::sql
+}  // namespace fdm::sql

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# fdmd --check as a user runs it: the example configuration passes with a summary, a broken one
+# lists every mistake with file, line and key and exits 78, usage errors exit 64 and an
+# unreadable file 66.
+set -u
+fdmd="$1"
+example="$2"
+dir="$(mktemp -d)"
+trap 'rm -rf "$dir"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect STATUS COMMAND...: runs COMMAND, output to $dir/out and $dir/err, checks the status.
+expect() {
+  local want="$1"; shift
+  "$@" >"$dir/out" 2>"$dir/err"
+  local got=$?
+  [ "$got" -eq "$want" ] || fail "$* exited $got, wanted $want; stderr: $(cat "$dir/err")"
+}
+contains() { grep -qF -- "$2" "$dir/$1" || fail "$1 lacks '$2': $(cat "$dir/$1")"; }
+
+expect 0 "$fdmd" --check --config "$example"
+contains out "state directory   /var/lib/fdmd"
+contains out "p400: usb-serial:A6008isP at 250000 baud"
+
+expect 0 "$fdmd" --help
+contains out "usage: fdmd --check [--config FILE]"
+expect 0 "$fdmd" --version
+contains out "fdmd "
+expect 64 "$fdmd"
+contains err "only checks its configuration"
+expect 64 "$fdmd" --check --config
+expect 64 "$fdmd" --serve
+contains err "unknown argument '--serve'"
+expect 66 "$fdmd" --check --config "$dir/missing.conf"
+contains err "missing.conf"
+
+cat >"$dir/bad.conf" <<'CONF'
+{
+  "state_directory": "state",
+  "api": {"socket": "api.sock"},
+  "machines": [
+    {"name": "a", "device": "/dev/ttyUSB0", "profile": "p", "envelope_mm": [1, 2, 3]},
+    {"name": "a", "device": "/dev/ttyUSB1", "baud": 12345, "profile": "p",
+     "envelope_mm": [1, 2, 3]}
+  ],
+  "colour": "blue"
+}
+CONF
+expect 78 "$fdmd" --check --config="$dir/bad.conf"
+contains err "$dir/bad.conf:6: machines[1].baud: 12345 is not a supported rate"
+contains err "$dir/bad.conf:6: machines[1].name: 'a' is already the name of machines[0]"
+contains err "$dir/bad.conf:9: colour: unknown key"
+[ "$(wc -l <"$dir/err")" -eq 3 ] || fail "wanted 3 mistakes: $(cat "$dir/err")"
+[ -s "$dir/out" ] && fail "a failed check printed a summary"
+
+[ "$failures" -eq 0 ] && echo "fdmd --check: all passed"
+exit "$((failures > 0))"
