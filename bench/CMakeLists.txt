@@ -21,3 +21,7 @@ if(TARGET fdm_calibdb)
   target_link_libraries(roads_bench PRIVATE fdm_roads fdm_calibdb fdm_warnings
                         benchmark::benchmark)
 endif()
+
+# fdmd's job store: list, show and next runnable with 1,000 jobs; checkpoint writes per second.
+add_executable(jobstore_bench jobstore_bench.cc)
+target_link_libraries(jobstore_bench PRIVATE fdm_jobstore fdm_warnings benchmark::benchmark)

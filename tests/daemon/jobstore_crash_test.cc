@@ -48,12 +48,14 @@ NewJob SubmissionAt(JobStore& store, int64_t n, Status& status) {
 }
 
 // The child: writes the stream, telling the parent each operation once it returned.
-[[noreturn]] void Writer(const std::string& state, int ack_fd) {
+[[noreturn]] void Writer(const std::string& state, int ack_fd, Durability durability) {
   auto fail = [](const Status& s) {
     fmt::print(stderr, "writer: {}\n", s.ToString());
     _exit(2);
   };
-  Result<JobStore> opened = JobStore::Open(state);
+  JobStoreOptions options;
+  options.durability = durability;
+  Result<JobStore> opened = JobStore::Open(state, options);
   if (!opened) fail(opened.error());
   JobStore& store = *opened;
   Status s;
@@ -169,8 +171,9 @@ int64_t CheckPrefix(const std::string& state, int64_t acknowledged) {
   return held;
 }
 
-TEST(JobStoreCrash, KilledWriterLeavesAPrefixTenTimes) {
-  std::mt19937 random(20261216);
+// Ten rounds: fork a writer with `durability`, kill it, check what it left.
+void KillWriterTenTimes(Durability durability, uint32_t seed) {
+  std::mt19937 random(seed);
   for (int round = 0; round < 10; ++round) {
     SCOPED_TRACE(fmt::format("round {}", round));
     TempDir dir;
@@ -181,7 +184,7 @@ TEST(JobStoreCrash, KilledWriterLeavesAPrefixTenTimes) {
     ASSERT_GE(child, 0);
     if (child == 0) {
       ::close(fds[0]);
-      Writer(state, fds[1]);
+      Writer(state, fds[1], durability);
     }
     ::close(fds[1]);
     // Kill after a random number of acknowledged operations (0: during the set-up).
@@ -208,6 +211,14 @@ TEST(JobStoreCrash, KilledWriterLeavesAPrefixTenTimes) {
     const int64_t held = CheckPrefix(state, acknowledged);
     EXPECT_GE(held, acknowledged + 1) << "an acknowledged operation was lost";
   }
+}
+
+TEST(JobStoreCrash, KilledWriterLeavesAPrefixTenTimes) {
+  KillWriterTenTimes(Durability::kPowerLoss, 20261216);
+}
+
+TEST(JobStoreCrash, KilledWriterLosesNothingWithProcessCrashDurability) {
+  KillWriterTenTimes(Durability::kProcessCrash, 1216);
 }
 
 }  // namespace

@@ -196,7 +196,9 @@ Result<JobStore> JobStore::Open(const std::string& state_directory,
   if (mode != "wal") {
     return Status::IoError(fmt::format("{}: cannot switch to WAL mode (got '{}')", path, mode));
   }
-  FDM_RETURN_IF_ERROR(db.Exec("PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON"));
+  FDM_RETURN_IF_ERROR(db.Exec(options.durability == Durability::kPowerLoss
+                                  ? "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON"
+                                  : "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON"));
   {
     FDM_ASSIGN_OR_RETURN(Transaction tx, Transaction::Begin(db, Transaction::Kind::kImmediate));
     // Another process may have migrated meanwhile.

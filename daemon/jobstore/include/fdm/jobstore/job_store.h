@@ -37,7 +37,17 @@ namespace fdm::jobstore {
 inline constexpr int kJobStoreSchemaVersion = 1;
 inline constexpr size_t kMaxListLimit = 1000;
 
+// What a returned commit survives.
+enum class Durability {
+  // synchronous = FULL: a commit is on disk when it returns; survives power loss and reboot.
+  kPowerLoss,
+  // synchronous = NORMAL: survives the process being killed; a power loss or an OS crash may
+  // lose the last commits (never corrupts the file). About ten times the checkpoint rate.
+  kProcessCrash,
+};
+
 struct JobStoreOptions {
+  Durability durability = Durability::kPowerLoss;
   // Milliseconds since the Unix epoch; the system clock when empty.
   std::function<int64_t()> clock;
   // The bound on all of one job's parts together (the configuration's queue.max_parts_mib).
