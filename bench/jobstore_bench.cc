@@ -2,9 +2,11 @@
 // (one job with its parts, events and z-step checkpoints) with 1,000 jobs in the store, and
 // checkpoint writes per second (each one a durable transaction: synchronous commits in WAL mode).
 // The API's target is under 10 ms at the 99th percentile for list and status; each benchmark
-// reports its p50 and p99 as counters (microseconds).
+// reports its p50 and p99 as counters (microseconds), of wall time and of CPU time.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
+
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -112,24 +114,42 @@ BenchStore& Store() {
   return store;
 }
 
-// Times each call of `op` and reports the 50th and 99th percentiles in microseconds.
+// The calling thread's CPU time, in microseconds.
+double ThreadCpuUs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) / 1e3;
+}
+
+// The 50th and 99th percentiles of `us` as counters `name`_p50_us and `name`_p99_us.
+void Percentiles(benchmark::State& state, std::vector<double>& us, const std::string& name) {
+  std::sort(us.begin(), us.end());
+  state.counters[name + "p50_us"] = us[us.size() / 2];
+  state.counters[name + "p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
+}
+
+// Times each call of `op` and reports the 50th and 99th percentiles in microseconds, of the
+// wall time (what a client waits, including waiting for a core on a shared machine) and of the
+// thread's CPU time (what the store costs).
 template <typename Op>
 void Timed(benchmark::State& state, Op op) {
-  std::vector<double> us;
+  std::vector<double> wall, cpu;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = ThreadCpuUs();
     if (!op()) {
       state.SkipWithError("the store refused the call");
       return;
     }
-    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
-                     .count());
+    cpu.push_back(ThreadCpuUs() - cpu_start);
+    wall.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+            .count());
   }
-  if (us.empty()) return;
-  std::sort(us.begin(), us.end());
-  state.counters["p50_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
-  state.SetItemsProcessed(static_cast<int64_t>(us.size()));
+  if (wall.empty()) return;
+  Percentiles(state, wall, "");
+  Percentiles(state, cpu, "cpu_");
+  state.SetItemsProcessed(static_cast<int64_t>(wall.size()));
 }
 
 void BM_ListPage(benchmark::State& state) {

@@ -42,8 +42,8 @@ void PrintSummary(const fdm::daemon::Config& c) {
   fmt::print("state directory   {}\n", c.state_directory);
   fmt::print("api socket        {}\n", c.api.socket);
   if (c.api.tcp_port) {
-    fmt::print("api tcp           127.0.0.1:{} and [::1]:{}, bearer token in {}\n", *c.api.tcp_port,
-               *c.api.tcp_port, c.api.token_file);
+    fmt::print("api tcp           loopback port {}, bearer token in {}\n", *c.api.tcp_port,
+               c.api.token_file);
   } else {
     fmt::print("api tcp           off\n");
   }

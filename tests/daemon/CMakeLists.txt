@@ -16,4 +16,4 @@ gtest_discover_tests(jobstore_test)
 # fdmd --check as a user runs it: summaries, every mistake listed, exit codes.
 add_test(NAME fdmd_check
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmd_check_test.sh $<TARGET_FILE:fdmd>
-                 ${PROJECT_SOURCE_DIR}/systemd/fdmd.conf.example)
+                 ${PROJECT_SOURCE_DIR}/systemd/fdmd.conf.example ${PROJECT_SOURCE_DIR}/docs/CONFIG.md)

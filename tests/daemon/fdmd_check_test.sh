@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # fdmd --check as a user runs it: the example configuration passes with a summary, a broken one
 # lists every mistake with file, line and key and exits 78, usage errors exit 64 and an
-# unreadable file 66.
+# unreadable file 66; the complete file of docs/CONFIG.md passes.
 set -u
 fdmd="$1"
 example="$2"
+config_doc="$3"
 dir="$(mktemp -d)"
 trap 'rm -rf "$dir"' EXIT
 failures=0
@@ -22,6 +23,13 @@ contains() { grep -qF -- "$2" "$dir/$1" || fail "$1 lacks '$2': $(cat "$dir/$1")
 expect 0 "$fdmd" --check --config "$example"
 contains out "state directory   /var/lib/fdmd"
 contains out "p400: usb-serial:A6008isP at 250000 baud"
+
+# The complete file of docs/CONFIG.md is a good one.
+sed -n '/^## A complete file/,$p' "$config_doc" | sed -n 's/^    //p' >"$dir/doc.conf"
+expect 0 "$fdmd" --check --config "$dir/doc.conf"
+contains out "api tcp           loopback port 8765, bearer token in /etc/fdmd/api-token"
+contains out "default start not before 02:00 local"
+contains out "sim: /dev/pts/3 at 115200 baud"
 
 expect 0 "$fdmd" --help
 contains out "usage: fdmd --check [--config FILE]"
