@@ -140,6 +140,7 @@ TEST(JobStore, CheckpointsKeepTheLastCommandOfEachZStep) {
   ASSERT_TRUE(d);
   ASSERT_TRUE(d->job.checkpoint);
   EXPECT_EQ(d->job.checkpoint->command_index, 30u);
+  EXPECT_EQ(d->job.updated_unix_ms, d->events.back().at_unix_ms) << "a checkpoint is no event";
   EXPECT_EQ(d->job.checkpoint->z_step, 3u);
   EXPECT_EQ(d->job.checkpoint->at_unix_ms, clock.now_ms);
   ASSERT_EQ(d->steps.size(), 4u);
@@ -147,8 +148,11 @@ TEST(JobStore, CheckpointsKeepTheLastCommandOfEachZStep) {
     EXPECT_EQ(d->steps[z].z_step, z);
     EXPECT_EQ(d->steps[z].command_index, z * 10 + 9);
   }
+  Walk(*store, id, {JobState::kInterrupted});
+  ASSERT_TRUE(store->RecordCheckpoint(id, 31, 3).ok())
+      << "the machine says where it is before an interrupted job resumes";
   Walk(*store, id, {JobState::kPrinting, JobState::kDone});
-  EXPECT_EQ(store->RecordCheckpoint(id, 31, 3).code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(store->RecordCheckpoint(id, 32, 3).code(), StatusCode::kFailedPrecondition);
   EXPECT_EQ(store->RecordCheckpoint(99, 1, 0).code(), StatusCode::kNotFound);
 }
 
@@ -171,12 +175,13 @@ TEST(JobStore, ListPagesNewestFirstAndFilters) {
     for (const JobRecord& j : p->jobs) seen.push_back(j.id);
     if (!p->next_before) break;
     q.before = p->next_before;
+    SubmitJob(*store, "arrived between pages");  // newer: on no later page
   }
   EXPECT_EQ(seen, std::vector<JobId>(ids.rbegin(), ids.rend()));
 
   Result<ListPage> m2 = store->List(Query({}, "m2"));
   ASSERT_TRUE(m2);
-  EXPECT_EQ(m2->jobs.size(), 12u);
+  EXPECT_EQ(m2->jobs.size(), 12u);  // the jobs submitted between pages are on m1
   EXPECT_FALSE(m2->next_before);
   for (const JobRecord& j : m2->jobs) EXPECT_EQ(j.machine, "m2");
 
@@ -187,7 +192,7 @@ TEST(JobStore, ListPagesNewestFirstAndFilters) {
 
   Result<ListPage> both = store->List(Query({JobState::kCancelled, JobState::kQueued}, "m1"));
   ASSERT_TRUE(both);
-  EXPECT_EQ(both->jobs.size(), 13u);
+  EXPECT_EQ(both->jobs.size(), 15u);  // 13 and the 2 submitted between the 3 pages
 
   EXPECT_EQ(store->List(Query({}, std::nullopt, 0)).error().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(store->List(Query({}, std::nullopt, kMaxListLimit + 1)).error().code(),
@@ -329,6 +334,23 @@ TEST(JobStore, ReopeningKeepsEverythingAndTheSchemaVersion) {
   ASSERT_TRUE(db);
   EXPECT_EQ(*db->QueryInt("PRAGMA user_version"), kJobStoreSchemaVersion);
   EXPECT_EQ(*db->QueryText("PRAGMA journal_mode"), "wal");
+}
+
+TEST(JobStore, TwoConnectionsShareTheStore) {
+  TempDir dir;
+  TestClock clock;
+  auto daemon = OpenStore(dir.path().string(), &clock);
+  auto other = OpenStore(dir.path().string(), &clock);
+  ASSERT_TRUE(daemon && other);
+  const JobId id = SubmitJob(*daemon, "shared");
+  Result<ListPage> seen = other->List(ListQuery());
+  ASSERT_TRUE(seen);
+  ASSERT_EQ(seen->jobs.size(), 1u);
+  Walk(*other, id, {JobState::kSlicing});
+  Status stale = daemon->Transition(id, JobState::kSlicing, "", "daemon");
+  EXPECT_EQ(stale.code(), StatusCode::kFailedPrecondition)
+      << "the state is read inside the writer's transaction, never from a stale copy";
+  EXPECT_EQ(daemon->Show(id)->events.size(), 2u);
 }
 
 TEST(JobStore, AnotherProgramsDatabaseIsRefusedUnchanged) {

@@ -212,7 +212,7 @@ Result<JobStore> JobStore::Open(const std::string& state_directory,
       impl->checkpoint_job,
       impl->db.Prepare("UPDATE jobs SET checkpoint_command_index = ?, "
                        "checkpoint_z_step = ?, checkpoint_unix_ms = ? WHERE id = ? "
-                       "AND state IN ('printing', 'paused')"));
+                       "AND state IN ('printing', 'paused', 'interrupted')"));
   FDM_ASSIGN_OR_RETURN(
       impl->checkpoint_step,
       impl->db.Prepare("INSERT INTO checkpoints (job_id, z_step, command_index, at_unix_ms) "
@@ -349,8 +349,8 @@ Status JobStore::RecordCheckpoint(JobId id, uint64_t command_index, uint32_t z_s
   if (sqlite3_changes(impl_->db.get()) == 0) {
     FDM_ASSIGN_OR_RETURN(const JobState state, impl_->CurrentState(id));
     return Status::FailedPrecondition(
-        fmt::format("job {} is {}: only a printing or paused job records checkpoints", id,
-                    JobStateName(state)));
+        fmt::format("job {} is {}: only a printing, paused or interrupted job records checkpoints",
+                    id, JobStateName(state)));
   }
   Statement& step = impl_->checkpoint_step;
   step.Bind(1, id).Bind(2, static_cast<int64_t>(z_step));

@@ -13,8 +13,8 @@
 // an empty actor), DataError or OutOfRange for part data, NotFound for an unknown job or part,
 // FailedPrecondition for a transition the table (job_state.h) does not allow (the message names
 // the job, its state and the state asked for) and for a checkpoint of a job that is not
-// printing, Unavailable when another writer held the file past the busy timeout. A refused
-// change writes nothing.
+// printing, paused or interrupted, Unavailable when another writer held the file past the busy
+// timeout. A refused change writes nothing.
 //
 // Thread-safety: one JobStore is one connection, for one thread at a time. Other processes and
 // threads may open their own on the same state directory.
@@ -105,9 +105,10 @@ class JobStore {
   // Entering printing marks the machine's plate as not clear.
   Status Transition(JobId id, JobState to, std::string_view reason, std::string_view actor);
 
-  // Records the last command the machine executed. REQUIRES nothing of the order: the latest
-  // report wins (a resumed build reports lower indices again). FailedPrecondition unless the job
-  // is printing or paused.
+  // Records the last command the machine executed, in z step `z_step`. Any order is accepted:
+  // the latest report wins (a resumed build reports lower indices again). FailedPrecondition
+  // unless the job is printing, paused or interrupted (a machine that kept building while fdmd
+  // was down reports what it executed before the job resumes).
   Status RecordCheckpoint(JobId id, uint64_t command_index, uint32_t z_step);
 
   Result<ListPage> List(const ListQuery& query);
