@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "fdm/common/atomic_file.h"
 #include "fdm/sqlite/sqlite.h"
 #include "jobstore_test_util.h"
 
@@ -351,6 +352,21 @@ TEST(JobStore, TwoConnectionsShareTheStore) {
   EXPECT_EQ(stale.code(), StatusCode::kFailedPrecondition)
       << "the state is read inside the writer's transaction, never from a stale copy";
   EXPECT_EQ(daemon->Show(id)->events.size(), 2u);
+}
+
+TEST(JobStore, AnEmptyFileBecomesAStoreAndAFileAsStateDirectoryIsRefused) {
+  TempDir dir;
+  ASSERT_TRUE(WriteFileAtomically(dir.File("jobs.sqlite"), "").ok());
+  Result<JobStore> store = JobStore::Open(dir.path().string());
+  ASSERT_TRUE(store) << store.error().ToString();
+  EXPECT_EQ(*store->IntegrityCheck(), "ok");
+
+  ASSERT_TRUE(WriteFileAtomically(dir.File("a-file"), "x").ok());
+  Result<JobStore> file = JobStore::Open(dir.File("a-file"));
+  ASSERT_FALSE(file);
+  EXPECT_EQ(file.error().code(), StatusCode::kIoError);
+  EXPECT_NE(file.error().message().find("cannot create the state directory"), std::string::npos)
+      << file.error().message();
 }
 
 TEST(JobStore, AnotherProgramsDatabaseIsRefusedUnchanged) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "fdm/common/atomic_file.h"
 #include "jobstore_test_util.h"
 
@@ -67,6 +69,19 @@ TEST(PartStore, ADifferentFileUnderAHashIsACollisionNotADuplicate) {
   EXPECT_EQ(collided.error().code(), StatusCode::kDataError);
   EXPECT_NE(collided.error().message().find("collision"), std::string::npos);
   EXPECT_EQ(Contents(parts->PathOf(a->hash)), "b") << "the stored part is kept";
+}
+
+TEST(PartStore, AStoredPartThatCannotBeReadIsNeverOverwritten) {
+  TempDir dir;
+  Result<PartStore> parts = PartStore::Open(dir.File("parts"), 1000);
+  ASSERT_TRUE(parts);
+  const std::string hash = "af63dc4c8601ec8c";  // of "a"
+  std::filesystem::create_directory(parts->PathOf(hash));
+  Result<StoredPart> put = parts->Put("a");
+  ASSERT_FALSE(put);
+  EXPECT_NE(put.error().message().find("reading the stored part"), std::string::npos)
+      << put.error().message();
+  EXPECT_TRUE(std::filesystem::is_directory(parts->PathOf(hash)));
 }
 
 TEST(PartStore, ANameWithAPathIsOnlyALabel) {

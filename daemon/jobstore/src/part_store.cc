@@ -60,15 +60,16 @@ Result<StoredPart> PartStore::Put(std::string_view bytes) const {
   const std::string path = PathOf(part.hash);
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
+    // Stored files are written whole (atomically), so one that exists is a complete part.
     Result<InputFile> existing = InputFile::Read(path, max_part_bytes_);
     if (existing && existing->bytes() == bytes) return part;  // stored already
-    if (existing) {
+    if (existing || existing.error().code() == StatusCode::kOutOfRange) {
       return Status::DataError(fmt::format(
           "part {}: another part with this hash is stored already (an FNV-1a-64 collision); "
           "change a byte of the file (a comment in an ASCII STL) and submit it again",
           part.hash));
     }
-    // An unreadable file under the name is replaced below.
+    return existing.error().WithContext("reading the stored part");  // never overwritten
   }
   FDM_RETURN_IF_ERROR(WriteFileAtomically(path, bytes));
   FDM_RETURN_IF_ERROR(SyncDirectory(directory_));
