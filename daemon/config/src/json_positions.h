@@ -1,6 +1,7 @@
 // Where each key of a JSON document is: the line of every key path ("machines[1].baud") and the
 // keys an object repeats, which nlohmann-json would silently collapse to the last one. Reads a
-// document that has already parsed (comments allowed), so it assumes well-formed text.
+// document that has already parsed (comments allowed), so it assumes well-formed text. Keys are
+// taken as written: a key spelt with escapes ("na\u006de") is placed by its enclosing object.
 //
 // Thread-safety: a value type.
 #pragma once
