@@ -10,9 +10,9 @@
 #include "fdm/calibdb/calibration_block.h"
 #include "fdm/calibdb/residuals.h"
 #include "fdm/calibdb/stored_flow_model.h"
+#include "fdm/sqlite/sqlite.h"
 #include "rows.h"
 #include "schema.h"
-#include "sqlite.h"
 #include "validate.h"
 
 namespace fdm::calibdb {
