@@ -3,7 +3,7 @@
 // slicer's invariants are checked: every contour is closed and simple, every facet inside a slab
 // belongs to exactly one sub-slab (no feature lost, none sliced twice), every layer's thickness
 // is calibrated, the predicted cusp stays within C_max wherever that is reachable, machine
-// steps are in order, and a single solid's layers cover no point twice at one step.
+// steps are in order, and the layers of a watertight build cover no point twice at one step.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -134,9 +134,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       summed += l.area_mm2;
       all.insert(all.end(), l.contours.begin(), l.contours.end());
     }
-    // Several random solids of one part may overlap in ways the sub-slab merging does not yet
-    // join (a known gap); the check holds the single-solid builds to it.
-    if (!part->watertight() || solids != 1) continue;
+    if (!part->watertight()) continue;
     double united = 0.0;
     for (const slicer::Contour& c : slicer::UniteContours(all)) united += c.area_mm2;
     CHECK(summed - united <= 1e-6 * summed + 1e-3);  // Clipper rounds to 1 nm

@@ -206,6 +206,45 @@ TEST(OneSolidPerFile, OverlappingShellsOfOnePartAreUnited) {
   }
 }
 
+TEST(OneSolidPerFile, CoincidentCopiesOfSolidsAreLaidOnce) {
+  // A file that lists its solids twice (an export that duplicated its bodies): a sphere, a cone,
+  // a torus, a block, a hollow box (a void nested in it) and a block sunk into the first. Each
+  // copy pairs within itself, so the copies stay separate shells, overlap, and are laid once.
+  mesh::Mesh one = mesh::MakeSphere({0, 0, 0.2 * kIn}, 0.2 * kIn, 800);
+  mesh::AppendMesh(one, mesh::MakeCone({kIn, 0, 0}, 0.2 * kIn, 0.3 * kIn, 23));
+  mesh::AppendMesh(one, mesh::MakeTorus({2 * kIn, 0, 0}, 0.3 * kIn, 0.1 * kIn, 24, 12));
+  mesh::AppendMesh(one, mesh::MakeBlock({0, kIn, 0}, {0.5 * kIn, 1.5 * kIn, 0.25 * kIn}));
+  mesh::AppendMesh(one, mesh::MakeBlock({0.25 * kIn, 1.25 * kIn, 0.1 * kIn},
+                                        {0.75 * kIn, 1.75 * kIn, 0.3 * kIn}));
+  mesh::AppendMesh(
+      one, mesh::MakeHollowBox({kIn, kIn, 0}, {1.5 * kIn, 1.5 * kIn, 0.5 * kIn}, 0.1 * kIn));
+  mesh::Mesh twice = one;
+  mesh::AppendMesh(twice, one);
+  const mesh::PreparedMesh p = Prepare(twice);
+  EXPECT_EQ(p.shells.shells.size(), 2 * Prepare(one).shells.shells.size());
+  for (SlicingMethod method : kAllMethods) {
+    const Built single = BuildOf(one, method);
+    const Built b = BuildOf(twice, method);
+    EXPECT_LT(WorstDoubleCoverage(b.plan), 1e-3) << SlicingMethodName(method);
+    EXPECT_LT(RelativeError(b.deposited_mm3, single.deposited_mm3), 1e-6)
+        << SlicingMethodName(method);
+  }
+}
+
+TEST(OneSolidPerFile, OverlappingCapsThinnerThanHalfALayerAreLaidOnce) {
+  // Two overlapping spheres whose tops reach 0.03 mm above a slab plane (0.060 in): the caps
+  // lie below the first mid-height section, so each gets the one layer that holds the middle of
+  // its material. A taller block beside them keeps their top from being a key height.
+  const double l_max = 0.030 * kIn, r = (2 * l_max + 0.03) / 2;
+  mesh::Mesh m = mesh::MakeSphere({0, 0, r}, r, 2000);
+  mesh::AppendMesh(m, mesh::MakeSphere({0.1, 0.05, r}, r, 2000));
+  mesh::AppendMesh(m, mesh::MakeBlock({5, 0, 0}, {6, 1, 3}));
+  for (SlicingMethod method : kAllMethods) {
+    const Built b = BuildOf(m, method);
+    EXPECT_LT(WorstDoubleCoverage(b.plan), 1e-3) << SlicingMethodName(method);
+  }
+}
+
 TEST(KeyHeights, LocalSavingOnTheDemoStaysAtTheThesisFigure) {
   std::vector<PartPlacement> parts;
   parts.push_back({"sphere", Prepare(mesh::MakeSphere({0, 0, 0}, 0.5 * kIn, 20000)), {}});

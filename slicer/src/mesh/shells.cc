@@ -84,9 +84,18 @@ void Measure(const Mesh& mesh, const ShellSet& set, uint32_t s, Shell& shell) {
   shell.volume_mm3 = six_volume / 6.0;
 }
 
+// True when `a` and `b` are coincident copies of one solid (a file that lists a body twice):
+// the same facet count, bounds and volume.
+bool SameSolid(const Shell& a, const Shell& b) {
+  return a.facet_count == b.facet_count && a.bounds.min == b.bounds.min &&
+         a.bounds.max == b.bounds.max &&
+         std::abs(a.volume_mm3 - b.volume_mm3) <= 1e-9 * std::abs(a.volume_mm3);
+}
+
 // Depth of every closed shell: how many other closed shells contain it, found with the winding
 // number at points of its surface (facet centroids, trying several where the first lies on
-// another shell's surface, as for touching parts).
+// another shell's surface, as for touching parts). Coincident copies of one solid count once,
+// so a void of a solid listed twice is still a void (it lies inside both copies).
 void ComputeNesting(const Mesh& mesh, ShellSet& set) {
   std::vector<uint32_t> closed;
   for (uint32_t s = 0; s < set.shells.size(); ++s) {
@@ -96,6 +105,7 @@ void ComputeNesting(const Mesh& mesh, ShellSet& set) {
     Shell& inner = set.shells[s];
     auto facets = set.facets_of(s);
     double best_parent_volume = INFINITY;
+    std::vector<uint32_t> enclosing;
     for (uint32_t t : closed) {
       const Shell& outer = set.shells[t];
       if (t == s || !outer.bounds.Contains(inner.bounds)) continue;
@@ -110,6 +120,10 @@ void ComputeNesting(const Mesh& mesh, ShellSet& set) {
         if (w > 0.75 || w < 0.25) break;  // a clear answer
       }
       if (!inside) continue;
+      const bool copy = std::any_of(enclosing.begin(), enclosing.end(),
+                                    [&](uint32_t e) { return SameSolid(set.shells[e], outer); });
+      enclosing.push_back(t);
+      if (copy) continue;
       ++inner.depth;
       if (std::abs(outer.volume_mm3) < best_parent_volume) {
         best_parent_volume = std::abs(outer.volume_mm3);

@@ -179,16 +179,27 @@ void MeshTopology::PairNonManifold(const Mesh& mesh, uint32_t e) {
   std::vector<bool> paired(n, false);
   for (size_t i = 0; i < n; ++i) {
     if (!around[i].forward) continue;
-    // Skip copies of this facet lying at the same angle (coincident solids), then take the
-    // first unpaired facet of the run just clockwise, which must run the other way.
-    size_t j = prev(i);
-    while (j != i && around[j].forward && around[j].angle == around[i].angle) j = prev(j);
+    // Copies of this facet lying at the same angle (coincident solids) come before it in the
+    // order; `rank` counts them. The run of facets just clockwise, which must run the other
+    // way, holds the copies of the partner, ordered by facet index as these are: the copy of
+    // the same rank is the partner (copies of a solid are listed in one order, so each copy
+    // pairs within itself), else the first one left unpaired.
+    size_t j = prev(i), rank = 0;
+    for (; j != i && around[j].forward && around[j].angle == around[i].angle; j = prev(j)) ++rank;
     if (j == i || around[j].forward) continue;
     const double run_angle = around[j].angle;
-    while (j != i && paired[j] && !around[j].forward && around[j].angle == run_angle) j = prev(j);
-    if (j == i || paired[j] || around[j].forward || around[j].angle != run_angle) continue;
-    Link(around[i].side, around[j].side);
-    paired[i] = paired[j] = true;
+    std::vector<size_t> run;  // ascending facet index
+    for (; j != i && !around[j].forward && around[j].angle == run_angle; j = prev(j)) {
+      run.insert(run.begin(), j);
+    }
+    size_t partner = n;
+    if (rank < run.size() && !paired[run[rank]]) partner = run[rank];
+    for (size_t k = run.size(); partner == n && k-- > 0;) {
+      if (!paired[run[k]]) partner = run[k];
+    }
+    if (partner == n) continue;
+    Link(around[i].side, around[partner].side);
+    paired[i] = paired[partner] = true;
   }
   for (size_t i = 0; i < n; ++i) unpaired_sides_ += !paired[i];
 }

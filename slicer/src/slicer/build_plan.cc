@@ -92,9 +92,11 @@ double SectionHeight(double bottom_mm, double top_mm, const Slab& slab) {
 
 // A region whose material lies wholly between two section heights (a feature thinner than
 // half its layer) would lose every layer; give it the one layer of its stack whose span holds
-// the middle of its material, sectioned there.
+// the middle of its material, sectioned there (and united, as every layer of a region of
+// overlapping shells is).
 void AddThinFeatureLayer(PlaneSlicer& slicer, const SubSlab& sub, const Slab& slab,
-                         const std::vector<int64_t>& stack, const BuildPlan& plan, Region& r) {
+                         const std::vector<int64_t>& stack, const BuildPlan& plan, bool unite,
+                         Region& r) {
   double lo = slab.z_hi_mm, hi = slab.z_lo_mm;
   for (uint32_t f : sub.facets) {
     lo = std::min(lo, std::max(slicer.z_min(f), slab.z_lo_mm));
@@ -104,6 +106,7 @@ void AddThinFeatureLayer(PlaneSlicer& slicer, const SubSlab& sub, const Slab& sl
   const double z_mid = 0.5 * (lo + hi);
   std::vector<Contour> contours = slicer.Slice(z_mid, SectionSide::kFromBelow, sub.facets);
   if (contours.empty()) return;
+  if (unite) contours = UniteContours(contours);
   int64_t tick = slab.tick_lo;
   size_t k = 0;
   for (; k < stack.size(); ++k) {
@@ -233,7 +236,7 @@ Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposi
         MeasureLayer(layer);
         r.layers.push_back(std::move(layer));
       }
-      if (r.layers.empty()) AddThinFeatureLayer(slicer, sub, slab, stack, plan, r);
+      if (r.layers.empty()) AddThinFeatureLayer(slicer, sub, slab, stack, plan, unite, r);
       plan.regions.push_back(std::move(r));
     }
   }
