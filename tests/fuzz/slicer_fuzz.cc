@@ -3,7 +3,8 @@
 // slicer's invariants are checked: every contour is closed and simple, every facet inside a slab
 // belongs to exactly one sub-slab (no feature lost, none sliced twice), every layer's thickness
 // is calibrated, the predicted cusp stays within C_max wherever that is reachable, machine
-// steps are in order, and the layers of a watertight build cover no point twice at one step.
+// steps are in order, the layers of a watertight build cover no point twice at one step, and a
+// single solid deposits its mesh volume within the bound the layering allows.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -138,6 +139,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     double united = 0.0;
     for (const slicer::Contour& c : slicer::UniteContours(all)) united += c.area_mm2;
     CHECK(summed - united <= 1e-6 * summed + 1e-3);  // Clipper rounds to 1 nm
+  }
+  // A single solid deposits its mesh volume: within 1 % (the bound for spheres, cones and the
+  // demo parts) plus what the layering cannot avoid. The top of a solid, where no calibrated
+  // stack reaches it, is built up to half its thinnest layer (L_max / 12 here) off, and a layer's
+  // mid-height section misses the curvature within it; both shrink with the solid's height in
+  // layers. Measured over 3,000 random single solids the error stays below 0.12 L_max / height
+  // (blocks and cylinders 0.042: their flat tops are reached within half a grid tick, L_max / 24;
+  // tori and Y-branches most), so a torus whose tube is thinner than two layers may be off by far
+  // more than 1 %. Several solids of one part are left out: their mesh volume counts every
+  // overlap once per shell.
+  if (part->watertight() && solids == 1) {
+    const slicer::PartSummary& ps = plan->summary.parts.at(0);
+    const double height = ps.mesh_z_max_mm - ps.mesh_z_min_mm;
+    const double bound = 0.01 + 0.25 * params.l_max.mm() / height;
+    CHECK(std::abs(ps.deposited_volume_mm3 - ps.mesh_volume_mm3) <= bound * ps.mesh_volume_mm3);
   }
   return 0;
 }

@@ -176,6 +176,37 @@ mesh::Mesh PlateWithCone() {
   return m;
 }
 
+TEST(KeyHeights, SolidsFewLayersTallAreOffByNoMoreThanTheirLayersAllow) {
+  // A torus 2 mm slabs cut into layers of 1/3 mm (C_max allows no thicker on its round tube),
+  // as the slicer fuzz target found it: 0.61 mm tall, so its two layers stand 0.67 mm and it
+  // deposits 17 % more than its mesh. Its top is as near as whole thinnest layers reach; the
+  // volume error shrinks with the height in layers, within the fuzz target's bound of
+  // 1 % + 0.25 L_max / height, and is within 1 % once the torus is 20 layers tall.
+  SlicingParameters params;
+  params.l_max = Length::Mm(2);
+  params.l_min = params.l_max / 6;
+  params.c_max = Length::Mm(0.1);
+  params.thicknesses = {params.l_max / 6, params.l_max / 4, params.l_max / 2};
+  params.uniform_thickness = params.l_min;
+  for (double scale : {1.0, 3.0, 10.0}) {
+    const mesh::PreparedMesh p =
+        Prepare(mesh::MakeTorus({0, 0, 0}, 3.06 * scale, 0.306 * scale, 24, 12));
+    const SlabDecomposition d = Decompose(p, params);
+    for (SlicingMethod method : kAllMethods) {
+      const PartSummary s = Plan(p, d, method).summary.parts.at(0);
+      const double height = s.mesh_z_max_mm - s.mesh_z_min_mm;
+      EXPECT_LE(std::abs(s.built_top_mm - s.mesh_z_max_mm), params.l_min.mm() / 2 + 1e-9)
+          << scale << " " << SlicingMethodName(method);
+      const double error = RelativeError(s.deposited_volume_mm3, s.mesh_volume_mm3);
+      EXPECT_LE(error, 0.01 + 0.25 * params.l_max.mm() / height)
+          << scale << " " << SlicingMethodName(method);
+      if (scale == 10.0) {
+        EXPECT_LT(error, 0.01) << SlicingMethodName(method);
+      }
+    }
+  }
+}
+
 TEST(OneSolidPerFile, ConeOnAPlateIsLaidOnce) {
   for (SlicingMethod method : kAllMethods) {
     Built b = BuildOf(PlateWithCone(), method);
