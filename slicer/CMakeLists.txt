@@ -24,6 +24,7 @@ add_library(fdm_slicer
   src/slicer/slicing_parameters.cc
   src/slicer/height_grid.cc
   src/slicer/plane_slicer.cc
+  src/slicer/clipper_contour.cc
   src/slicer/contour_union.cc
   src/slicer/slab_decomposition.cc
   src/slicer/build_plan.cc

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../slicer/clipper_contour.h"
+
 namespace fdm::roads::internal {
 namespace {
 
@@ -32,22 +34,7 @@ cl::Paths Boolean(cl::ClipType type, const cl::Paths& a, const cl::Paths& b) {
 }  // namespace
 
 cl::Paths ContoursToPaths(std::span<const slicer::Contour> contours, uint32_t* open_skipped) {
-  cl::Paths paths;
-  for (const slicer::Contour& c : contours) {
-    if (!c.closed) {
-      if (open_skipped) ++*open_skipped;
-      continue;
-    }
-    cl::Path path;
-    path.reserve(c.points.size());
-    for (const slicer::Point2& p : c.points) {
-      const cl::IntPoint q{ToGrid(p.x), ToGrid(p.y)};
-      if (path.empty() || !(path.back() == q)) path.push_back(q);
-    }
-    while (path.size() > 1 && path.back() == path.front()) path.pop_back();
-    if (path.size() >= 3) paths.push_back(std::move(path));
-  }
-  cl::Paths region = Union(paths);
+  cl::Paths region = Union(slicer::internal::ToClipperPaths(contours, kGridPerMm, open_skipped));
   // Points within 1 um of the line through their neighbours add nothing the grid can hold, and
   // every inward offset pays for each of them (Clipper joins each vertex through a spike).
   cl::CleanPolygons(region, kCleanDistanceUm);

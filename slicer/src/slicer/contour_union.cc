@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "clipper_contour.h"
+
 namespace fdm::slicer {
 namespace {
 
@@ -24,12 +26,7 @@ std::vector<Contour> UniteContours(const std::vector<Contour>& contours) {
     }
     if (shell == mesh::kNoShell) shell = c.shell;
     max_abs_nz = std::max(max_abs_nz, c.max_abs_nz);
-    ClipperLib::Path path;
-    path.reserve(c.points.size());
-    for (const Point2& p : c.points) {
-      path.push_back({std::llround(p.x * kScale), std::llround(p.y * kScale)});
-    }
-    paths.push_back(std::move(path));
+    paths.push_back(internal::ToClipperPath(c, kScale));
   }
   ClipperLib::Clipper clipper;
   clipper.AddPaths(paths, ClipperLib::ptSubject, true);

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "clipper_contour.h"
 #include "fdm/common/union_find.h"
 
 namespace fdm::slicer {
@@ -18,15 +19,7 @@ constexpr double kClipperScale = 1e6;       // Clipper works in integers: nanome
 constexpr double kOnGridMm = 1e-6;          // a drawn height this close to a grid tick is on it
 constexpr double kOverlapAreaMm2 = 1e-4;    // shells of one part sharing more area overlap
 
-ClipperLib::Path ToClipper(const Contour& c) {
-  ClipperLib::Path path;
-  path.reserve(c.points.size());
-  for (const Point2& p : c.points) {
-    path.push_back({static_cast<ClipperLib::cInt>(std::llround(p.x * kClipperScale)),
-                    static_cast<ClipperLib::cInt>(std::llround(p.y * kClipperScale))});
-  }
-  return path;
-}
+ClipperLib::Path ToClipper(const Contour& c) { return internal::ToClipperPath(c, kClipperScale); }
 
 // The virtual test: do the xy projections of the two contours overlap, within `tolerance`?
 bool ProjectionsOverlap(const Contour& a, const Contour& b, double tolerance_mm) {
@@ -317,10 +310,7 @@ class Decomposer {
       for (auto b = std::next(a); b != by_part.end(); ++b) {
         const Box2& ba = a->second.first;
         const Box2& bb = b->second.first;
-        if (ba.empty() || bb.empty() || ba.min.x >= bb.max.x || bb.min.x >= ba.max.x ||
-            ba.min.y >= bb.max.y || bb.min.y >= ba.max.y) {
-          continue;
-        }
+        if (!ba.Overlaps(bb)) continue;
         ClipperLib::Clipper clipper;
         clipper.AddPaths(a->second.second, ClipperLib::ptSubject, true);
         clipper.AddPaths(b->second.second, ClipperLib::ptClip, true);
@@ -404,10 +394,7 @@ class Decomposer {
         const Footprint& pb = prints[b];
         if (pa.part != pb.part || pa.paths.empty() || pb.paths.empty()) continue;
         if (groups.Find(pa.root) == groups.Find(pb.root)) continue;
-        if (pa.bounds.min.x >= pb.bounds.max.x || pb.bounds.min.x >= pa.bounds.max.x ||
-            pa.bounds.min.y >= pb.bounds.max.y || pb.bounds.min.y >= pa.bounds.max.y) {
-          continue;
-        }
+        if (!pa.bounds.Overlaps(pb.bounds)) continue;
         ClipperLib::Clipper clipper;
         clipper.AddPaths(pa.paths, ClipperLib::ptSubject, true);
         clipper.AddPaths(pb.paths, ClipperLib::ptClip, true);

@@ -35,6 +35,11 @@ struct Box2 {
     return !b.empty() && b.min.x >= min.x && b.min.y >= min.y && b.max.x <= max.x &&
            b.max.y <= max.y;
   }
+  // True when the interiors of the two boxes share area (boxes that only touch do not).
+  bool Overlaps(const Box2& b) const {
+    return !empty() && !b.empty() && min.x < b.max.x && b.min.x < max.x && min.y < b.max.y &&
+           b.min.y < max.y;
+  }
   // The gap between two boxes (0 when they overlap or touch).
   double DistanceTo(const Box2& b) const {
     double dx = std::max({0.0, b.min.x - max.x, min.x - b.max.x});
