@@ -276,6 +276,19 @@ TEST(OneSolidPerFile, OverlappingCapsThinnerThanHalfALayerAreLaidOnce) {
   }
 }
 
+TEST(OneSolidPerFile, SolidsOverlappingOnlyBetweenTwoPlanesAreLaidOnce) {
+  // Two tori side by side whose equators lie halfway up a slab: they overlap there (outer radius
+  // 11.905 mm, centres 23.7 mm apart) but not on the slab's planes, 0.381 mm above and below,
+  // where their sections reach 11.80 mm.
+  const double r = 2.5 * 0.030 * kIn;  // the equator 2.5 slabs above the lowest point
+  mesh::Mesh m = mesh::MakeTorus({0, 0, 0}, 10, r, 24, 12);
+  mesh::AppendMesh(m, mesh::MakeTorus({23.7, 0, 0}, 10, r, 24, 12));
+  for (SlicingMethod method : kAllMethods) {
+    const Built b = BuildOf(m, method);
+    EXPECT_LT(WorstDoubleCoverage(b.plan), 1e-3) << SlicingMethodName(method);
+  }
+}
+
 TEST(KeyHeights, LocalSavingOnTheDemoStaysAtTheThesisFigure) {
   std::vector<PartPlacement> parts;
   parts.push_back({"sphere", Prepare(mesh::MakeSphere({0, 0, 0}, 0.5 * kIn, 20000)), {}});

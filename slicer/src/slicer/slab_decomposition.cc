@@ -336,11 +336,41 @@ class Decomposer {
     }
   }
 
+  // The xy projection of facet `f` clipped to the slab, counter-clockwise (so that the
+  // projections of a group's facets cover its footprint with positive winding wherever they
+  // lie), or an empty path where it has no area (a vertical facet).
+  ClipperLib::Path ProjectedFacet(const Slab& slab, uint32_t f) const {
+    const auto& m = part_.mesh;
+    std::vector<mesh::Vec3> poly{m.corner(f, 0), m.corner(f, 1), m.corner(f, 2)};
+    // Sutherland-Hodgman against z >= z_lo and z <= z_hi.
+    for (const double sign : {1.0, -1.0}) {
+      const double limit = sign > 0 ? slab.z_lo_mm : slab.z_hi_mm;
+      std::vector<mesh::Vec3> out;
+      for (size_t i = 0; i < poly.size(); ++i) {
+        const mesh::Vec3 a = poly[i], b = poly[(i + 1) % poly.size()];
+        const double da = sign * (a.z - limit), db = sign * (b.z - limit);
+        if (da >= 0) out.push_back(a);
+        if ((da < 0) != (db < 0)) out.push_back(a + (b - a) * (da / (da - db)));
+      }
+      poly = std::move(out);
+    }
+    ClipperLib::Path path;
+    for (const mesh::Vec3& v : poly) {
+      path.push_back({std::llround(v.x * kClipperScale), std::llround(v.y * kClipperScale)});
+    }
+    if (path.size() < 3 || ClipperLib::Area(path) == 0) return {};
+    if (ClipperLib::Area(path) < 0) std::reverse(path.begin(), path.end());
+    return path;
+  }
+
   // Shells of one part (one input file) that overlap or interpenetrate are one solid: groups of
   // one part whose footprints overlap become one sub-slab, so their material is laid once, at
-  // one thickness (the layers then union the shells' sections). A footprint is the group's
-  // outer contours on both planes, or the xy box of its facets when it has none; holes are left
-  // out, which can only join more.
+  // one thickness (the layers then union the shells' sections). A footprint is the xy
+  // projection of the group's material inside the slab: its outer contours on both planes and
+  // the projections of its facets clipped to the slab (a solid bulging between the planes, such
+  // as a torus cut near its equator, reaches beyond both planes' contours). Holes are left out,
+  // which can only join more. The projections are made only for groups whose boxes overlap
+  // another's of the same part.
   void JoinOverlapsOfOnePart(const Slab& slab, std::span<const uint32_t> facets, uint32_t pieces,
                              UnionFind& groups) {
     const uint32_t nl = static_cast<uint32_t>(slab.lower.size());
@@ -350,14 +380,15 @@ class Decomposer {
       uint32_t part = UINT32_MAX;
       Box2 bounds;
       ClipperLib::Paths paths;
-      Box2 facet_box;  // for groups without contours
+      std::vector<uint32_t> facets;
+      bool projected = false;
     };
     std::unordered_map<uint32_t, size_t> index;
     std::vector<Footprint> prints;
     auto print_of = [&](uint32_t node) -> Footprint& {
       const uint32_t root = groups.Find(node);
       auto [it, added] = index.emplace(root, prints.size());
-      if (added) prints.push_back({root, UINT32_MAX, {}, {}, {}});
+      if (added) prints.push_back({root, UINT32_MAX, {}, {}, {}, false});
       return prints[it->second];
     };
     auto add_contour = [&](uint32_t node, const Contour& c) {
@@ -373,28 +404,27 @@ class Decomposer {
       Footprint& fp = print_of(local_[f]);
       const uint32_t shell = part_.shells.facet_shell[f];
       if (fp.part == UINT32_MAX) fp.part = PartOf(shell);
+      fp.facets.push_back(f);
       const auto& m = part_.mesh;
-      for (int k = 0; k < 3; ++k) fp.facet_box.Add(Point2{m.corner(f, k).x, m.corner(f, k).y});
+      for (int k = 0; k < 3; ++k) fp.bounds.Add(Point2{m.corner(f, k).x, m.corner(f, k).y});
     }
     if (prints.size() < 2) return;
-    for (Footprint& fp : prints) {
-      if (!fp.paths.empty() || fp.facet_box.empty()) continue;
-      fp.bounds = fp.facet_box;
-      auto at = [](double x, double y) {
-        return ClipperLib::IntPoint{std::llround(x * kClipperScale),
-                                    std::llround(y * kClipperScale)};
-      };
-      fp.paths.push_back(
-          {at(fp.bounds.min.x, fp.bounds.min.y), at(fp.bounds.max.x, fp.bounds.min.y),
-           at(fp.bounds.max.x, fp.bounds.max.y), at(fp.bounds.min.x, fp.bounds.max.y)});
-    }
+    auto project = [&](Footprint& fp) {
+      if (fp.projected) return;
+      fp.projected = true;
+      for (uint32_t f : fp.facets) {
+        ClipperLib::Path path = ProjectedFacet(slab, f);
+        if (!path.empty()) fp.paths.push_back(std::move(path));
+      }
+    };
     for (size_t a = 0; a < prints.size(); ++a) {
       for (size_t b = a + 1; b < prints.size(); ++b) {
-        const Footprint& pa = prints[a];
-        const Footprint& pb = prints[b];
-        if (pa.part != pb.part || pa.paths.empty() || pb.paths.empty()) continue;
+        Footprint& pa = prints[a];
+        Footprint& pb = prints[b];
+        if (pa.part != pb.part || !pa.bounds.Overlaps(pb.bounds)) continue;
         if (groups.Find(pa.root) == groups.Find(pb.root)) continue;
-        if (!pa.bounds.Overlaps(pb.bounds)) continue;
+        project(pa);
+        project(pb);
         ClipperLib::Clipper clipper;
         clipper.AddPaths(pa.paths, ClipperLib::ptSubject, true);
         clipper.AddPaths(pb.paths, ClipperLib::ptClip, true);
