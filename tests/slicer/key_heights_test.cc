@@ -176,6 +176,37 @@ mesh::Mesh PlateWithCone() {
   return m;
 }
 
+TEST(KeyHeights, SolidsFewLayersTallAreOffByNoMoreThanTheirLayersAllow) {
+  // A torus 2 mm slabs cut into layers of 1/3 mm (C_max allows no thicker on its round tube),
+  // as the slicer fuzz target found it: 0.61 mm tall, so its two layers stand 0.67 mm and it
+  // deposits 17 % more than its mesh. Its top is as near as whole thinnest layers reach; the
+  // volume error shrinks with the height in layers, within the fuzz target's bound of
+  // 1 % + 0.25 L_max / height, and is within 1 % once the torus is 20 layers tall.
+  SlicingParameters params;
+  params.l_max = Length::Mm(2);
+  params.l_min = params.l_max / 6;
+  params.c_max = Length::Mm(0.1);
+  params.thicknesses = {params.l_max / 6, params.l_max / 4, params.l_max / 2};
+  params.uniform_thickness = params.l_min;
+  for (double scale : {1.0, 3.0, 10.0}) {
+    const mesh::PreparedMesh p =
+        Prepare(mesh::MakeTorus({0, 0, 0}, 3.06 * scale, 0.306 * scale, 24, 12));
+    const SlabDecomposition d = Decompose(p, params);
+    for (SlicingMethod method : kAllMethods) {
+      const PartSummary s = Plan(p, d, method).summary.parts.at(0);
+      const double height = s.mesh_z_max_mm - s.mesh_z_min_mm;
+      EXPECT_LE(std::abs(s.built_top_mm - s.mesh_z_max_mm), params.l_min.mm() / 2 + 1e-9)
+          << scale << " " << SlicingMethodName(method);
+      const double error = RelativeError(s.deposited_volume_mm3, s.mesh_volume_mm3);
+      EXPECT_LE(error, 0.01 + 0.25 * params.l_max.mm() / height)
+          << scale << " " << SlicingMethodName(method);
+      if (scale == 10.0) {
+        EXPECT_LT(error, 0.01) << SlicingMethodName(method);
+      }
+    }
+  }
+}
+
 TEST(OneSolidPerFile, ConeOnAPlateIsLaidOnce) {
   for (SlicingMethod method : kAllMethods) {
     Built b = BuildOf(PlateWithCone(), method);
@@ -203,6 +234,58 @@ TEST(OneSolidPerFile, OverlappingShellsOfOnePartAreUnited) {
     // The mesh volume counts the overlap twice; the deposit counts it once.
     EXPECT_LT(RelativeError(b.deposited_mm3, b.mesh_mm3 - overlap), 0.01)
         << SlicingMethodName(method);
+  }
+}
+
+TEST(OneSolidPerFile, CoincidentCopiesOfSolidsAreLaidOnce) {
+  // A file that lists its solids twice (an export that duplicated its bodies): a sphere, a cone,
+  // a torus, a block, a hollow box (a void nested in it) and a block sunk into the first. Each
+  // copy pairs within itself, so the copies stay separate shells, overlap, and are laid once.
+  mesh::Mesh one = mesh::MakeSphere({0, 0, 0.2 * kIn}, 0.2 * kIn, 800);
+  mesh::AppendMesh(one, mesh::MakeCone({kIn, 0, 0}, 0.2 * kIn, 0.3 * kIn, 23));
+  mesh::AppendMesh(one, mesh::MakeTorus({2 * kIn, 0, 0}, 0.3 * kIn, 0.1 * kIn, 24, 12));
+  mesh::AppendMesh(one, mesh::MakeBlock({0, kIn, 0}, {0.5 * kIn, 1.5 * kIn, 0.25 * kIn}));
+  mesh::AppendMesh(one, mesh::MakeBlock({0.25 * kIn, 1.25 * kIn, 0.1 * kIn},
+                                        {0.75 * kIn, 1.75 * kIn, 0.3 * kIn}));
+  mesh::AppendMesh(
+      one, mesh::MakeHollowBox({kIn, kIn, 0}, {1.5 * kIn, 1.5 * kIn, 0.5 * kIn}, 0.1 * kIn));
+  mesh::Mesh twice = one;
+  mesh::AppendMesh(twice, one);
+  const mesh::PreparedMesh p = Prepare(twice);
+  EXPECT_EQ(p.shells.shells.size(), 2 * Prepare(one).shells.shells.size());
+  for (SlicingMethod method : kAllMethods) {
+    const Built single = BuildOf(one, method);
+    const Built b = BuildOf(twice, method);
+    EXPECT_LT(WorstDoubleCoverage(b.plan), 1e-3) << SlicingMethodName(method);
+    EXPECT_LT(RelativeError(b.deposited_mm3, single.deposited_mm3), 1e-6)
+        << SlicingMethodName(method);
+  }
+}
+
+TEST(OneSolidPerFile, OverlappingCapsThinnerThanHalfALayerAreLaidOnce) {
+  // Two overlapping spheres whose tops reach 0.03 mm above a slab plane (0.060 in): the caps
+  // lie below the first mid-height section, so each gets the one layer that holds the middle of
+  // its material. A taller block beside them keeps their top from being a key height.
+  const double l_max = 0.030 * kIn, r = (2 * l_max + 0.03) / 2;
+  mesh::Mesh m = mesh::MakeSphere({0, 0, r}, r, 2000);
+  mesh::AppendMesh(m, mesh::MakeSphere({0.1, 0.05, r}, r, 2000));
+  mesh::AppendMesh(m, mesh::MakeBlock({5, 0, 0}, {6, 1, 3}));
+  for (SlicingMethod method : kAllMethods) {
+    const Built b = BuildOf(m, method);
+    EXPECT_LT(WorstDoubleCoverage(b.plan), 1e-3) << SlicingMethodName(method);
+  }
+}
+
+TEST(OneSolidPerFile, SolidsOverlappingOnlyBetweenTwoPlanesAreLaidOnce) {
+  // Two tori side by side whose equators lie halfway up a slab: they overlap there (outer radius
+  // 11.905 mm, centres 23.7 mm apart) but not on the slab's planes, 0.381 mm above and below,
+  // where their sections reach 11.80 mm.
+  const double r = 2.5 * 0.030 * kIn;  // the equator 2.5 slabs above the lowest point
+  mesh::Mesh m = mesh::MakeTorus({0, 0, 0}, 10, r, 24, 12);
+  mesh::AppendMesh(m, mesh::MakeTorus({23.7, 0, 0}, 10, r, 24, 12));
+  for (SlicingMethod method : kAllMethods) {
+    const Built b = BuildOf(m, method);
+    EXPECT_LT(WorstDoubleCoverage(b.plan), 1e-3) << SlicingMethodName(method);
   }
 }
 
