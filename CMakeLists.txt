@@ -46,6 +46,7 @@ if(FDM_CALIBDB)
   add_subdirectory(calibdb)
 endif()
 add_subdirectory(hwlink)
+add_subdirectory(sim)  # before the fuzz return: the G-code fuzz target links fdm_sim
 if(FDM_FUZZ)
   add_subdirectory(tests/fuzz)  # only the fuzz targets
   return()

@@ -14,15 +14,15 @@ namespace fdm::sim {
 
 // The queue ran dry while building.
 struct Underrun {
-  double at_s = 0.0;       // simulated time
-  uint32_t z_step = 0;     // how many Z_STEPs had been executed
+  double at_s = 0.0;    // simulated time
+  uint32_t z_step = 0;  // how many Z_STEPs had been executed
   double x_mm = 0.0, y_mm = 0.0, z_mm = 0.0;
 };
 
 // A fault the machine raised or had injected.
 struct FaultRecord {
   double at_s = 0.0;
-  std::string kind;     // "filament-out", "heater", "power-loss", "axis-limit", "disconnect", ...
+  std::string kind;  // "filament-out", "heater", "power-loss", "axis-limit", "disconnect", ...
   std::string message;
   uint64_t command_index = 0;  // the executing command, where the caller knows it
 };
@@ -45,6 +45,17 @@ struct LinkCounters {
   uint64_t disconnects = 0;
 };
 
+// One road as laid: what a calibration measures on the built part.
+struct RoadMeasurement {
+  uint32_t z_step = 0;        // the machine z step it was laid in (1 is the first)
+  double thickness_mm = 0.0;  // the layer's
+  double commanded_width_mm = 0.0;
+  double flow_mm3_s = 0.0;       // as commanded
+  double head_speed_mm_s = 0.0;  // as moved (material.h)
+  double laid_width_mm = 0.0;    // the material model's answer
+  double length_mm = 0.0;
+};
+
 struct BuildReport {
   uint64_t commands_executed = 0;
   int64_t last_executed_index = -1;  // -1 before the first; filled by whoever knows indices
@@ -57,9 +68,20 @@ struct BuildReport {
   // Layers deposited per region thickness, keyed by thickness in micrometres.
   std::map<uint32_t, uint64_t> layers_by_thickness_um;
   std::map<uint32_t, WidthStats> widths_by_thickness_um;
-  double deposited_volume_mm3 = 0.0;
-  double commanded_volume_mm3 = 0.0;  // what the roads' flows asked for
-  bool completed = false;             // END was executed
+  uint64_t roads_laid = 0;    // ROAD commands that laid material
+  uint64_t roads_slowed = 0;  // ROADs whose head speed exceeded an axis limit
+  double road_length_mm = 0.0;
+  double travel_length_mm = 0.0;
+  double extruded_volume_mm3 = 0.0;   // material that left the tip
+  double commanded_volume_mm3 = 0.0;  // what the roads' flows asked for (a faulted road whole)
+  double deposited_volume_mm3 = 0.0;  // the deposit's column model: the volume it fills
+  double deposit_cell_mm = 0.0;
+  uint64_t deposit_tiles = 0;
+  uint64_t deposit_bytes = 0;
+  double top_z_mm = 0.0;     // the highest Z_STEP executed
+  double liquefier_c = 0.0;  // temperatures now
+  double chamber_c = 0.0;
+  bool completed = false;  // END was executed
 };
 
 // The report as one JSON object (docs/SIMULATOR.md gives the keys).

@@ -13,6 +13,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "fdm/hwlink/commands.h"
 #include "fdm/hwlink/wire.h"
@@ -49,9 +50,9 @@ class Machine {
   void Idle(double seconds, bool starved);
 
   // Faults injected from outside.
-  void PowerLoss();                          // heaters off; head position and homing lost
-  void RunOutOfFilament(double after_mm3);   // roads fault once this much more has been laid
-  void FailHeater(hwlink::Heater heater);    // the heater stops heating from now on
+  void PowerLoss();                         // heaters off; head position and homing lost
+  void RunOutOfFilament(double after_mm3);  // roads fault once this much more has been laid
+  void FailHeater(hwlink::Heater heater);   // the heater stops heating from now on
 
   double now_s() const;   // simulated seconds since power-up
   bool building() const;  // a Z_STEP or ROAD was executed since power-up and no END yet
@@ -61,6 +62,16 @@ class Machine {
   // What was built so far; the link counters are the caller's to fill in.
   BuildReport Report() const;
   const Deposit& deposit() const;
+
+  // Every road laid so far, in order (what a calibration would measure).
+  const std::vector<RoadMeasurement>& measurements() const;
+  // The roads' paths as laid, for pictures: a road's points (mm) start where it started.
+  struct LaidPath {
+    float z_top_mm = 0.0f, thickness_mm = 0.0f, width_mm = 0.0f;
+    std::vector<float> xy_mm;  // x0, y0, x1, y1, ...
+  };
+  const std::vector<LaidPath>& paths() const;
+  const MachineModel& model() const;
 
  private:
   struct Impl;
