@@ -13,3 +13,18 @@ target_include_directories(fdm_sim PUBLIC include)
 target_link_libraries(fdm_sim
   PUBLIC fdm_hwlink_protocol fdm_mesh
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json fdm_warnings)
+target_sources(fdm_sim PRIVATE src/gcode_reader.cc)
+target_sources(fdm_sim PRIVATE src/replay.cc src/verify.cc src/pictures.cc)
+target_sources(fdm_sim PRIVATE src/sim_config.cc)
+
+# fdm-sim: replay and verify here; `serve` (the link on a pty) joins the table in
+# tools/fdm_sim_main.cc. Not in fuzz builds, which stop before the daemon's fdmctl_core.
+if(NOT FDM_FUZZ)
+  add_executable(fdm-sim
+    tools/fdm_sim_main.cc
+    tools/model_flags.cc
+    tools/replay_command.cc)
+  target_compile_definitions(fdm-sim PRIVATE FDM_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(fdm-sim PRIVATE fdm_sim fdmctl_core fmt::fmt nlohmann_json::nlohmann_json
+                        fdm_warnings)
+endif()

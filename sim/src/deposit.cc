@@ -7,7 +7,9 @@
 namespace fdm::sim {
 namespace {
 
-constexpr float kTouchMm = 0.001f;  // intervals this close are one
+// Intervals this close are one: z steps are whole micrometres, so layers of heights that are not
+// (0.0025 in ticks) meet within a micrometre or two.
+constexpr float kTouchMm = 0.0025f;
 
 struct Range {
   double lo = 1.0, hi = 0.0;  // empty when lo > hi

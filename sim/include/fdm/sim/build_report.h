@@ -86,5 +86,10 @@ struct BuildReport {
 
 // The report as one JSON object (docs/SIMULATOR.md gives the keys).
 std::string BuildReportJson(const BuildReport& report);
+// The report as lines of text for a terminal: times, volumes, layers and widths per thickness,
+// underruns and faults.
+std::string BuildReportText(const BuildReport& report);
+// The measurements as CSV, one road a line, a header naming each column's unit.
+std::string MeasurementsCsv(const std::vector<RoadMeasurement>& measurements);
 
 }  // namespace fdm::sim

@@ -1,8 +1,8 @@
 // Deposit: what the machine laid, as a column model. The build plane is cut into square cells
 // (MachineModel::deposit_cell_mm, 0.05 mm by default); each cell holds the z intervals that are
-// filled above it, sorted and merged where they touch (within 1 um). Cells live in tiles of
-// 64 x 64 allocated when a road first reaches them, so memory follows the area built on, not the
-// envelope (a 254 mm envelope at 0.05 mm is 26 million cells).
+// filled above it, sorted and merged where they touch (within 2.5 um: z steps are whole
+// micrometres). Cells live in tiles of 64 x 64 allocated when a road first reaches them, so memory
+// follows the area built on, not the envelope (a 254 mm envelope at 0.05 mm is 26 million cells).
 //
 // A road segment is swept as a disc of its laid width (rounded ends and corners) over the layer
 // [z_top - thickness, z_top]: every cell whose centre lies within width/2 of the segment gets
