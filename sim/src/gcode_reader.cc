@@ -72,11 +72,13 @@ class Reader {
                                    line[end] == '.' || line[end] == '-' || line[end] == '+')) {
         ++end;
       }
-      if (end < line.size() && !std::isalpha(static_cast<unsigned char>(line[end])) &&
-          line[end] != ' ' && line[end] != '\t' && line[end] != ';' && line[end] != '(' &&
-          line[end] != '*' && line[end] != '\r') {
-        return Error(fmt::format("'{}' is not a number",
-                                 line.substr(i, std::min<size_t>(16, line.size() - i))));
+      const bool separated = end == line.size() || line[end] == ' ' || line[end] == '\t' ||
+                             line[end] == ';' || line[end] == '(' || line[end] == '*' ||
+                             line[end] == '\r';
+      if (end == i + 1 || !(separated || std::isalpha(static_cast<unsigned char>(line[end])))) {
+        const size_t stop = std::min(line.find_first_of(" \t;(*\r", i), line.size());
+        return Error(
+            fmt::format("'{}' is not a number", line.substr(i, std::min<size_t>(32, stop - i))));
       }
       if (count == kMaxWords) return Error(fmt::format("more than {} words", kMaxWords));
       Word& w = words[count++];
@@ -100,7 +102,11 @@ class Reader {
     return Code(std::span<const Word>(words.data() + first, count - first));
   }
 
-  Status Finish() { return FlushRoad(); }
+  // The end of the file is the end of the program.
+  Status Finish() {
+    FDM_RETURN_IF_ERROR(FlushRoad());
+    return Emit(hwlink::End{});
+  }
   const GcodeSummary& summary() const { return summary_; }
 
  private:
@@ -148,7 +154,12 @@ class Reader {
     hwlink::Road r = std::move(*road_);
     road_.reset();
     ++summary_.roads;
-    return Emit(r);
+    // Reported with the line the road started on.
+    const uint64_t now = line_;
+    line_ = road_line_;
+    Status s = Emit(r);
+    line_ = now;
+    return s;
   }
 
   Status Code(std::span<const Word> words) {
@@ -347,6 +358,7 @@ class Reader {
     }
     if (!road_) {
       road_ = hwlink::Road{static_cast<uint16_t>(w_um), static_cast<uint16_t>(q_nl), {}};
+      road_line_ = line_;
     }
     road_->points.push_back(p);
     return Status::Ok();
@@ -364,6 +376,7 @@ class Reader {
   int64_t layer_z_um_ = -1;  // z of the last layer's roads; -1 before the first
   double thickness_mm_ = 0.0;
   std::optional<hwlink::Road> road_;
+  uint64_t road_line_ = 0;
   GcodeSummary summary_;
 };
 
