@@ -10,3 +10,9 @@ if(TARGET fdm_calibdb AND TARGET fdm_pipeline)
                         fdm_warnings GTest::gtest_main)
   gtest_discover_tests(sim_build_test TEST_PREFIX "sim." DISCOVERY_TIMEOUT 60)
 endif()
+
+if(TARGET fdm-sim AND TARGET fdmctl)
+  add_test(NAME sim.fdm_sim_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdm_sim_cli_test.sh $<TARGET_FILE:fdm-sim>
+                   $<TARGET_FILE:fdmctl>)
+endif()
