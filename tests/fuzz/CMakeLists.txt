@@ -23,3 +23,4 @@ if(TARGET fdm_calibdb)
   # The calibration import parsers (CSV and JSON); the target lives with the calibdb tests.
   fdm_fuzz_target(calib_import_fuzz ../calibdb/calib_import_fuzz.cc fdm_calibdb)
 endif()
+fdm_fuzz_target(gcode_fuzz gcode_fuzz.cc fdm_sim)

@@ -1,0 +1,6 @@
+G28
+G1 Z1 F600
+G1 X5 E1
+G1 Z0.5
+G1 X9 E2
+(unclosed
