@@ -21,3 +21,6 @@ if(TARGET fdm_calibdb)
   target_link_libraries(roads_bench PRIVATE fdm_roads fdm_calibdb fdm_warnings
                         benchmark::benchmark)
 endif()
+
+# The simulator (bench/sim_bench.cmake).
+include(${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cmake)
