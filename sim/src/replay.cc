@@ -48,21 +48,18 @@ Result<ReplayOutcome> ReplayGcode(std::string_view text, std::string_view name,
   ReplayOutcome out;
   out.gcode = true;
   uint64_t seen = 0;
-  bool stopped = false;
   const double total = std::max<size_t>(1, text.size());
+  // A fault stops reading: the sink answers Cancelled, which is not the file's error.
   Result<GcodeSummary> s =
       ReadGcode(text, name, options, [&](const hwlink::Command& c, uint64_t line) -> Status {
-        if (stopped) return Status::Ok();
-        if (!Step(machine, c, line, out)) {
-          stopped = true;
-          return Status::Ok();
-        }
+        if (!Step(machine, c, line, out)) return Status::Cancelled("the machine faulted");
         if (progress && ++seen % kProgressEvery == 0) {
           // Lines are about equally long: the line over the file's lines so far is near enough.
           progress({out.commands, std::min(1.0, static_cast<double>(line) * 40.0 / total)});
         }
         return Status::Ok();
       });
+  if (!s && out.fault && s.error().code() == StatusCode::kCancelled) return out;
   FDM_RETURN_IF_ERROR(s);
   out.gcode_summary = *s;
   return out;

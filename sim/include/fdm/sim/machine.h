@@ -1,7 +1,7 @@
 // Machine: the simulated FDM 1600's physical side. It executes the program's commands one at a
 // time in simulated time: motion with acceleration-limited profiles, heaters with a first-order
 // model, material laid at the width the material model gives (not calibdb's defaults), deposited
-// into a height field. It knows nothing of the link: the serve loop feeds it the commands of a
+// into a column model. It knows nothing of the link: the serve loop feeds it the commands of a
 // MachineSession's queue, offline replay those of a program file or a G-code file, and both tell
 // it when simulated time passes with nothing to execute.
 //
@@ -22,7 +22,7 @@
 
 namespace fdm::sim {
 
-class Deposit;  // deposit.h: the height field of what was laid
+class Deposit;  // deposit.h: the column model of what was laid
 
 // What executing one command did.
 struct Executed {
