@@ -79,6 +79,7 @@ struct Machine::Impl {
   bool dry = false;  // in a dry spell already counted
   double build_start = -1.0, build_end = -1.0;
   double filament_left_mm3 = 0.0;
+  double last_laid_width = 0.0;  // of the last ROAD, for an underrun's blob
   BuildReport report;
   std::map<uint32_t, WidthSums> widths;
   std::vector<RoadMeasurement> measurements;
@@ -264,6 +265,7 @@ struct Machine::Impl {
     s.min = std::min(s.min, laid);
     s.max = std::max(s.max, laid);
     ++report.roads_laid;
+    last_laid_width = laid;
     if (slowed) ++report.roads_slowed;
     report.road_length_mm += length;
     const double extruded = volume_per_mm * length;
@@ -312,6 +314,11 @@ void Machine::Idle(double seconds, bool starved) {
   if (starved && m.building && !m.dry) {
     m.report.underruns.push_back({m.now, m.report.z_steps, m.x, m.y, m.z});
     m.dry = true;
+    // The tip stood still on the part with material in it: a blob half again as wide as the
+    // last road, one layer thick.
+    if (m.last_laid_width > 0.0 && m.thickness > 0.0) {
+      m.deposit.AddSegment(m.x, m.y, m.x, m.y, 1.5 * m.last_laid_width, m.z, m.thickness);
+    }
   }
   m.Advance(seconds);
 }

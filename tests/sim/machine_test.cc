@@ -133,8 +133,15 @@ TEST(MachineUnderrun, AnEmptyQueueMidBuildIsCountedOncePerDrySpell) {
   m.Idle(0.1, true);  // the same dry spell
   Exec(m, hwlink::Road{500, 2000, {{15000, 5000}}});
   m.Idle(0.2, false);  // waiting, not starved
+  const double before = m.Report().deposited_volume_mm3;
   m.Idle(0.3, true);
   const BuildReport r = m.Report();
+  // The blob at (15, 5): a disc 1.5 laid widths across, one layer thick, less the road's end.
+  EXPECT_GT(r.deposited_volume_mm3, before);
+  EXPECT_FALSE(m.deposit()
+                   .Column(static_cast<int64_t>(15.0 / m.deposit().cell_mm()),
+                           static_cast<int64_t>(5.35 / m.deposit().cell_mm()))
+                   .empty());
   ASSERT_EQ(r.underruns.size(), 2u);
   EXPECT_EQ(r.underruns[0].z_step, 1u);
   EXPECT_DOUBLE_EQ(r.underruns[0].x_mm, 5.0);

@@ -46,7 +46,8 @@ class Machine {
 
   // `seconds` of simulated time pass with nothing to execute (heaters keep ramping). With
   // `starved`, the queue ran dry while building: an underrun is counted once per dry spell, with
-  // the z step and the head position (a real machine leaves a blob there).
+  // the z step and the head position, and, as on a real machine, a blob is left there (a disc
+  // 1.5 times the last road's laid width, one layer thick).
   void Idle(double seconds, bool starved);
 
   // Faults injected from outside.
@@ -59,7 +60,8 @@ class Machine {
   int16_t liquefier_decidegrees() const;
   int16_t chamber_decidegrees() const;
 
-  // What was built so far; the link counters are the caller's to fill in.
+  // What was built so far; the link counters are the caller's to fill in. Walks the deposit
+  // for its volume: time proportional to the cells built on.
   BuildReport Report() const;
   const Deposit& deposit() const;
 
