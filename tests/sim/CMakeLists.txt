@@ -1,6 +1,8 @@
 # The simulator: machine (motion, material, faults), deposit, G-code reader, replay and verify.
-add_executable(sim_test machine_test.cc gcode_test.cc config_test.cc)
-target_link_libraries(sim_test PRIVATE fdm_sim fdm_meshgen fdm_warnings GTest::gtest_main)
+find_package(nlohmann_json REQUIRED)
+add_executable(sim_test machine_test.cc deposit_test.cc gcode_test.cc config_test.cc)
+target_link_libraries(sim_test PRIVATE fdm_sim fdm_meshgen nlohmann_json::nlohmann_json fdm_warnings
+                      GTest::gtest_main)
 gtest_discover_tests(sim_test TEST_PREFIX "sim.")
 
 # Builds planned by the pipeline and replayed (the simulator itself does not link the pipeline).
