@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include "fdm/hwlink/commands.h"
@@ -26,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Result<sim::GcodeSummary> s = sim::ReadGcode(
       text, "fuzz.gcode", options, [&](const hwlink::Command& c, uint64_t line) -> Status {
         ++commands;
-        FUZZ_CHECK(line >= 1);
+        // END comes with the last line, which an empty file does not have.
+        FUZZ_CHECK(line >= 1 || std::holds_alternative<hwlink::End>(c));
         last_line = std::max(last_line, line);
         std::vector<uint8_t> bytes;
         FUZZ_CHECK(hwlink::EncodeCommand(c, bytes).ok());

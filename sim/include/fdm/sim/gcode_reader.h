@@ -17,7 +17,8 @@
 //   (a lift while travelling) emit nothing; a road below the previous layer is refused.
 // - Other moves in x and y are TRAVELs at F. Extrusion without an xy move (retraction, priming)
 //   lays nothing. The end of the file is END.
-// - Each command goes to the sink with its line (a joined ROAD with the line it started on).
+// - Each command goes to the sink with its line (a joined ROAD with the line it started on, END
+//   with the last line: 0 for an empty file).
 //
 // Errors are DataError "NAME:LINE: what", naming the word and value. Limits: a line of at most
 // 64 KiB and 64 words, numbers within +-1e6 (mm, or in), at most `max_commands` commands.
