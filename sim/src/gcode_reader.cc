@@ -304,7 +304,11 @@ class Reader {
     hwlink::Travel t;
     FDM_RETURN_IF_ERROR(Point(nx, "x", t.to.x));
     FDM_RETURN_IF_ERROR(Point(ny, "y", t.to.y));
-    t.speed_dmm_s = static_cast<uint16_t>(std::clamp(std::lround(feed_mm_s_ * 10.0), 1L, 65535L));
+    // Before any F, as fast as the command allows: the axes' limits decide.
+    t.speed_dmm_s =
+        feed_mm_s_ > 0.0
+            ? static_cast<uint16_t>(std::clamp(std::lround(feed_mm_s_ * 10.0), 1L, 65535L))
+            : uint16_t{65535};
     ++summary_.travels;
     return Emit(t);
   }

@@ -94,7 +94,7 @@ Result<VerifyResult> Verify(const Deposit& deposit, const mesh::Mesh& mesh,
   const double bin = std::max(0.5, 4.0 * cell);
   const int64_t nbx = static_cast<int64_t>(std::ceil((x1 - x0) / bin)) + 1;
   const int64_t nby = static_cast<int64_t>(std::ceil((y1 - y0) / bin)) + 1;
-  if (nbx * nby > 64'000'000) {
+  if (nbx * nby > 4'000'000) {
     return Status::DataError(
         fmt::format("the mesh spans {:.0f} x {:.0f} mm, too large to verify", x1 - x0, y1 - y0));
   }
@@ -118,6 +118,12 @@ Result<VerifyResult> Verify(const Deposit& deposit, const mesh::Mesh& mesh,
   if (cb.empty()) cb = {mi0, mj0, mi1, mj1};
   const int64_t i0 = std::min(cb.x0, mi0), i1 = std::max(cb.x1, mi1);
   const int64_t j0 = std::min(cb.y0, mj0), j1 = std::max(cb.y1, mj1);
+  constexpr int64_t kMaxColumns = 400'000'000;
+  if ((i1 - i0 + 1) * (j1 - j0 + 1) > kMaxColumns) {
+    return Status::DataError(fmt::format(
+        "the part and the deposit span {:.0f} x {:.0f} mm, more than {} columns of {} mm",
+        (i1 - i0 + 1) * cell, (j1 - j0 + 1) * cell, kMaxColumns, cell));
+  }
   std::map<std::pair<int64_t, int>, Stair> stairs;  // (z in um, facing) -> stair
   std::vector<Crossing> crossings;
   std::vector<Span> solid;

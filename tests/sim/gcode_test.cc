@@ -106,6 +106,13 @@ TEST(Gcode, InchesRelativeMovesAbsoluteEAndG92) {
   EXPECT_EQ(road.points[1], (hwlink::PointUm{50800, 0}));
 }
 
+TEST(Gcode, ATravelBeforeAnyFeedRateGoesAtTheAxesLimits) {
+  Read r = ReadText("G28\nG1 X10 Y10\n");
+  ASSERT_TRUE(r.summary) << r.summary.error().ToString();
+  ASSERT_EQ(r.commands.size(), 3u);
+  EXPECT_EQ(std::get<hwlink::Travel>(r.commands[1]).speed_dmm_s, 65535);
+}
+
 TEST(Gcode, ErrorsNameTheFileTheLineAndTheWord) {
   EXPECT_TRUE(FailsWith(ReadText("G28\nG1 X10 Yabc\n").summary, StatusCode::kDataError,
                         "part.gcode:2: 'Yabc' is not a number"));

@@ -15,7 +15,8 @@
 // - The layer thickness comes from z: the first road at a new z emits a Z_STEP to that z, its
 //   thickness the distance to the previous road's z (the first layer's: its z). Moves in z alone
 //   (a lift while travelling) emit nothing; a road below the previous layer is refused.
-// - Other moves in x and y are TRAVELs at F. Extrusion without an xy move (retraction, priming)
+// - Other moves in x and y are TRAVELs at F (before any F, at the axes' limits). Extrusion without
+// an xy move (retraction, priming)
 //   lays nothing. The end of the file is END.
 // - Each command goes to the sink with its line (a joined ROAD with the line it started on, END
 //   with the last line: 0 for an empty file).

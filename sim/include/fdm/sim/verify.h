@@ -81,7 +81,8 @@ mesh::Vec3 CentroidOffset(const Deposit& deposit, const mesh::Mesh& mesh);
 std::string VerifyResultJson(const VerifyResult& result);
 std::string VerifyResultText(const VerifyResult& result);
 
-// DataError when the mesh has no volume.
+// DataError when the mesh has no volume, or it and the deposit span more than 400 million
+// columns (1 x 1 m at 0.05 mm).
 Result<VerifyResult> Verify(const Deposit& deposit, const mesh::Mesh& mesh,
                             const VerifyOptions& options);
 
