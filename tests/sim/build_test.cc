@@ -70,6 +70,11 @@ TEST(SimBuild, TheDemoBuildsDepositHasTheMeshVolumeWithinTwoPercent) {
   EXPECT_NEAR(b.verify.mesh_volume_mm3, mesh, 1e-6 * mesh);
   EXPECT_NEAR(b.report.deposited_volume_mm3, mesh, 0.02 * mesh)
       << "deposited " << b.report.deposited_volume_mm3 << " mm3 of " << mesh;
+  // The machine's head speed from width, flow and thickness gives back the planner's volume
+  // (flow x length / the profile's head speed) to the rounding of widths and flows.
+  const double planned = b.job.methods[0].program.program.header.totals.volume_nl * 1e-3;
+  EXPECT_NEAR(b.report.commanded_volume_mm3, planned, 0.005 * planned);
+  EXPECT_NEAR(b.report.extruded_volume_mm3, planned, 0.005 * planned);
   // What lies outside the parts and what is missing are each small, not just their difference.
   EXPECT_LT(b.verify.excess_mm3, 0.02 * mesh);
   EXPECT_LT(b.verify.missing_mm3, 0.02 * mesh);
