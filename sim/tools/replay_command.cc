@@ -229,6 +229,16 @@ int Run(const std::vector<std::string>& argv, bool verify) {
                     {"message", outcome->fault->message},
                     {"command", outcome->fault->command}};
   }
+  if (!outcome->gcode) {
+    // What the program claims, beside what the machine did.
+    const hwlink::ProgramTotals& t = outcome->header.totals;
+    doc["program"] = {{"method", outcome->header.method},
+                      {"profile", outcome->header.profile},
+                      {"z_steps", t.z_steps},
+                      {"roads", t.roads},
+                      {"estimated_time_s", t.estimated_ms * 1e-3},
+                      {"volume_mm3", t.volume_nl * 1e-3}};
+  }
   doc["build"] = nlohmann::json::parse(BuildReportJson(report));
   if (verified) {
     doc["verify"] = nlohmann::json::parse(VerifyResultJson(*verified));
@@ -272,6 +282,15 @@ int Run(const std::vector<std::string>& argv, bool verify) {
     fmt::print("{} ({}{})\n\n{}", input, outcome->gcode ? "G-code" : "program",
                outcome->gcode ? fmt::format(", {} lines", outcome->gcode_summary.lines) : "",
                BuildReportText(report));
+    if (!outcome->gcode && report.completed) {
+      const hwlink::ProgramTotals& t = outcome->header.totals;
+      const double est = t.estimated_ms * 1e-3;
+      fmt::print(
+          "against the program: estimated {:.1f} s, simulated {:.1f} s ({:+.1f} %); "
+          "planned {:.3f} mm3, extruded {:.3f} mm3\n",
+          est, report.total_time_s, est > 0 ? 100.0 * (report.total_time_s - est) / est : 0.0,
+          t.volume_nl * 1e-3, report.extruded_volume_mm3);
+    }
     if (verified)
       fmt::print("\nverified against {}\n{}", *args.Get("stl"), VerifyResultText(*verified));
     if (args.Has("pictures")) {

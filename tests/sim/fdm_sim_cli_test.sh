@@ -61,9 +61,10 @@ contains "bad.gcode:3: 'Yzz' is not a number"
 expect 0 "generate a block" -- "$fdmctl" generate block --size 10mm --out b.stl
 expect 0 "plan it" -- "$fdmctl" plan b.stl --out plan --quiet --no-layer-svgs
 expect_stdout 0 "verify the program" -- "$sim" verify --stl b.stl plan/local.fdmprog --json --quiet
-json_ok "d['format'] == 'program' and abs(d['verify']['volume_error_percent']) < 2 and d['verify']['mesh_volume_mm3'] > 999"
+json_ok "d['format'] == 'program' and abs(d['verify']['volume_error_percent']) < 2 and d['verify']['mesh_volume_mm3'] > 999 and d['program']['method'] == 'local' and abs(d['build']['extruded_volume_mm3'] - d['program']['volume_mm3']) < 0.01 * d['program']['volume_mm3']"
 expect 0 "replay with --stl verifies" -- "$sim" replay plan/local.fdmprog --stl b.stl --quiet
 contains "verified against b.stl"
+contains "against the program: estimated"
 contains "cusp"
 
 # A damaged program file: refused before anything runs.
