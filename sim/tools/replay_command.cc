@@ -1,8 +1,13 @@
 // fdm-sim replay and fdm-sim verify: a program file or G-code file run offline through the
 // simulated machine; with --stl (always for verify) the deposit is then measured against the
 // part. The deposit is not saved: verification runs on the replay's deposit, which takes seconds.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -47,7 +52,9 @@ std::vector<FlagSpec> Flags(bool verify) {
       {"filament-diameter-mm", true, "filament diameter for G-code's E axis", "MM", "1.75"},
       {"report", true, "write the build report (and the verification) as JSON", "FILE.json"},
       {"measurements", true, "write every road's thickness, widths and flow as CSV", "FILE.csv"},
-      {"pictures", true, "write side.svg (cut at --section-y-mm) and top.svg into this folder",
+      {"pictures", true,
+       "write side.svg (cut at --section-y-mm) and top.svg into this folder, and PNGs of them "
+       "when rsvg-convert is installed",
        "DIR"},
       {"section-y-mm", true, "where the side section cuts, mm (default: the deposit's middle)",
        "Y"},
@@ -128,6 +135,37 @@ Result<double> ParseLengthFlag(const Args& args, const std::string& flag) {
   return l->mm();
 }
 
+// The directory of PATH that holds an executable `name`, or nothing.
+std::optional<std::string> FindOnPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return std::nullopt;
+  std::string_view rest(path);
+  while (!rest.empty()) {
+    const size_t colon = std::min(rest.find(':'), rest.size());
+    const std::string dir(rest.substr(0, colon));
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+    rest.remove_prefix(std::min(colon + 1, rest.size()));
+  }
+  return std::nullopt;
+}
+
+// Converts `svg` to `png` with rsvg-convert (no shell: the arguments go as they are). True when
+// it ran and succeeded.
+bool ConvertToPng(const std::string& converter, const std::string& svg, const std::string& png) {
+  const std::vector<std::string> args = {converter, "--format", "png", "--output", png, svg};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, converter.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+    return false;
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 int Fail(std::string_view command, const Status& s) {
   fmt::print(stderr, "{}: {}\n", command, s.message());
   return cli::ExitCodeFor(s);
@@ -203,6 +241,7 @@ int Run(const std::vector<std::string>& argv, bool verify) {
   }
 
   std::optional<VerifyResult> verified;
+  std::string pictures_note = "(SVG only: rsvg-convert is not installed, so no PNG)";
   mesh::Vec3 offset{};
   if (part) {
     const mesh::Box3 box = mesh::Bounds(part->mesh);
@@ -275,6 +314,16 @@ int Run(const std::vector<std::string>& argv, bool verify) {
     if (Status s = Write(*dir + "/top.svg", TopViewSvg(machine.deposit())); !s.ok()) {
       return Fail(command, s);
     }
+    // PNG beside the SVG only when a converter is installed.
+    if (std::optional<std::string> rsvg = FindOnPath("rsvg-convert")) {
+      bool ok = true;
+      for (const char* name : {"side", "top"}) {
+        ok = ConvertToPng(*rsvg, fmt::format("{}/{}.svg", *dir, name),
+                          fmt::format("{}/{}.png", *dir, name)) &&
+             ok;
+      }
+      pictures_note = ok ? "and .png (rsvg-convert)" : "(rsvg-convert failed: no PNG)";
+    }
   }
   if (args.Has("json")) {
     fmt::print("{}", json_text);
@@ -294,8 +343,8 @@ int Run(const std::vector<std::string>& argv, bool verify) {
     if (verified)
       fmt::print("\nverified against {}\n{}", *args.Get("stl"), VerifyResultText(*verified));
     if (args.Has("pictures")) {
-      fmt::print("\npictures: {}/side.svg, {}/top.svg (SVG only: no PNG converter is used)\n",
-                 *args.Get("pictures"), *args.Get("pictures"));
+      fmt::print("\npictures: {}/side.svg, {}/top.svg {}\n", *args.Get("pictures"),
+                 *args.Get("pictures"), pictures_note);
     }
   }
   std::fflush(stdout);

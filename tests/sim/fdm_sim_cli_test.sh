@@ -48,6 +48,17 @@ json_ok "d['format'] == 'gcode' and d['build']['completed'] and d['build']['z_st
   { echo "FAIL: report or pictures missing"; failures=$((failures + 1)); }
 [[ $(wc -l < m.csv) -eq 3 ]] && head -1 m.csv | grep -q laid_width_mm && passes=$((passes + 1)) ||
   { echo "FAIL: measurements are not a header and two roads"; failures=$((failures + 1)); }
+expect 0 "pictures without a converter" -- env PATH=/nonexistent "$sim" replay two.gcode --pictures p1
+contains "no PNG"
+[[ ! -e p1/side.png ]] && passes=$((passes + 1)) || { echo "FAIL: a PNG without a converter"; failures=$((failures + 1)); }
+# A stand-in converter on PATH: called without a shell, with the SVG and the PNG to write.
+mkdir bin
+printf '#!/bin/sh\n[ "$1 $2 $3" = "--format png --output" ] && cp "$5" "$4"\n' > bin/rsvg-convert
+chmod +x bin/rsvg-convert
+expect 0 "pictures with a converter" -- env PATH="$PWD/bin:$PATH" "$sim" replay two.gcode --pictures "p 2"
+contains "and .png"
+cmp -s "p 2/side.svg" "p 2/side.png" && [[ -s "p 2/top.png" ]] && passes=$((passes + 1)) ||
+  { echo "FAIL: the converter did not write the PNGs"; failures=$((failures + 1)); }
 expect 0 "replay G-code as text" -- "$sim" replay two.gcode
 contains "build completed"
 contains "simulated time"
