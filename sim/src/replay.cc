@@ -1,5 +1,6 @@
 #include "fdm/sim/replay.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -48,14 +49,14 @@ Result<ReplayOutcome> ReplayGcode(std::string_view text, std::string_view name,
   ReplayOutcome out;
   out.gcode = true;
   uint64_t seen = 0;
-  const double total = std::max<size_t>(1, text.size());
+  const double total_lines =
+      static_cast<double>(std::max<size_t>(1, std::count(text.begin(), text.end(), '\n')));
   // A fault stops reading: the sink answers Cancelled, which is not the file's error.
   Result<GcodeSummary> s =
       ReadGcode(text, name, options, [&](const hwlink::Command& c, uint64_t line) -> Status {
         if (!Step(machine, c, line, out)) return Status::Cancelled("the machine faulted");
         if (progress && ++seen % kProgressEvery == 0) {
-          // Lines are about equally long: the line over the file's lines so far is near enough.
-          progress({out.commands, std::min(1.0, static_cast<double>(line) * 40.0 / total)});
+          progress({out.commands, std::min(1.0, static_cast<double>(line) / total_lines)});
         }
         return Status::Ok();
       });
