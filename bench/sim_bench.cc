@@ -36,9 +36,8 @@ void BM_DepositRaster(benchmark::State& state) {
     volume = d.VolumeMm3();
     benchmark::DoNotOptimize(volume);
   }
-  state.counters["mm3_per_cpu_s"] =
-      benchmark::Counter(volume * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate);
+  state.counters["mm3_per_cpu_s"] = benchmark::Counter(
+      volume * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DepositRaster)->Unit(benchmark::kMillisecond);
 
@@ -82,9 +81,9 @@ void BM_ReplayDemoBuild(benchmark::State& state) {
   }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  state.counters["mm3_per_cpu_s"] = benchmark::Counter(
-      report.deposited_volume_mm3 * static_cast<double>(state.iterations()),
-      benchmark::Counter::kIsRate);
+  state.counters["mm3_per_cpu_s"] =
+      benchmark::Counter(report.deposited_volume_mm3 * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
   state.counters["volume_mm3"] = report.deposited_volume_mm3;
   state.counters["deposit_MiB"] = report.deposit_bytes / 1048576.0;
   state.counters["peak_rss_MiB"] = usage.ru_maxrss / 1024.0;
