@@ -83,7 +83,6 @@ struct Machine::Impl {
   BuildReport report;
   std::map<uint32_t, WidthSums> widths;
   std::vector<RoadMeasurement> measurements;
-  std::vector<LaidPath> paths;
 
   HeaterState& HeaterOf(hwlink::Heater h) {
     return h == hwlink::Heater::kLiquefier ? liquefier : chamber;
@@ -248,14 +247,6 @@ struct Machine::Impl {
       deposit.AddSegment(pts[i - 1].x, pts[i - 1].y, pts[i].x, pts[i].y, laid, z, thickness);
     }
     if (pts.size() == 1) deposit.AddSegment(x, y, x, y, laid, z, thickness);
-    LaidPath path{
-        static_cast<float>(z), static_cast<float>(thickness), static_cast<float>(laid), {}};
-    path.xy_mm.reserve(2 * pts.size());
-    for (const XY& p : pts) {
-      path.xy_mm.push_back(static_cast<float>(p.x));
-      path.xy_mm.push_back(static_cast<float>(p.y));
-    }
-    paths.push_back(std::move(path));
     measurements.push_back({report.z_steps, thickness, w, q, v, laid, length});
     const uint32_t h_um = static_cast<uint32_t>(std::lround(thickness * 1000.0));
     WidthSums& s = widths[h_um];
@@ -370,7 +361,6 @@ BuildReport Machine::Report() const {
 
 const Deposit& Machine::deposit() const { return impl_->deposit; }
 const std::vector<RoadMeasurement>& Machine::measurements() const { return impl_->measurements; }
-const std::vector<Machine::LaidPath>& Machine::paths() const { return impl_->paths; }
 const MachineModel& Machine::model() const { return impl_->model; }
 
 }  // namespace fdm::sim

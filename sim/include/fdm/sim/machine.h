@@ -67,12 +67,6 @@ class Machine {
 
   // Every road laid so far, in order (what a calibration would measure).
   const std::vector<RoadMeasurement>& measurements() const;
-  // The roads' paths as laid, for pictures: a road's points (mm) start where it started.
-  struct LaidPath {
-    float z_top_mm = 0.0f, thickness_mm = 0.0f, width_mm = 0.0f;
-    std::vector<float> xy_mm;  // x0, y0, x1, y1, ...
-  };
-  const std::vector<LaidPath>& paths() const;
   const MachineModel& model() const;
 
  private:
