@@ -25,3 +25,5 @@ endif()
 # fdmd's job store: list, show and next runnable with 1,000 jobs; checkpoint writes per second.
 add_executable(jobstore_bench jobstore_bench.cc)
 target_link_libraries(jobstore_bench PRIVATE fdm_jobstore fdm_warnings benchmark::benchmark)
+# The simulator (bench/sim_bench.cmake).
+include(${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cmake)

@@ -55,3 +55,4 @@ add_subdirectory(roads)
 add_subdirectory(pipeline)
 add_subdirectory(sqlite)
 add_subdirectory(daemon)  # fdmd: configuration and job store
+add_subdirectory(sim)
