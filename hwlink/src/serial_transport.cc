@@ -5,6 +5,7 @@
 #include <boost/asio.hpp>
 
 #include <fcntl.h>
+#include <unistd.h>
 #include <sys/ioctl.h>
 #include <termios.h>
 
@@ -100,10 +101,20 @@ struct SerialTransport::Impl {
 };
 
 Status SerialTransport::Impl::Open() {
-  FDM_ASSIGN_OR_RETURN(const std::string path, ResolveDevice(options.device));
   error_code ec;
-  port.open(path, ec);
-  if (ec) return OpenError(path, ec);
+  std::string path = options.device;
+  if (options.open) {
+    FDM_ASSIGN_OR_RETURN(const int fd, options.open());
+    port.assign(fd, ec);
+    if (ec) {
+      ::close(fd);
+      return Status::IoError(path + ": " + ec.message());
+    }
+  } else {
+    FDM_ASSIGN_OR_RETURN(path, ResolveDevice(options.device));
+    port.open(path, ec);
+    if (ec) return OpenError(path, ec);
+  }
   Status configured = Configure(port.native_handle());
   if (!configured.ok()) {
     port.close(ec);
@@ -285,6 +296,14 @@ void SerialTransport::Post(std::function<void()> fn) {
     if (raw->stopping) return;
     fn();
     raw->Pump(Clock::now());
+  });
+}
+
+void SerialTransport::Disconnect(std::string why) {
+  Impl* raw = impl_.get();
+  asio::post(raw->io, [raw, why = std::move(why)] {
+    if (raw->stopping || !raw->port.is_open()) return;
+    raw->Disconnect(why);
   });
 }
 

@@ -37,6 +37,11 @@ struct SerialOptions {
   // outlive the transport.
   Recorder* recorder = nullptr;
   bool host_side = true;  // the direction recorded for bytes written
+  // Optional: opens the device itself, instead of opening `device`, and returns an open file
+  // descriptor that the transport then owns and closes (a pty master its caller created; the
+  // simulator serves its link so). Called at the first open and at every reconnect; a failure
+  // counts as a failed open. `device` then only names the line in status and messages.
+  std::function<Result<int>()> open;
 };
 
 // What the transport has been through (a snapshot).
@@ -64,6 +69,9 @@ class SerialTransport {
 
   // Runs `fn` on the I/O thread, then sends what it produced and re-arms the timer.
   void Post(std::function<void()> fn);
+  // Closes the device as if it had vanished (a cable pulled): the endpoint is told, and the
+  // device is reopened with back-off as after any loss. `why` becomes status().last_error.
+  void Disconnect(std::string why);
   // Closes the device and joins the I/O thread. Idempotent.
   void Stop();
   TransportStatus status() const;

@@ -1,0 +1,222 @@
+// fdm-sim serve: the simulated machine on a pty, speaking the real link protocol, until SIGINT
+// or SIGTERM; then the build report (docs/SIMULATOR.md, "Serving a link").
+#include <signal.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "fdm/common/atomic_file.h"
+#include "fdm/sim/serve.h"
+#include "serve_command.h"
+
+namespace fdm::sim {
+namespace {
+
+using cli::FlagSpec;
+
+std::string DefaultsNote(std::string_view text) { return fmt::format("(default {})", text); }
+
+std::vector<FlagSpec> Flags() {
+  const LinkSettings d;
+  return {
+      {"link", true, "make a symlink PATH to the pty (kept pointing at it, removed on exit)",
+       "PATH"},
+      {"control", true, "a Unix socket PATH taking JSON control requests, one per line", "PATH"},
+      {"report", true, "write the build report (JSON) to FILE on exit, whole or not at all",
+       "FILE"},
+      {"config", true, "the simulator's config file (JSON); its `link` object sets what the "
+                       "flags below set, and flags win",
+       "FILE"},
+      {"machine-id", true, "the id HELLO_REPLY reports " + DefaultsNote(d.machine.machine_id),
+       "ID"},
+      {"baud", true,
+       fmt::format("line rate the pty is paced to, 10 bits a byte, {} to {} {}", kMinBaud,
+                   kMaxBaud, DefaultsNote(std::to_string(d.baud))),
+       "BITS_PER_S"},
+      {"queue-commands", true,
+       fmt::format("command queue capacity, 1 to {} {}", kMaxQueueCommands,
+                   DefaultsNote(std::to_string(d.machine.capacity))),
+       "N"},
+      {"receive-buffer-bytes", true,
+       fmt::format("largest DATA payload of several commands the machine takes, {} to {} {}",
+                   kMinReceiveBufferBytes, hwlink::kMaxPayload,
+                   DefaultsNote(std::to_string(d.machine.max_payload))),
+       "N"},
+      {"link-timeout", true, "host silence after which the machine reports the link lost "
+                             "(default 3s)",
+       "DURATION"},
+      {"speed", true,
+       "simulated seconds per wall second, or 'max' to run as fast as possible (default 1)",
+       "FACTOR"},
+      {"underrun-after", true,
+       "at --speed max, how long the queue must stay empty while building to count as an "
+       "underrun (default 100ms)",
+       "DURATION"},
+      {"bit-error-rate", true,
+       fmt::format("bits flipped per bit on the line, 0 to {} (default 0)", kMaxBitErrorRate),
+       "RATE"},
+      {"drop-rate", true,
+       fmt::format("bytes dropped per byte on the line, 0 to {} (default 0)", kMaxDropRate),
+       "RATE"},
+      {"noise-direction", true, "where the noise applies: both, to-machine, to-host "
+                                "(default both)",
+       "DIR"},
+      {"fault", true,
+       "a fault KIND@WHEN[+DURATION], repeatable: KIND disconnect, mute, stall, power-loss, "
+       "filament-out, heater-liquefier, heater-chamber; WHEN a wall time since start (2s) or "
+       "bytes through the link (4000bytes)",
+       "SPEC"},
+      {"seed", true, "seed of the noise's random streams (default 1)", "N"},
+  };
+}
+
+constexpr const char* kHelp =
+    "Usage: fdm-sim serve [--link PATH] [--control PATH] [--report FILE] [OPTIONS]\n"
+    "\n"
+    "Serves a simulated FDM 1600 on a new pseudo-terminal, speaking the machine link protocol\n"
+    "(docs/PROTOCOL.md) with the project's MachineSession: a host opens the pty's path (printed\n"
+    "on the first line of output) or the --link symlink. Commands execute in simulated time:\n"
+    "in real time, --speed N times faster, or as fast as possible. Faults are injected by flag\n"
+    "and through the --control socket (docs/SIMULATOR.md, \"Serving a link\"). Runs until\n"
+    "SIGINT or SIGTERM, then writes the build report (to --report, else to stdout) and removes\n"
+    "the symlink and the socket.\n"
+    "Exit codes: 0 stopped by a signal, 64 a wrong flag or value, 65 a bad config file,\n"
+    "66 a config file that cannot be read, 74 the report could not be written, 1 the pty or\n"
+    "the socket could not be made.\n"
+    "\n";
+
+// Applies the link flags given to `s` (after the config file's values).
+Status ApplyFlags(const cli::Args& args, LinkSettings& s) {
+  const auto where = [](const std::string& flag) { return ValueSource{"--" + flag, true}; };
+  if (auto v = args.Get("machine-id"); v && args.Has("machine-id")) {
+    FDM_RETURN_IF_ERROR(CheckMachineId(where("machine-id"), *v));
+    s.machine.machine_id = *v;
+  }
+  if (args.Has("baud")) {
+    FDM_ASSIGN_OR_RETURN(uint64_t baud,
+                         ParseCountValue(where("baud"), *args.Get("baud"), kMinBaud, kMaxBaud));
+    s.baud = static_cast<uint32_t>(baud);
+  }
+  if (args.Has("queue-commands")) {
+    FDM_ASSIGN_OR_RETURN(uint64_t q, ParseCountValue(where("queue-commands"),
+                                                     *args.Get("queue-commands"), 1,
+                                                     kMaxQueueCommands));
+    s.machine.capacity = static_cast<uint16_t>(q);
+  }
+  if (args.Has("receive-buffer-bytes")) {
+    FDM_ASSIGN_OR_RETURN(uint64_t b, ParseCountValue(where("receive-buffer-bytes"),
+                                                     *args.Get("receive-buffer-bytes"),
+                                                     kMinReceiveBufferBytes, hwlink::kMaxPayload));
+    s.machine.max_payload = static_cast<uint8_t>(b);
+  }
+  if (args.Has("link-timeout")) {
+    FDM_ASSIGN_OR_RETURN(s.machine.link_timeout,
+                         ParseDurationValue(where("link-timeout"), *args.Get("link-timeout")));
+    if (s.machine.link_timeout <= hwlink::Duration{0}) {
+      return where("link-timeout").Error("must be positive");
+    }
+  }
+  if (args.Has("speed")) {
+    FDM_ASSIGN_OR_RETURN(s.speed, ParseSpeedValue(where("speed"), *args.Get("speed")));
+  }
+  if (args.Has("underrun-after")) {
+    FDM_ASSIGN_OR_RETURN(s.underrun_after,
+                         ParseDurationValue(where("underrun-after"), *args.Get("underrun-after")));
+  }
+  if (args.Has("bit-error-rate")) {
+    FDM_ASSIGN_OR_RETURN(s.noise.bit_error_rate,
+                         ParseRateValue(where("bit-error-rate"), *args.Get("bit-error-rate"),
+                                        kMaxBitErrorRate));
+  }
+  if (args.Has("drop-rate")) {
+    FDM_ASSIGN_OR_RETURN(s.noise.drop_rate, ParseRateValue(where("drop-rate"),
+                                                           *args.Get("drop-rate"), kMaxDropRate));
+  }
+  if (args.Has("noise-direction")) {
+    FDM_ASSIGN_OR_RETURN(s.noise.direction, ParseDirectionValue(where("noise-direction"),
+                                                                *args.Get("noise-direction")));
+  }
+  if (args.Has("seed")) {
+    FDM_ASSIGN_OR_RETURN(s.seed, ParseCountValue(where("seed"), *args.Get("seed"), 0,
+                                                 std::numeric_limits<uint64_t>::max()));
+  }
+  const std::vector<std::string> faults = args.GetAll("fault");
+  if (s.faults.size() + faults.size() > kMaxFaults) {
+    return where("fault").Error(fmt::format("at most {} faults", kMaxFaults));
+  }
+  for (const std::string& f : faults) {
+    FDM_ASSIGN_OR_RETURN(FaultSpec spec, ParseFaultFlag("--fault", f));
+    s.faults.push_back(spec);
+  }
+  return Status::Ok();
+}
+
+int Fail(const Status& s) {
+  fmt::print(stderr, "fdm-sim serve: {}\n", s.message());
+  return cli::ExitCodeFor(s);
+}
+
+}  // namespace
+
+int RunServe(const std::vector<std::string>& argv) {
+  const std::vector<FlagSpec> flags = Flags();
+  cli::Args args;
+  if (auto exit = cli::ParseOrExit("fdm-sim serve", argv, flags, kHelp, args)) return *exit;
+  if (!args.positional().empty()) {
+    return Fail(Status::InvalidArgument(
+        fmt::format("takes no arguments, found '{}'", args.positional().front())));
+  }
+  ServeOptions options;
+  if (args.Has("config")) {
+    Status loaded = LoadServeConfig(*args.Get("config"), options);
+    if (!loaded.ok()) return Fail(loaded);
+  }
+  if (Status s = ApplyFlags(args, options.link); !s.ok()) return Fail(s);
+  options.link_path = args.Get("link").value_or("");
+  options.control_path = args.Get("control").value_or("");
+
+  // Signals are taken by sigwait on this thread: blocked before any thread starts, so every
+  // thread inherits the mask and none is interrupted.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  Result<std::unique_ptr<Server>> server = Server::Start(options);
+  if (!server) return Fail(server.error());
+  const LinkSettings& l = options.link;
+  fmt::print("fdm-sim serve: {} on {}{}{}, {} baud, speed {}\n", l.machine.machine_id,
+             (*server)->slave_path(),
+             options.link_path.empty() ? "" : " (link " + options.link_path + ")",
+             options.control_path.empty() ? "" : ", control " + options.control_path, l.baud,
+             l.max_speed() ? std::string("max") : fmt::format("{}", l.speed));
+  std::fflush(stdout);
+
+  int signal = 0;
+  sigwait(&stop_signals, &signal);
+  (*server)->Stop();
+  const BuildReport report = (*server)->FinalReport();
+  server->reset();  // removes the symlink
+  const std::string json = BuildReportJson(report);
+  fmt::print(stderr,
+             "fdm-sim serve: stopped by {}: {} commands executed (last index {}), {:.3f} "
+             "simulated s\n",
+             signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "SIGHUP",
+             report.commands_executed, report.last_executed_index, report.total_time_s);
+  if (args.Has("report")) {
+    Status written = WriteFileAtomically(*args.Get("report"), json);
+    if (!written.ok()) return Fail(written);
+  } else {
+    fmt::print("{}\n", json);
+  }
+  return cli::kExitOk;
+}
+
+}  // namespace fdm::sim
