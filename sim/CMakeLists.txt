@@ -13,3 +13,18 @@ target_include_directories(fdm_sim PUBLIC include)
 target_link_libraries(fdm_sim
   PUBLIC fdm_hwlink_protocol fdm_mesh
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json fdm_warnings)
+
+# fdm_sim_serve: `fdm-sim serve`, the simulated machine on a pty: the real MachineSession
+# carried by hwlink's SerialTransport, paced to the baud rate, with injected faults and a
+# control socket (JSON lines).
+add_library(fdm_sim_serve
+  src/link_settings.cc
+  src/link_noise.cc
+  src/pty_device.cc
+  src/control_socket.cc
+  src/serve_endpoint.cc
+  src/serve.cc)
+target_include_directories(fdm_sim_serve PUBLIC include)
+target_link_libraries(fdm_sim_serve
+  PUBLIC fdm_sim fdm_hwlink
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json Threads::Threads util fdm_warnings)

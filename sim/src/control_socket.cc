@@ -61,8 +61,8 @@ Result<std::unique_ptr<ControlSocket>> ControlSocket::Start(std::string path, Ha
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   if (path.empty() || path.size() >= sizeof addr.sun_path) {
-    return Status::InvalidArgument(fmt::format(
-        "--control {}: a socket path has 1 to {} bytes", path, sizeof addr.sun_path - 1));
+    return Status::InvalidArgument(fmt::format("--control {}: a socket path has 1 to {} bytes",
+                                               path, sizeof addr.sun_path - 1));
   }
   std::memcpy(addr.sun_path, path.data(), path.size());
   struct stat st {};
@@ -135,8 +135,8 @@ void ControlSocket::Run() {
     if (fds[1].revents & POLLIN) {
       const int fd = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
       if (fd >= 0 && clients.size() >= kMaxClients) {
-        WriteAll(fd, ErrorLine(fmt::format("at most {} connections at a time", kMaxClients)) +
-                         "\n");
+        WriteAll(fd,
+                 ErrorLine(fmt::format("at most {} connections at a time", kMaxClients)) + "\n");
         ::close(fd);
       } else if (fd >= 0) {
         clients.push_back({fd, {}, false});

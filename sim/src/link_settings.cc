@@ -95,8 +95,8 @@ Result<Duration> ParseDurationValue(const ValueSource& where, std::string_view t
   if (unit == "s") scale = 1.0;
   if (unit == "min") scale = 60.0;
   if (!v || scale == 0.0) {
-    return where.Error(fmt::format(
-        "expected a duration with its unit (250ms, 1.5s, 2min), found '{}'", text));
+    return where.Error(
+        fmt::format("expected a duration with its unit (250ms, 1.5s, 2min), found '{}'", text));
   }
   const double seconds = *v * scale;
   if (seconds < 0.0 || seconds > kMaxDurationS) {
@@ -141,14 +141,13 @@ Result<LineDirection> ParseDirectionValue(const ValueSource& where, std::string_
        {LineDirection::kBoth, LineDirection::kToMachine, LineDirection::kToHost}) {
     if (text == LineDirectionName(d)) return d;
   }
-  return where.Error(
-      fmt::format("expected both, to-machine or to-host, found '{}'", text));
+  return where.Error(fmt::format("expected both, to-machine or to-host, found '{}'", text));
 }
 
 Status CheckMachineId(const ValueSource& where, std::string_view id) {
   if (id.empty() || id.size() > kMaxMachineIdBytes) {
-    return where.Error(fmt::format("a machine id has 1 to {} bytes, this one {}",
-                                   kMaxMachineIdBytes, id.size()));
+    return where.Error(
+        fmt::format("a machine id has 1 to {} bytes, this one {}", kMaxMachineIdBytes, id.size()));
   }
   for (char c : id) {
     if (c < 0x20 || c > 0x7E) {
@@ -176,9 +175,8 @@ Result<FaultSpec> ParseFaultFlag(const std::string& flag, std::string_view text)
     when = when.substr(0, plus);
   }
   if (when.ends_with("bytes")) {
-    FDM_ASSIGN_OR_RETURN(spec.after_bytes,
-                         ParseCountValue(where, when.substr(0, when.size() - 5), 0,
-                                         std::numeric_limits<int64_t>::max()));
+    FDM_ASSIGN_OR_RETURN(spec.after_bytes, ParseCountValue(where, when.substr(0, when.size() - 5),
+                                                           0, std::numeric_limits<int64_t>::max()));
   } else {
     FDM_ASSIGN_OR_RETURN(const Duration d, ParseDurationValue(where, when));
     spec.at_s = std::chrono::duration<double>(d).count();
@@ -220,20 +218,23 @@ class Members {
   Result<std::optional<uint64_t>> Count(std::string_view key, uint64_t lo, uint64_t hi) const {
     const Json* v = Find(key);
     if (!v) return std::optional<uint64_t>();
-    if (!v->is_number_integer()) return Where(key).Error(fmt::format("expected an integer, found {}", v->dump()));
+    if (!v->is_number_integer())
+      return Where(key).Error(fmt::format("expected an integer, found {}", v->dump()));
     FDM_ASSIGN_OR_RETURN(uint64_t n, ParseCountValue(Where(key), Text(*v), lo, hi));
     return std::optional<uint64_t>(n);
   }
   Result<std::optional<double>> Number(std::string_view key) const {
     const Json* v = Find(key);
     if (!v) return std::optional<double>();
-    if (!v->is_number()) return Where(key).Error(fmt::format("expected a number, found {}", v->dump()));
+    if (!v->is_number())
+      return Where(key).Error(fmt::format("expected a number, found {}", v->dump()));
     return std::optional<double>(v->get<double>());
   }
   Result<std::optional<std::string>> String(std::string_view key) const {
     const Json* v = Find(key);
     if (!v) return std::optional<std::string>();
-    if (!v->is_string()) return Where(key).Error(fmt::format("expected a string, found {}", v->dump()));
+    if (!v->is_string())
+      return Where(key).Error(fmt::format("expected a string, found {}", v->dump()));
     return std::optional<std::string>(v->get<std::string>());
   }
   // A probability in [0, hi].
@@ -300,8 +301,8 @@ Status ApplyLinkJson(std::string_view json, std::string_view source, LinkSetting
     return Status::DataError(fmt::format("{}: link: the object is not valid JSON", source));
   }
   if (!j.is_object()) {
-    return Status::DataError(fmt::format("{}: link: expected an object, found {}", source,
-                                         j.type_name()));
+    return Status::DataError(
+        fmt::format("{}: link: expected an object, found {}", source, j.type_name()));
   }
   Members m(j, "link.", source);
   FDM_RETURN_IF_ERROR(m.CheckKnown({"machine_id", "baud_bits_per_s", "command_queue_commands",
@@ -313,13 +314,15 @@ Status ApplyLinkJson(std::string_view json, std::string_view source, LinkSetting
     FDM_RETURN_IF_ERROR(CheckMachineId(m.Where("machine_id"), *id));
     s.machine.machine_id = *id;
   }
-  FDM_ASSIGN_OR_RETURN(std::optional<uint64_t> baud, m.Count("baud_bits_per_s", kMinBaud, kMaxBaud));
+  FDM_ASSIGN_OR_RETURN(std::optional<uint64_t> baud,
+                       m.Count("baud_bits_per_s", kMinBaud, kMaxBaud));
   if (baud) s.baud = static_cast<uint32_t>(*baud);
   FDM_ASSIGN_OR_RETURN(std::optional<uint64_t> queue,
                        m.Count("command_queue_commands", 1, kMaxQueueCommands));
   if (queue) s.machine.capacity = static_cast<uint16_t>(*queue);
-  FDM_ASSIGN_OR_RETURN(std::optional<uint64_t> rx,
-                       m.Count("receive_buffer_bytes", kMinReceiveBufferBytes, hwlink::kMaxPayload));
+  FDM_ASSIGN_OR_RETURN(
+      std::optional<uint64_t> rx,
+      m.Count("receive_buffer_bytes", kMinReceiveBufferBytes, hwlink::kMaxPayload));
   if (rx) s.machine.max_payload = static_cast<uint8_t>(*rx);
   FDM_ASSIGN_OR_RETURN(std::optional<Duration> timeout, m.Millis("link_timeout_ms"));
   if (timeout) {
@@ -328,13 +331,15 @@ Status ApplyLinkJson(std::string_view json, std::string_view source, LinkSetting
   }
   if (const Json* v = m.Find("speed_factor")) {
     if (!v->is_number() && !(v->is_string() && *v == "max")) {
-      return m.Where("speed_factor").Error(fmt::format("expected a number or \"max\", found {}", v->dump()));
+      return m.Where("speed_factor")
+          .Error(fmt::format("expected a number or \"max\", found {}", v->dump()));
     }
     FDM_ASSIGN_OR_RETURN(s.speed, ParseSpeedValue(m.Where("speed_factor"), Members::Text(*v)));
   }
   FDM_ASSIGN_OR_RETURN(std::optional<Duration> underrun, m.Millis("underrun_after_ms"));
   if (underrun) s.underrun_after = *underrun;
-  FDM_ASSIGN_OR_RETURN(std::optional<double> ber, m.Rate("bit_error_rate_per_bit", kMaxBitErrorRate));
+  FDM_ASSIGN_OR_RETURN(std::optional<double> ber,
+                       m.Rate("bit_error_rate_per_bit", kMaxBitErrorRate));
   if (ber) s.noise.bit_error_rate = *ber;
   FDM_ASSIGN_OR_RETURN(std::optional<double> drop, m.Rate("drop_rate_per_byte", kMaxDropRate));
   if (drop) s.noise.drop_rate = *drop;

@@ -21,9 +21,8 @@ Result<std::unique_ptr<PtyDevice>> PtyDevice::Create(std::string link) {
     std::error_code ec;
     const fs::file_status st = fs::symlink_status(link, ec);
     if (fs::exists(st) && !fs::is_symlink(st)) {
-      return Status::InvalidArgument(
-          fmt::format("--link {}: a file that is not a symlink is in the way; it is left alone",
-                      link));
+      return Status::InvalidArgument(fmt::format(
+          "--link {}: a file that is not a symlink is in the way; it is left alone", link));
     }
   }
   std::unique_ptr<PtyDevice> d(new PtyDevice(std::move(link)));

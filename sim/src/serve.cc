@@ -65,8 +65,8 @@ Result<std::unique_ptr<Server>> Server::Start(const ServeOptions& options,
   serial.open = [raw] { return raw->pty_->Open(); };
   FDM_ASSIGN_OR_RETURN(s->transport_, hwlink::SerialTransport::Start(serial, *s->endpoint_));
   if (!options.control_path.empty()) {
-    auto control = ControlSocket::Start(options.control_path,
-                                        [raw](std::string_view line) { return raw->Control(line); });
+    auto control = ControlSocket::Start(
+        options.control_path, [raw](std::string_view line) { return raw->Control(line); });
     if (!control) {
       s->Stop();
       return control.error();
@@ -159,10 +159,9 @@ std::string Server::Control(std::string_view line) {
     }
   } else if (op == "noise" || op == "speed") {
     Result<std::string> fields =
-        op == "noise"
-            ? Fields(request, op,
-                     {"bit_error_rate_per_bit", "drop_rate_per_byte", "noise_direction"})
-            : Fields(request, op, {"speed_factor"});
+        op == "noise" ? Fields(request, op,
+                               {"bit_error_rate_per_bit", "drop_rate_per_byte", "noise_direction"})
+                      : Fields(request, op, {"speed_factor"});
     status = fields.status();
     if (fields) {
       LinkSettings changed;
@@ -195,8 +194,8 @@ std::string Server::Control(std::string_view line) {
       });
     }
   } else {
-    status = Status::InvalidArgument(fmt::format(
-        "unknown op \"{}\" (status, report, fault, noise, clear, speed)", op));
+    status = Status::InvalidArgument(
+        fmt::format("unknown op \"{}\" (status, report, fault, noise, clear, speed)", op));
   }
   if (!status.ok()) return ControlSocket::ErrorLine(status.message());
   return OkLine(std::move(body));

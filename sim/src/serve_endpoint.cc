@@ -146,7 +146,8 @@ void ServeEndpoint::StartCommands(TimePoint now) {
     }
     restarted_ = false;
     busy_ = true;
-    busy_until_ = settings_.max_speed() ? sim_wall_ : sim_wall_ + FromSeconds(done.seconds / settings_.speed);
+    busy_until_ =
+        settings_.max_speed() ? sim_wall_ : sim_wall_ + FromSeconds(done.seconds / settings_.speed);
     if (busy_until_ > now) return;
     FinishCommand();
   }
@@ -182,8 +183,7 @@ void ServeEndpoint::AccountIdle(TimePoint now) {
 
 void ServeEndpoint::ReportTemperatures() {
   if (session_) {
-    session_->SetTemperatures(machine_->liquefier_decidegrees(),
-                              machine_->chamber_decidegrees());
+    session_->SetTemperatures(machine_->liquefier_decidegrees(), machine_->chamber_decidegrees());
   }
 }
 
@@ -284,8 +284,8 @@ void ServeEndpoint::Apply(const FaultSpec& f, TimePoint now) {
   switch (f.kind) {
     case FaultKind::kDisconnect: {
       const Duration lasts = f.lasts.value_or(kDefaultOutage);
-      NoteFault("disconnect",
-                fmt::format("the line was unplugged for {:.3f} s", ToSeconds(lasts)), now);
+      NoteFault("disconnect", fmt::format("the line was unplugged for {:.3f} s", ToSeconds(lasts)),
+                now);
       if (unplug_) unplug_(lasts);
       break;
     }
@@ -337,7 +337,9 @@ void ServeEndpoint::PowerOn(TimePoint now) {
   ReportTemperatures();
 }
 
-void ServeEndpoint::Refill() { machine_->RunOutOfFilament(std::numeric_limits<double>::infinity()); }
+void ServeEndpoint::Refill() {
+  machine_->RunOutOfFilament(std::numeric_limits<double>::infinity());
+}
 
 void ServeEndpoint::NoteFault(std::string kind, std::string message, TimePoint) {
   FaultRecord r;
@@ -385,7 +387,8 @@ std::string ServeEndpoint::StatusJson(TimePoint now) {
   j["commands_executed"] = executed_;
   j["simulated_s"] = machine_->now_s();
   j["wall_s"] = ToSeconds(now - start_);
-  j["speed_factor"] = settings_.max_speed() ? nlohmann::json("max") : nlohmann::json(settings_.speed);
+  j["speed_factor"] =
+      settings_.max_speed() ? nlohmann::json("max") : nlohmann::json(settings_.speed);
   j["building"] = machine_->building();
   j["mute"] = mute_until_.has_value();
   j["stall"] = stall_until_.has_value();

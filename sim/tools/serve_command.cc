@@ -12,6 +12,7 @@
 #include "args.h"
 #include "fdm/common/atomic_file.h"
 #include "fdm/sim/serve.h"
+#include "fdm/sim/sim_config.h"
 #include "serve_command.h"
 
 namespace fdm::sim {
@@ -29,14 +30,15 @@ std::vector<FlagSpec> Flags() {
       {"control", true, "a Unix socket PATH taking JSON control requests, one per line", "PATH"},
       {"report", true, "write the build report (JSON) to FILE on exit, whole or not at all",
        "FILE"},
-      {"config", true, "the simulator's config file (JSON); its `link` object sets what the "
-                       "flags below set, and flags win",
+      {"config", true,
+       "the simulator's config file (JSON); its `link` object sets what the "
+       "flags below set, and flags win",
        "FILE"},
       {"machine-id", true, "the id HELLO_REPLY reports " + DefaultsNote(d.machine.machine_id),
        "ID"},
       {"baud", true,
-       fmt::format("line rate the pty is paced to, 10 bits a byte, {} to {} {}", kMinBaud,
-                   kMaxBaud, DefaultsNote(std::to_string(d.baud))),
+       fmt::format("line rate the pty is paced to, 10 bits a byte, {} to {} {}", kMinBaud, kMaxBaud,
+                   DefaultsNote(std::to_string(d.baud))),
        "BITS_PER_S"},
       {"queue-commands", true,
        fmt::format("command queue capacity, 1 to {} {}", kMaxQueueCommands,
@@ -47,8 +49,9 @@ std::vector<FlagSpec> Flags() {
                    kMinReceiveBufferBytes, hwlink::kMaxPayload,
                    DefaultsNote(std::to_string(d.machine.max_payload))),
        "N"},
-      {"link-timeout", true, "host silence after which the machine reports the link lost "
-                             "(default 3s)",
+      {"link-timeout", true,
+       "host silence after which the machine reports the link lost "
+       "(default 3s)",
        "DURATION"},
       {"speed", true,
        "simulated seconds per wall second, or 'max' to run as fast as possible (default 1)",
@@ -63,8 +66,9 @@ std::vector<FlagSpec> Flags() {
       {"drop-rate", true,
        fmt::format("bytes dropped per byte on the line, 0 to {} (default 0)", kMaxDropRate),
        "RATE"},
-      {"noise-direction", true, "where the noise applies: both, to-machine, to-host "
-                                "(default both)",
+      {"noise-direction", true,
+       "where the noise applies: both, to-machine, to-host "
+       "(default both)",
        "DIR"},
       {"fault", true,
        "a fault KIND@WHEN[+DURATION], repeatable: KIND disconnect, mute, stall, power-loss, "
@@ -103,9 +107,9 @@ Status ApplyFlags(const cli::Args& args, LinkSettings& s) {
     s.baud = static_cast<uint32_t>(baud);
   }
   if (args.Has("queue-commands")) {
-    FDM_ASSIGN_OR_RETURN(uint64_t q, ParseCountValue(where("queue-commands"),
-                                                     *args.Get("queue-commands"), 1,
-                                                     kMaxQueueCommands));
+    FDM_ASSIGN_OR_RETURN(uint64_t q,
+                         ParseCountValue(where("queue-commands"), *args.Get("queue-commands"), 1,
+                                         kMaxQueueCommands));
     s.machine.capacity = static_cast<uint16_t>(q);
   }
   if (args.Has("receive-buffer-bytes")) {
@@ -129,13 +133,13 @@ Status ApplyFlags(const cli::Args& args, LinkSettings& s) {
                          ParseDurationValue(where("underrun-after"), *args.Get("underrun-after")));
   }
   if (args.Has("bit-error-rate")) {
-    FDM_ASSIGN_OR_RETURN(s.noise.bit_error_rate,
-                         ParseRateValue(where("bit-error-rate"), *args.Get("bit-error-rate"),
-                                        kMaxBitErrorRate));
+    FDM_ASSIGN_OR_RETURN(
+        s.noise.bit_error_rate,
+        ParseRateValue(where("bit-error-rate"), *args.Get("bit-error-rate"), kMaxBitErrorRate));
   }
   if (args.Has("drop-rate")) {
-    FDM_ASSIGN_OR_RETURN(s.noise.drop_rate, ParseRateValue(where("drop-rate"),
-                                                           *args.Get("drop-rate"), kMaxDropRate));
+    FDM_ASSIGN_OR_RETURN(s.noise.drop_rate,
+                         ParseRateValue(where("drop-rate"), *args.Get("drop-rate"), kMaxDropRate));
   }
   if (args.Has("noise-direction")) {
     FDM_ASSIGN_OR_RETURN(s.noise.direction, ParseDirectionValue(where("noise-direction"),
@@ -154,6 +158,14 @@ Status ApplyFlags(const cli::Args& args, LinkSettings& s) {
     s.faults.push_back(spec);
   }
   return Status::Ok();
+}
+
+// The config file: the machine model from its `machine` object, the link from its `link`.
+Status LoadServeConfig(const std::string& path, ServeOptions& options) {
+  FDM_ASSIGN_OR_RETURN(SimConfig config, ReadSimConfig(path));
+  options.model = config.model;
+  if (config.link_json.empty()) return Status::Ok();
+  return ApplyLinkJson(config.link_json, path, options.link);
 }
 
 int Fail(const Status& s) {
@@ -208,7 +220,9 @@ int RunServe(const std::vector<std::string>& argv) {
   fmt::print(stderr,
              "fdm-sim serve: stopped by {}: {} commands executed (last index {}), {:.3f} "
              "simulated s\n",
-             signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "SIGHUP",
+             signal == SIGINT    ? "SIGINT"
+             : signal == SIGTERM ? "SIGTERM"
+                                 : "SIGHUP",
              report.commands_executed, report.last_executed_index, report.total_time_s);
   if (args.Has("report")) {
     Status written = WriteFileAtomically(*args.Get("report"), json);

@@ -6,6 +6,8 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -14,14 +16,10 @@
 #include "fdm/common/thread_annotations.h"
 #include "fdm/hwlink/host_session.h"
 #include "fdm/hwlink/serial_transport.h"
+#include "fdm/sim/control_socket.h"
 #include "fdm/sim/machine.h"
 #include "fdm/sim/serve.h"
-
-// GCC 12 reports a false -Wmaybe-uninitialized inside std::variant's copy of a Road (its
-// vector) when the program builders are inlined at -O2.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+#include "serve_test_host.h"
 
 namespace fdm::sim {
 namespace {
@@ -29,25 +27,9 @@ namespace {
 using namespace std::chrono_literals;
 using hwlink::Command;
 using hwlink::HostEvent;
+using testing::Host;
+using testing::MakeProgram;
 namespace fs = std::filesystem;
-
-// A small build: home, heat (waited for), `layers` layers of `roads` roads each, end.
-std::vector<Command> MakeProgram(int layers, int roads) {
-  std::vector<Command> p;
-  p.push_back(hwlink::Home{});
-  p.push_back(hwlink::SetTemperature{hwlink::Heater::kChamber, 700, false});
-  p.push_back(hwlink::SetTemperature{hwlink::Heater::kLiquefier, 2700, true});
-  for (int l = 0; l < layers; ++l) {
-    p.push_back(hwlink::ZStep{static_cast<uint32_t>(254 * (l + 1)), 254});
-    for (int r = 0; r < roads; ++r) {
-      const int32_t y = 20000 + 600 * r;
-      p.push_back(hwlink::Travel{{20000, y}, 2000});
-      p.push_back(hwlink::Road{600, 3000, {{40000, y}, {40000 + 300 * (r % 3), y + 300}}});
-    }
-  }
-  p.push_back(hwlink::End{});
-  return p;
-}
 
 // The report of a Machine that executes `program` by itself: the simulated time it takes.
 double OwnTotalSeconds(const std::vector<Command>& program) {
@@ -57,10 +39,9 @@ double OwnTotalSeconds(const std::vector<Command>& program) {
 }
 
 std::string TempPath(const std::string& name) {
-  return (fs::temp_directory_path() / fmt::format("serve_{}_{}_{}", name, getpid(),
-                                                  ::testing::UnitTest::GetInstance()
-                                                      ->current_test_info()
-                                                      ->name()))
+  return (fs::temp_directory_path() /
+          fmt::format("serve_{}_{}_{}", name, getpid(),
+                      ::testing::UnitTest::GetInstance()->current_test_info()->name()))
       .string();
 }
 
@@ -89,99 +70,6 @@ class ExecutedLog {
  private:
   Mutex mu_;
   std::vector<std::pair<uint64_t, Command>> entries_ GUARDED_BY(mu_);
-};
-
-// A host as fdmd runs one: HostSession on a SerialTransport, events collected on its I/O thread.
-class Host {
- public:
-  explicit Host(const std::string& device) {
-    hwlink::HostConfig c;
-    c.heartbeat_interval = 50ms;
-    c.link_timeout = 400ms;
-    c.rto_initial = 50ms;
-    c.rto_min = 10ms;
-    c.rto_max = 200ms;
-    c.hello_min = 10ms;
-    c.hello_max = 100ms;
-    session_ = std::make_unique<hwlink::HostSession>(c);
-    hwlink::SerialOptions o;
-    o.device = device;
-    o.baud = 250000;
-    o.reconnect_min = 10ms;
-    o.reconnect_max = 50ms;
-    auto t = hwlink::SerialTransport::Start(o, *session_, [this](hwlink::TimePoint) {
-      MutexLock lock(mu_);
-      for (HostEvent& e : session_->TakeEvents()) events_.push_back(std::move(e));
-      exec_next_ = session_->exec_next();
-      state_ = session_->state();
-      stats_ = session_->stats();
-      machine_ = session_->machine();
-    });
-    EXPECT_TRUE(t) << t.error().ToString();
-    if (t) transport_ = std::move(*t);
-  }
-  ~Host() {
-    if (transport_) transport_->Stop();
-  }
-  bool ok() const { return transport_ != nullptr; }
-
-  void Submit(const std::vector<Command>& program, size_t from, size_t to) {
-    transport_->Post([this, &program, from, to] {
-      for (size_t i = from; i < to; ++i) {
-        Result<uint64_t> r = session_->Submit(program[i]);
-        EXPECT_TRUE(r) << r.error().ToString();
-      }
-    });
-  }
-  void Urgent(hwlink::UrgentOp op) {
-    transport_->Post([this, op] { EXPECT_TRUE(session_->SendUrgent(op).ok()); });
-  }
-
-  // Waits until `done` holds (checked with the host's state locked); false after `timeout`.
-  bool WaitFor(const std::function<bool(Host&)>& done, hwlink::Duration timeout = 10s) {
-    const auto end = hwlink::Clock::now() + timeout;
-    while (hwlink::Clock::now() < end) {
-      {
-        MutexLock lock(mu_);
-        if (done(*this)) return true;
-      }
-      std::this_thread::sleep_for(2ms);
-    }
-    return false;
-  }
-  uint64_t exec_next() EXCLUDES(mu_) {
-    MutexLock lock(mu_);
-    return exec_next_;
-  }
-  std::vector<HostEvent> events() EXCLUDES(mu_) {
-    MutexLock lock(mu_);
-    return events_;
-  }
-  hwlink::LinkStats stats() EXCLUDES(mu_) {
-    MutexLock lock(mu_);
-    return stats_;
-  }
-  hwlink::TransportStatus transport_status() { return transport_->status(); }
-
-  // For WaitFor's predicates (the lock is held).
-  uint64_t exec_next_locked() NO_THREAD_SAFETY_ANALYSIS { return exec_next_; }
-  hwlink::HostState state_locked() NO_THREAD_SAFETY_ANALYSIS { return state_; }
-  bool has_event_locked(HostEvent::Kind k) NO_THREAD_SAFETY_ANALYSIS {
-    for (const HostEvent& e : events_) {
-      if (e.kind == k) return true;
-    }
-    return false;
-  }
-
- private:
-  std::unique_ptr<hwlink::HostSession> session_;
-  std::unique_ptr<hwlink::SerialTransport> transport_;
-  Mutex mu_;
-  std::vector<HostEvent> events_ GUARDED_BY(mu_);
-  uint64_t exec_next_ GUARDED_BY(mu_) = 0;
-  hwlink::HostState state_ GUARDED_BY(mu_) = hwlink::HostState::kHandshaking;
-  hwlink::LinkStats stats_ GUARDED_BY(mu_);
-  hwlink::HelloReply machine_ GUARDED_BY(mu_);
 };
 
 // A simulator and a host on its pty, with every executed command logged.
@@ -305,8 +193,8 @@ TEST(ServeLink, FilamentRunOutIsReportedAsFault4AtTheRoad) {
   nlohmann::json a = rig.Control({{"op", "fault"}, {"kind", "filament-out"}, {"after_mm3", 0}});
   ASSERT_TRUE(a["ok"].get<bool>()) << a.dump();
   rig.host->Submit(program, 0, program.size());
-  ASSERT_TRUE(rig.host->WaitFor(
-      [](Host& h) { return h.has_event_locked(HostEvent::Kind::kFault); }));
+  ASSERT_TRUE(
+      rig.host->WaitFor([](Host& h) { return h.has_event_locked(HostEvent::Kind::kFault); }));
   const std::vector<HostEvent> events = rig.host->events();
   const HostEvent* f = FindFault(events, hwlink::FaultCode::kFilamentOut);
   ASSERT_NE(f, nullptr);
@@ -326,9 +214,10 @@ TEST(ServeLink, HeaterFailureIsReportedAsFault2) {
   ASSERT_TRUE(rig.ok());
   ASSERT_TRUE(rig.Control({{"op", "fault"}, {"kind", "heater-liquefier"}})["ok"].get<bool>());
   rig.host->Submit(program, 0, program.size());
-  ASSERT_TRUE(rig.host->WaitFor(
-      [](Host& h) { return h.has_event_locked(HostEvent::Kind::kFault); }));
-  const HostEvent* f = FindFault(rig.host->events(), hwlink::FaultCode::kHeaterFailure);
+  ASSERT_TRUE(
+      rig.host->WaitFor([](Host& h) { return h.has_event_locked(HostEvent::Kind::kFault); }));
+  const std::vector<HostEvent> events = rig.host->events();
+  const HostEvent* f = FindFault(events, hwlink::FaultCode::kHeaterFailure);
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(f->fault.index, 2u) << "the liquefier's wait notices first";
   EXPECT_NE(f->fault.message.find("liquefier"), std::string::npos) << f->fault.message;
@@ -370,8 +259,8 @@ TEST(ServeLink, PowerLossIsSeenInTheHandshakeWithTheLostIndices) {
   rig.host->Submit(program, part, program.size());
   // The restarted machine ignores DATA until a handshake; the host times out, shakes hands and
   // learns that everything it had executed is forgotten.
-  ASSERT_TRUE(rig.host->WaitFor(
-      [](Host& h) { return h.state_locked() == hwlink::HostState::kFailed; }));
+  ASSERT_TRUE(
+      rig.host->WaitFor([](Host& h) { return h.state_locked() == hwlink::HostState::kFailed; }));
   std::string message;
   for (const HostEvent& e : rig.host->events()) {
     if (e.kind == HostEvent::Kind::kFailed) message = e.message;
@@ -397,8 +286,8 @@ TEST(ServeLink, MuteMachineLosesTheLinkAndRecoversWhenCleared) {
   ASSERT_TRUE(rig.host->WaitFor([](Host& h) { return h.exec_next_locked() == 10; }));
   ASSERT_TRUE(rig.Control({{"op", "fault"}, {"kind", "mute"}})["ok"].get<bool>());
   rig.host->Submit(program, 10, program.size());
-  ASSERT_TRUE(rig.host->WaitFor(
-      [](Host& h) { return h.has_event_locked(HostEvent::Kind::kLinkLost); }));
+  ASSERT_TRUE(
+      rig.host->WaitFor([](Host& h) { return h.has_event_locked(HostEvent::Kind::kLinkLost); }));
   ASSERT_TRUE(rig.Control({{"op", "clear"}, {"kind", "mute"}})["ok"].get<bool>());
   ASSERT_TRUE(rig.host->WaitFor([&](Host& h) { return h.exec_next_locked() == program.size(); }));
   ExpectExactlyOnceInOrder(rig.log.Get(), program);
@@ -408,8 +297,8 @@ TEST(ServeLink, StallStopsExecutionWhileTheLinkStaysUp) {
   const std::vector<Command> program = MakeProgram(3, 10);
   Rig rig(FastOptions());
   ASSERT_TRUE(rig.ok());
-  ASSERT_TRUE(rig.Control({{"op", "fault"}, {"kind", "stall"}, {"lasts_ms", 600}})["ok"]
-                  .get<bool>());
+  ASSERT_TRUE(
+      rig.Control({{"op", "fault"}, {"kind", "stall"}, {"lasts_ms", 600}})["ok"].get<bool>());
   rig.host->Submit(program, 0, program.size());
   std::this_thread::sleep_for(400ms);  // the host's link timeout: heartbeats keep it up
   EXPECT_EQ(rig.host->exec_next(), 0u);

@@ -38,15 +38,15 @@ struct LineNoise {
 
 // The faults that happen at a moment rather than as a rate.
 enum class FaultKind : uint8_t {
-  kDisconnect,   // the pty master closes (a USB adapter unplugged) and returns after `lasts`
-  kMute,         // the machine reads but never replies (for `lasts`, or until cleared)
-  kStall,        // the machine stops draining its queue (for `lasts`, or until cleared)
-  kPowerLoss,    // queue, indices and motion state lost; power returns after `lasts`
-  kFilamentOut,  // roads fault (FAULT 4) once `after_mm3` more has been laid
+  kDisconnect,       // the pty master closes (a USB adapter unplugged) and returns after `lasts`
+  kMute,             // the machine reads but never replies (for `lasts`, or until cleared)
+  kStall,            // the machine stops draining its queue (for `lasts`, or until cleared)
+  kPowerLoss,        // queue, indices and motion state lost; power returns after `lasts`
+  kFilamentOut,      // roads fault (FAULT 4) once `after_mm3` more has been laid
   kHeaterLiquefier,  // the liquefier heater fails (FAULT 2 at the next road or wait)
   kHeaterChamber,    // the chamber heater fails
 };
-std::string_view FaultKindName(FaultKind kind);  // "disconnect", "power-loss", ...
+std::string_view FaultKindName(FaultKind kind);           // "disconnect", "power-loss", ...
 Result<FaultKind> ParseFaultKind(std::string_view name);  // InvalidArgument listing the kinds
 
 // A fault and when it strikes: at a wall time since serving began, or once this many bytes

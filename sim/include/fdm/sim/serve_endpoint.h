@@ -117,16 +117,16 @@ class ServeEndpoint final : public hwlink::LinkEndpoint {
 
   // ---- The executor. Simulated time has been accounted up to the wall time sim_wall_.
   TimePoint sim_wall_;
-  bool busy_ = false;           // a command is executing until busy_until_
+  bool busy_ = false;  // a command is executing until busy_until_
   TimePoint busy_until_{};
   uint64_t busy_index_ = 0;
-  bool more_now_ = false;       // a batch ended with commands left to execute
+  bool more_now_ = false;               // a batch ended with commands left to execute
   std::optional<TimePoint> dry_since_;  // the queue ran dry while building (--speed max)
   uint64_t executed_ = 0;
   int64_t last_index_ = -1;
 
   // ---- Faults.
-  std::vector<FaultSpec> scheduled_;  // not yet fired
+  std::vector<FaultSpec> scheduled_;                   // not yet fired
   std::optional<TimePoint> mute_until_, stall_until_;  // kNever: until cleared
   std::optional<TimePoint> power_back_;                // set while the power is off
   bool restarted_ = false;  // the power came back and nothing was executed since
