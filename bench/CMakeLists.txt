@@ -21,3 +21,6 @@ if(TARGET fdm_calibdb)
   target_link_libraries(roads_bench PRIVATE fdm_roads fdm_calibdb fdm_warnings
                         benchmark::benchmark)
 endif()
+
+# The simulator serving a link (fdm-sim serve) against a streaming host.
+include(${CMAKE_CURRENT_SOURCE_DIR}/sim_serve.cmake)
