@@ -10,12 +10,12 @@
 #include <vector>
 
 #include "args.h"
+#include "commands.h"
 #include "fdm/common/atomic_file.h"
 #include "fdm/sim/serve.h"
-#include "fdm/sim/sim_config.h"
-#include "serve_command.h"
+#include "model_flags.h"
 
-namespace fdm::sim {
+namespace fdm::sim::tools {
 namespace {
 
 using cli::FlagSpec;
@@ -29,10 +29,6 @@ std::vector<FlagSpec> Flags() {
        "PATH"},
       {"control", true, "a Unix socket PATH taking JSON control requests, one per line", "PATH"},
       {"report", true, "write the build report (JSON) to FILE on exit, whole or not at all",
-       "FILE"},
-      {"config", true,
-       "the simulator's config file (JSON); its `link` object sets what the "
-       "flags below set, and flags win",
        "FILE"},
       {"machine-id", true, "the id HELLO_REPLY reports " + DefaultsNote(d.machine.machine_id),
        "ID"},
@@ -88,7 +84,8 @@ constexpr const char* kHelp =
     "in real time, --speed N times faster, or as fast as possible. Faults are injected by flag\n"
     "and through the --control socket (docs/SIMULATOR.md, \"Serving a link\"). Runs until\n"
     "SIGINT or SIGTERM, then writes the build report (to --report, else to stdout) and removes\n"
-    "the symlink and the socket.\n"
+    "the symlink and the socket. --config FILE's `link` object sets what the link flags set;\n"
+    "flags win over it.\n"
     "Exit codes: 0 stopped by a signal, 64 a wrong flag or value, 65 a bad config file,\n"
     "66 a config file that cannot be read, 74 the report could not be written, 1 the pty or\n"
     "the socket could not be made.\n"
@@ -160,12 +157,13 @@ Status ApplyFlags(const cli::Args& args, LinkSettings& s) {
   return Status::Ok();
 }
 
-// The config file: the machine model from its `machine` object, the link from its `link`.
-Status LoadServeConfig(const std::string& path, ServeOptions& options) {
-  FDM_ASSIGN_OR_RETURN(SimConfig config, ReadSimConfig(path));
+// The machine model from --config and --set, the link from the config file's `link` object.
+Status LoadServeConfig(const cli::Args& args, ServeOptions& options) {
+  FDM_ASSIGN_OR_RETURN(SimConfig config, ConfigFromFlags(args));
   options.model = config.model;
   if (config.link_json.empty()) return Status::Ok();
-  return ApplyLinkJson(config.link_json, path, options.link);
+  return ApplyLinkJson(config.link_json, args.Get("config").value_or("the config file"),
+                       options.link);
 }
 
 int Fail(const Status& s) {
@@ -176,7 +174,8 @@ int Fail(const Status& s) {
 }  // namespace
 
 int RunServe(const std::vector<std::string>& argv) {
-  const std::vector<FlagSpec> flags = Flags();
+  std::vector<FlagSpec> flags = Flags();
+  for (FlagSpec& f : ModelFlags()) flags.push_back(std::move(f));
   cli::Args args;
   if (auto exit = cli::ParseOrExit("fdm-sim serve", argv, flags, kHelp, args)) return *exit;
   if (!args.positional().empty()) {
@@ -184,10 +183,7 @@ int RunServe(const std::vector<std::string>& argv) {
         fmt::format("takes no arguments, found '{}'", args.positional().front())));
   }
   ServeOptions options;
-  if (args.Has("config")) {
-    Status loaded = LoadServeConfig(*args.Get("config"), options);
-    if (!loaded.ok()) return Fail(loaded);
-  }
+  if (Status loaded = LoadServeConfig(args, options); !loaded.ok()) return Fail(loaded);
   if (Status s = ApplyFlags(args, options.link); !s.ok()) return Fail(s);
   options.link_path = args.Get("link").value_or("");
   options.control_path = args.Get("control").value_or("");
@@ -233,4 +229,4 @@ int RunServe(const std::vector<std::string>& argv) {
   return cli::kExitOk;
 }
 
-}  // namespace fdm::sim
+}  // namespace fdm::sim::tools
