@@ -89,6 +89,7 @@ void ServeEndpoint::SetSpeed(double speed, TimePoint now) {
 void ServeEndpoint::OnBytes(std::span<const uint8_t> bytes, TimePoint now) {
   last_now_ = now;
   bytes_rx_ += bytes.size();
+  if (mute_until_ && now >= *mute_until_) mute_until_.reset();
   // Powered off or mute: the bytes are read and nothing is done with them.
   if (session_ && !mute_until_) {
     noisy_.clear();

@@ -22,6 +22,10 @@ using cli::FlagSpec;
 
 std::string DefaultsNote(std::string_view text) { return fmt::format("(default {})", text); }
 
+std::string Millis(hwlink::Duration d) {
+  return fmt::format("{}ms", std::chrono::duration_cast<std::chrono::milliseconds>(d).count());
+}
+
 std::vector<FlagSpec> Flags() {
   const LinkSettings d;
   return {
@@ -46,32 +50,37 @@ std::vector<FlagSpec> Flags() {
                    DefaultsNote(std::to_string(d.machine.max_payload))),
        "N"},
       {"link-timeout", true,
-       "host silence after which the machine reports the link lost "
-       "(default 3s)",
+       "host silence after which the machine reports the link lost " +
+           DefaultsNote(Millis(d.machine.link_timeout)),
        "DURATION"},
       {"speed", true,
-       "simulated seconds per wall second, or 'max' to run as fast as possible (default 1)",
+       "simulated seconds per wall second, or 'max' to run as fast as possible " +
+           DefaultsNote(d.max_speed() ? "max" : fmt::format("{}", d.speed)),
        "FACTOR"},
       {"underrun-after", true,
        "at --speed max, how long the queue must stay empty while building to count as an "
-       "underrun (default 100ms)",
+       "underrun " +
+           DefaultsNote(Millis(d.underrun_after)),
        "DURATION"},
       {"bit-error-rate", true,
-       fmt::format("bits flipped per bit on the line, 0 to {} (default 0)", kMaxBitErrorRate),
+       fmt::format("bits flipped per bit on the line, 0 to {} (default {})", kMaxBitErrorRate,
+                   d.noise.bit_error_rate),
        "RATE"},
       {"drop-rate", true,
-       fmt::format("bytes dropped per byte on the line, 0 to {} (default 0)", kMaxDropRate),
+       fmt::format("bytes dropped per byte on the line, 0 to {} (default {})", kMaxDropRate,
+                   d.noise.drop_rate),
        "RATE"},
       {"noise-direction", true,
-       "where the noise applies: both, to-machine, to-host "
-       "(default both)",
+       "where the noise applies: both, to-machine, to-host " +
+           DefaultsNote(LineDirectionName(d.noise.direction)),
        "DIR"},
       {"fault", true,
        "a fault KIND@WHEN[+DURATION], repeatable: KIND disconnect, mute, stall, power-loss, "
        "filament-out, heater-liquefier, heater-chamber; WHEN a wall time since start (2s) or "
        "bytes through the link (4000bytes)",
        "SPEC"},
-      {"seed", true, "seed of the noise's random streams (default 1)", "N"},
+      {"seed", true, "seed of the noise's random streams " + DefaultsNote(std::to_string(d.seed)),
+       "N"},
   };
 }
 
