@@ -151,6 +151,24 @@ TEST(ServeLink, SimulatedTimeAtMaxSpeedIsTheMachinesOwn) {
   EXPECT_NEAR(status["status"]["simulated_s"].get<double>(), own, 1e-9 * own);
 }
 
+TEST(ServeLink, TemperaturesReachTheHostInUrgentAck) {
+  // Heat the liquefier to 270 C (waited for), then ask for the status.
+  const std::vector<Command> program = {
+      hwlink::SetTemperature{hwlink::Heater::kLiquefier, 2700, true},
+      hwlink::SetTemperature{hwlink::Heater::kChamber, 700, false}};
+  Rig rig(FastOptions());
+  ASSERT_TRUE(rig.ok());
+  ASSERT_TRUE(rig.RunToEnd(program));
+  rig.host->Urgent(hwlink::UrgentOp::kStatus);
+  ASSERT_TRUE(
+      rig.host->WaitFor([](Host& h) { return h.has_event_locked(HostEvent::Kind::kUrgentDone); }));
+  for (const HostEvent& e : rig.host->events()) {
+    if (e.kind != HostEvent::Kind::kUrgentDone) continue;
+    EXPECT_NEAR(e.urgent.liquefier_decidegrees, 2700, 25) << "within the wait's tolerance";
+    EXPECT_LT(e.urgent.chamber_decidegrees, 300) << "the chamber has only just been switched on";
+  }
+}
+
 TEST(ServeLink, RealTimeSpeedPacesExecution) {
   // DWELLs of 300 ms simulated at --speed 2 take 150 ms of wall time each.
   std::vector<Command> program = {hwlink::Dwell{300}, hwlink::Dwell{300}, hwlink::End{}};
