@@ -206,6 +206,24 @@ TEST(ServeLink, UnderrunWhenTheHostStopsSending) {
   ExpectExactlyOnceInOrder(rig.log.Get(), program);
 }
 
+TEST(ServeLink, UnderrunAtAFiniteSpeedAsSoonAsTheQueueRunsDry) {
+  const std::vector<Command> program = {hwlink::Home{}, hwlink::ZStep{254, 254},
+                                        hwlink::Travel{{20000, 20000}, 2000},
+                                        hwlink::Road{600, 3000, {{30000, 20000}}}};
+  ServeOptions o = FastOptions();
+  o.link.speed = 100.0;  // HOME's 15 s take 150 ms
+  Rig rig(o);
+  ASSERT_TRUE(rig.ok());
+  ASSERT_TRUE(rig.RunToEnd(program));
+  std::this_thread::sleep_for(50ms);
+  Result<BuildReport> report = rig.server->Report();
+  ASSERT_TRUE(report);
+  ASSERT_EQ(report->underruns.size(), 1u);
+  EXPECT_EQ(report->underruns[0].z_step, 1u);
+  EXPECT_NEAR(report->underruns[0].x_mm, 30.0, 1e-9) << "the head waits where the road ended";
+  EXPECT_GT(report->total_time_s, report->underruns[0].at_s) << "idle time passes while dry";
+}
+
 TEST(ServeLink, FilamentRunOutIsReportedAsFault4AtTheRoad) {
   const std::vector<Command> program = MakeProgram(2, 4);
   Rig rig(FastOptions());
