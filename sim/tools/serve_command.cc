@@ -92,12 +92,13 @@ constexpr const char* kHelp =
     "on the first line of output) or the --link symlink. Commands execute in simulated time:\n"
     "in real time, --speed N times faster, or as fast as possible. Faults are injected by flag\n"
     "and through the --control socket (docs/SIMULATOR.md, \"Serving a link\"). Runs until\n"
-    "SIGINT or SIGTERM, then writes the build report (to --report, else to stdout) and removes\n"
-    "the symlink and the socket. --config FILE's `link` object sets what the link flags set;\n"
-    "flags win over it.\n"
-    "Exit codes: 0 stopped by a signal, 64 a wrong flag or value, 65 a bad config file,\n"
-    "66 a config file that cannot be read, 74 the report could not be written, 1 the pty or\n"
-    "the socket could not be made.\n"
+    "SIGINT, SIGTERM or SIGHUP, then writes the build report (to --report, else to stdout)\n"
+    "and removes the symlink and the socket. --config FILE's `link` object sets what the\n"
+    "link flags set; flags win over it.\n"
+    "Exit codes: 0 stopped by a signal, 64 a wrong flag or value (or a file that is not a\n"
+    "symlink or socket in the way of --link or --control), 65 a bad config file, 66 a config\n"
+    "file that cannot be read, 74 the report could not be written, 1 the pty or the socket\n"
+    "could not be made.\n"
     "\n";
 
 // Applies the link flags given to `s` (after the config file's values).

@@ -8,6 +8,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -20,6 +22,7 @@ extern char** environ;
 namespace fdm::sim {
 namespace {
 
+using namespace std::chrono_literals;
 using testing::Host;
 using testing::MakeProgram;
 namespace fs = std::filesystem;
