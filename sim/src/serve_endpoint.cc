@@ -17,6 +17,8 @@ namespace {
 
 // Commands executed in one pass at --speed max before the loop lets I/O in again.
 constexpr int kBatch = 256;
+// Bytes read are handed to the session at least this often (2.6 ms at 250000 baud).
+constexpr uint64_t kRxPieceBytes = 64;
 // How long the power stays off, and a disconnect lasts, when the fault does not say.
 constexpr hwlink::Duration kDefaultOutage = std::chrono::milliseconds(500);
 
@@ -113,7 +115,7 @@ void ServeEndpoint::Step(TimePoint now) {
   }
   if (mute_until_ && now >= *mute_until_) mute_until_.reset();
   if (stall_until_ && now >= *stall_until_) stall_until_.reset();
-  if (session_ && rx_wire_->NextArrival() <= now) {
+  if (session_ && rx_wire_->NextArrival() != kNever) {
     scratch_.clear();
     rx_wire_->Deliver(now, scratch_);
     if (!scratch_.empty()) session_->OnBytes(scratch_, now);
@@ -218,7 +220,10 @@ hwlink::TimePoint ServeEndpoint::NextDeadline() const {
   }
   if (session_) {
     consider(session_->NextDeadline());
-    consider(rx_wire_->NextArrival());
+    // A read may hold many frames: hand them over in pieces as they arrive on the line, not
+    // all when its last byte does, so each frame is acknowledged as soon as it is in.
+    const TimePoint rx = rx_wire_->NextArrival();
+    if (rx != kNever) consider(std::min(rx, last_now_ + rx_wire_->WireTime(kRxPieceBytes)));
     // Bytes still on the virtual line: they are written once they have left it. Bytes that
     // have arrived wait for the transport's next write, which asks for them itself.
     const TimePoint tx = std::min(tx_wire_->NextArrival(), tx_wire_->busy_until());
