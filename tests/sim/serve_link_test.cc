@@ -285,6 +285,23 @@ TEST(ServeLink, DisconnectClosesThePtyAndTheHostReconnectsBehindTheSymlink) {
   EXPECT_TRUE(fs::is_symlink(o.link_path));
 }
 
+TEST(ServeLink, ScheduledFaultsStrikeAtTheirWallTimeAndEnd) {
+  ServeOptions o = FastOptions();
+  Result<FaultSpec> stall = ParseFaultFlag("--fault", "stall@500ms+500ms");
+  ASSERT_TRUE(stall);
+  o.link.faults.push_back(*stall);
+  Rig rig(o);
+  ASSERT_TRUE(rig.ok());
+  const auto stalled = [&] {
+    return rig.Control({{"op", "status"}})["status"]["stall"].get<bool>();
+  };
+  EXPECT_FALSE(stalled());
+  std::this_thread::sleep_for(750ms);
+  EXPECT_TRUE(stalled());
+  std::this_thread::sleep_for(500ms);
+  EXPECT_FALSE(stalled()) << "the stall lasts 500 ms";
+}
+
 TEST(ServeLink, PowerLossIsSeenInTheHandshakeWithTheLostIndices) {
   const std::vector<Command> program = MakeProgram(4, 10);
   Rig rig(FastOptions());
