@@ -22,5 +22,8 @@ if(TARGET fdm_calibdb)
                         benchmark::benchmark)
 endif()
 
+# The simulator (bench/sim_bench.cmake).
+include(${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cmake)
+
 # The simulator serving a link (fdm-sim serve) against a streaming host.
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim_serve.cmake)

@@ -1,7 +1,7 @@
 // Machine: the simulated FDM 1600's physical side. It executes the program's commands one at a
 // time in simulated time: motion with acceleration-limited profiles, heaters with a first-order
 // model, material laid at the width the material model gives (not calibdb's defaults), deposited
-// into a height field. It knows nothing of the link: the serve loop feeds it the commands of a
+// into a column model. It knows nothing of the link: the serve loop feeds it the commands of a
 // MachineSession's queue, offline replay those of a program file or a G-code file, and both tell
 // it when simulated time passes with nothing to execute.
 //
@@ -22,7 +22,7 @@
 
 namespace fdm::sim {
 
-class Deposit;  // deposit.h: the height field of what was laid
+class Deposit;  // deposit.h: the column model of what was laid
 
 // What executing one command did.
 struct Executed {
@@ -46,7 +46,8 @@ class Machine {
 
   // `seconds` of simulated time pass with nothing to execute (heaters keep ramping). With
   // `starved`, the queue ran dry while building: an underrun is counted once per dry spell, with
-  // the z step and the head position (a real machine leaves a blob there).
+  // the z step and the head position, and, as on a real machine, a blob is left there (a disc
+  // 1.5 times the last road's laid width, one layer thick).
   void Idle(double seconds, bool starved);
 
   // Faults injected from outside.
@@ -59,7 +60,8 @@ class Machine {
   int16_t liquefier_decidegrees() const;
   int16_t chamber_decidegrees() const;
 
-  // What was built so far; the link counters are the caller's to fill in.
+  // What was built so far; the link counters are the caller's to fill in. Walks the deposit
+  // for its volume: time proportional to the cells built on.
   BuildReport Report() const;
   const Deposit& deposit() const;
 
