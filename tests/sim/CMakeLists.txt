@@ -20,7 +20,7 @@ if(TARGET fdm-sim AND TARGET fdmctl)
 endif()
 
 # fdm-sim serve over real ptys: a HostSession on a SerialTransport against the served machine.
-add_executable(sim_serve_test serve_link_test.cc serve_settings_test.cc)
+add_executable(sim_serve_test serve_link_test.cc serve_settings_test.cc serve_endpoint_test.cc)
 target_link_libraries(sim_serve_test PRIVATE fdm_sim_serve fdm_hwlink nlohmann_json::nlohmann_json
                       fmt::fmt fdm_warnings GTest::gtest_main Threads::Threads)
 gtest_discover_tests(sim_serve_test TEST_PREFIX "sim.serve." DISCOVERY_TIMEOUT 30
