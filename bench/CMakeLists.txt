@@ -27,3 +27,6 @@ add_executable(jobstore_bench jobstore_bench.cc)
 target_link_libraries(jobstore_bench PRIVATE fdm_jobstore fdm_warnings benchmark::benchmark)
 # The simulator (bench/sim_bench.cmake).
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cmake)
+
+# The simulator serving a link (fdm-sim serve) against a streaming host.
+include(${CMAKE_CURRENT_SOURCE_DIR}/sim_serve.cmake)

@@ -9,5 +9,6 @@ namespace fdm::sim::tools {
 
 int RunReplay(const std::vector<std::string>& argv);
 int RunVerify(const std::vector<std::string>& argv);
+int RunServe(const std::vector<std::string>& argv);
 
 }  // namespace fdm::sim::tools

@@ -25,6 +25,8 @@ const Subcommand kSubcommands[] = {
     {"verify", "--stl PART.stl PROGRAM|GCODE",
      "replay, then measure the deposit against the part: volume, deviation, cusps",
      fdm::sim::tools::RunVerify},
+    {"serve", "[--link PATH] [--control PATH]", "serve the machine on a pty over the link protocol",
+     fdm::sim::tools::RunServe},
 };
 
 std::string Usage() {
