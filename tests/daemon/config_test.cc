@@ -59,7 +59,7 @@ TEST(Config, AGoodFileGivesEveryValueWithRelativePathsResolved) {
   EXPECT_EQ(c.queue.max_parts_bytes, uint64_t{64} << 20);
   ASSERT_EQ(c.machines.size(), 2u);
   EXPECT_EQ(c.machines[0].baud, 250000u) << "the default rate";
-  EXPECT_EQ(c.machines[0].link.window_frames, 8) << "the default link";
+  EXPECT_EQ(c.machines[0].link.window_frames, 32) << "the default link";
   EXPECT_EQ(c.machines[1].device, "/dev/pts/3");
   EXPECT_EQ(c.machines[1].link.window_frames, 4);
   EXPECT_EQ(c.machines[1].link.heartbeat, std::chrono::milliseconds(100));

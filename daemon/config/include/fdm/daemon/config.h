@@ -30,7 +30,7 @@ inline constexpr size_t kMaxMachines = 64;
 
 // The machine link's settings (hwlink's HostConfig and SerialOptions).
 struct LinkSettings {
-  uint16_t window_frames = 8;  // frames in flight before an acknowledgement
+  uint16_t window_frames = 32;  // frames in flight before an acknowledgement (the link's default)
   std::chrono::milliseconds heartbeat{250};
   std::chrono::milliseconds link_timeout{3000};  // silence after which the link is lost
   std::chrono::milliseconds retransmit_initial{200};
