@@ -21,3 +21,9 @@ if(TARGET fdm_calibdb)
   target_link_libraries(roads_bench PRIVATE fdm_roads fdm_calibdb fdm_warnings
                         benchmark::benchmark)
 endif()
+
+# The API transport: a small JSON GET over the Unix socket (p50, p99) and the idle server's memory.
+find_package(Boost 1.74 REQUIRED)
+add_executable(api_bench api_bench.cc)
+target_link_libraries(api_bench PRIVATE fdm_api Boost::headers Threads::Threads fdm_warnings
+                      benchmark::benchmark)

@@ -23,3 +23,12 @@ if(TARGET fdm_calibdb)
   # The calibration import parsers (CSV and JSON); the target lives with the calibdb tests.
   fdm_fuzz_target(calib_import_fuzz ../calibdb/calib_import_fuzz.cc fdm_calibdb)
 endif()
+# The API's request path: Beast's request parser with the server's limits, the router, query and
+# percent decoding (daemon/api). The fuzz build returns before daemon/ is added, so the library
+# is added from here when it is not there yet.
+if(NOT TARGET fdm_api)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/daemon/api ${CMAKE_BINARY_DIR}/daemon/api)
+endif()
+find_package(Boost 1.74 REQUIRED)
+fdm_fuzz_target(api_request_fuzz api_request_fuzz.cc fdm_api Boost::headers)
+target_include_directories(api_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/daemon/api/src)
