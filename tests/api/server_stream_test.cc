@@ -143,6 +143,16 @@ TEST_F(StreamTest, SlowClientIsDroppedWithoutHoldingUpOthers) {
   EXPECT_LT(rest.size(), static_cast<size_t>(kEvents) * data.size());
 }
 
+TEST_F(StreamTest, ClientRefusesAnAnswerThatIsNoStream) {
+  StartServer();
+  ApiClient client = ApiClient::Unix(dir_.File("api.sock"));
+  EXPECT_TRUE(FailsWith(client.Stream("/v1/ping", [](const SseEvent&) { return true; }),
+                        StatusCode::kDataError, "answered application/json, not an event stream"));
+  EXPECT_TRUE(FailsWith(client.Stream("/v1/nope", [](const SseEvent&) { return true; }),
+                        StatusCode::kUnavailable,
+                        "answered 404 not_found: no route for GET /v1/nope"));
+}
+
 TEST_F(StreamTest, StopEndsStreams) {
   StartServer();
   std::promise<Status> result;

@@ -153,6 +153,32 @@ TEST_F(ServerTest, HandlerExceptionIs500AndTheServerGoesOn) {
   EXPECT_EQ(ValueOrFail(client.Get("/v1/jobs/1"), "after").status, 200);
 }
 
+TEST_F(ServerTest, ImpossibleStatusOrHeaderFromAHandlerIs500) {
+  Router router;
+  ASSERT_TRUE(
+      router.Add("GET", "/v1/status", [](const Request&) { return Response::Json({}, 1000); })
+          .ok());
+  ASSERT_TRUE(router
+                  .Add("GET", "/v1/header",
+                       [](const Request&) {
+                         Response r = Response::Json({});
+                         r.headers.emplace_back("X-Split", "a\r\nSet-Cookie: b");
+                         return r;
+                       })
+                  .ok());
+  ServerOptions options;
+  options.unix_socket.path = socket();
+  server_ = ValueOrFail(RunningServer::Start(std::move(router), options), "start");
+  ApiClient client = Client();
+  ClientResponse r = ValueOrFail(client.Get("/v1/status"), "status");
+  EXPECT_EQ(r.status, 500);
+  EXPECT_NE(r.ErrorText().find("status 1000, which is not an HTTP status"), std::string::npos);
+  r = ValueOrFail(client.Get("/v1/header"), "header");
+  EXPECT_EQ(r.status, 500);
+  EXPECT_EQ(r.Header("Set-Cookie"), "");
+  EXPECT_NE(r.ErrorText().find("invalid header 'X-Split'"), std::string::npos);
+}
+
 TEST_F(ServerTest, OversizedUploadIs413BeforeItIsReadWhole) {
   ServerLimits limits;
   limits.max_body_bytes = 1024;

@@ -7,6 +7,8 @@
 
 #include <array>
 #include <cerrno>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <variant>
 #include <vector>
@@ -167,7 +169,13 @@ struct ApiClient::Impl {
     req.method_string(beast::string_view(method.data(), method.size()));
     req.target(beast::string_view(target.data(), target.size()));
     req.version(11);
-    req.set(http::field::host, tcp ? host : "fdmd");
+    if (tcp) {
+      req.set(http::field::host, host.find(':') == std::string::npos
+                                     ? fmt::format("{}:{}", host, port)
+                                     : fmt::format("[{}]:{}", host, port));
+    } else {
+      req.set(http::field::host, "fdmd");
+    }
     if (tcp) req.set(http::field::authorization, "Bearer " + token);
     if (!body.empty() || method == "POST" || method == "PUT" || method == "PATCH") {
       req.set(http::field::content_type,
@@ -265,7 +273,7 @@ struct ApiClient::Impl {
     FDM_RETURN_IF_ERROR(Write(socket, req, &broken));
     beast::flat_buffer stream_buffer;
     http::response_parser<http::buffer_body> parser;
-    parser.body_limit(boost::none);
+    parser.body_limit(std::numeric_limits<std::uint64_t>::max());  // a stream has no length
     std::optional<error_code> done;
     std::visit(
         [&](auto& s) {
@@ -281,6 +289,12 @@ struct ApiClient::Impl {
           fmt::format("{} did not answer GET {}: {}", Where(), target, done->message()));
     }
     const int status = static_cast<int>(parser.get().result_int());
+    const std::string content_type(parser.get()[http::field::content_type]);
+    if (status == 200 && content_type.rfind("text/event-stream", 0) != 0) {
+      return Status::DataError(
+          fmt::format("GET {} answered {}, not an event stream", target,
+                      content_type.empty() ? "no content type" : content_type));
+    }
     std::array<char, 16 * 1024> chunk{};
     std::string error_body;
     SseReader reader(options.max_event_bytes);

@@ -20,10 +20,27 @@ Request FromBeast(BeastRequest&& message) {
 }
 
 BeastResponse ToBeast(const Response& response, bool keep_alive) {
+  if (response.status < 100 || response.status > 599) {
+    return ToBeast(Response::Error(500, "internal",
+                                   fmt::format("the handler answered with the status {}, which "
+                                               "is not an HTTP status",
+                                               response.status)),
+                   keep_alive);
+  }
   BeastResponse out;
   out.result(static_cast<unsigned>(response.status));
   out.version(11);
-  for (const auto& [name, value] : response.headers) out.set(name, value);
+  for (const auto& [name, value] : response.headers) {
+    // A header a handler set may not break the message: no line ends, no empty names.
+    if (name.empty() || name.find_first_of(":\r\n") != std::string::npos ||
+        value.find_first_of("\r\n") != std::string::npos) {
+      return ToBeast(Response::Error(
+                         500, "internal",
+                         fmt::format("the handler set an invalid header '{}'", name.substr(0, 60))),
+                     keep_alive);
+    }
+    out.set(name, value);
+  }
   if (!(response.body.is_null() && response.status == 204)) {
     try {
       out.body() = response.body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
