@@ -97,7 +97,6 @@ void BM_SmallJsonGet(benchmark::State& state) {
   state.counters["p50_us"] = at(0.50);
   state.counters["p99_us"] = at(0.99);
 }
-BENCHMARK(BM_SmallJsonGet)->UseRealTime();
 
 void BM_IdleServerMemory(benchmark::State& state) {
   for (auto _ : state) {
@@ -133,7 +132,10 @@ void BM_IdleServerMemory(benchmark::State& state) {
     state.counters["per_connection_kib"] = (with_connections - idle) / 50;
   }
 }
+
+// Memory first, so that the server's growth is not hidden in what the latency run touched.
 BENCHMARK(BM_IdleServerMemory)->Iterations(1);
+BENCHMARK(BM_SmallJsonGet)->UseRealTime();
 
 }  // namespace
 

@@ -13,4 +13,5 @@ add_executable(api_test
 target_include_directories(api_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_link_libraries(api_test PRIVATE fdm_api Boost::headers Threads::Threads fdm_warnings
                       GTest::gtest_main)
-gtest_discover_tests(api_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+# Registered as api.<Suite>.<Test>, so `ctest -R "^api[._]"` runs them with the fuzz corpus replay.
+gtest_discover_tests(api_test TEST_PREFIX "api." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
