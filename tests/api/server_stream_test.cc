@@ -233,5 +233,30 @@ TEST(GracefulStop, GraceRunsOutAndTheRequestIsCut) {
   ::close(fd);
 }
 
+TEST(GracefulStop, DestroyingTheServerCutsAGraceUnderWay) {
+  TempDir dir;
+  const std::string path = dir.File("api.sock");
+  Router router;
+  ASSERT_TRUE(
+      router.Add("POST", "/v1/never", [](const Request&) { return Response::Json({}); }).ok());
+  ServerOptions options;
+  options.unix_socket.path = path;
+  boost::asio::io_context io;
+  auto server = ValueOrFail(Server::Start(io, std::move(router), options), "start");
+  std::thread runner([&] { io.run(); });
+  const int fd = RawConnect(path);
+  ASSERT_GE(fd, 0);
+  ASSERT_TRUE(SendAll(fd, "POST /v1/never HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\nabc"));
+  ASSERT_TRUE(Eventually([&] { return server->stats().connections_open == 1; }));
+  server->Stop(std::chrono::minutes(10));
+  server.reset();
+  // io.run() returns only when nothing is left: the connection and the grace timer are gone.
+  const auto start = std::chrono::steady_clock::now();
+  runner.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_EQ(ReadFor(fd, std::chrono::seconds(1)), "");
+  ::close(fd);
+}
+
 }  // namespace
 }  // namespace fdm::api

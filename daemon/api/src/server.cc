@@ -86,6 +86,7 @@ struct Server::Impl : std::enable_shared_from_this<Server::Impl> {
   void OnAccept(const error_code& ec, Socket socket, bool tcp);
   void Stop(std::chrono::milliseconds grace, std::function<void()> on_stopped);
   void RemoveSocketFile() EXCLUDES(mu);
+  void ForceCloseAll() EXCLUDES(mu);  // closes every connection now, requests in flight too
   void ConnectionClosed() EXCLUDES(mu);
   void CheckStopped() EXCLUDES(mu);
   bool stopping() const { return stopping_flag.load(); }
@@ -561,19 +562,21 @@ void Impl::Stop(std::chrono::milliseconds grace, std::function<void()> callback)
     for (const auto& c : now) c->RequestStop();
     self->grace_timer.expires_after(grace);
     self->grace_timer.async_wait([weak = self->weak_from_this()](const error_code& ec) {
-      auto s = weak.lock();
-      if (ec || !s) return;
-      std::vector<std::shared_ptr<Connection>> left;
-      {
-        MutexLock lock(s->mu);
-        for (const auto& w : s->connections) {
-          if (auto c = w.lock()) left.push_back(std::move(c));
-        }
-      }
-      for (const auto& c : left) c->ForceClose();
+      if (auto s = weak.lock(); s && !ec) s->ForceCloseAll();
     });
     self->CheckStopped();
   });
+}
+
+void Impl::ForceCloseAll() {
+  std::vector<std::shared_ptr<Connection>> left;
+  {
+    MutexLock lock(mu);
+    for (const auto& w : connections) {
+      if (auto c = w.lock()) left.push_back(std::move(c));
+    }
+  }
+  for (const auto& c : left) c->ForceClose();
 }
 
 void Impl::ConnectionClosed() {
@@ -611,7 +614,11 @@ Result<std::unique_ptr<Server>> Server::Start(boost::asio::io_context& io, Route
 
 Server::Server(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-Server::~Server() { impl_->Stop(std::chrono::milliseconds(0), {}); }
+Server::~Server() {
+  impl_->Stop(std::chrono::milliseconds(0), {});
+  // A Stop with a grace period may be under way: destruction does not wait for it.
+  net::post(impl_->strand, [impl = impl_] { impl->ForceCloseAll(); });
+}
 
 void Server::Stop(std::chrono::milliseconds grace, std::function<void()> on_stopped) {
   impl_->Stop(grace, std::move(on_stopped));

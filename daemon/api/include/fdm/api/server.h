@@ -94,7 +94,7 @@ class Server {
   // Stops accepting and removes the socket file now, closes idle connections and event streams,
   // lets requests in flight finish (their responses say "Connection: close") for up to `grace`,
   // then closes what is left. `on_stopped` runs on the io_context once every connection is
-  // closed. Later calls only add nothing: the first one's callback is the one called.
+  // closed. Later calls do nothing: only the first call's callback runs.
   void Stop(std::chrono::milliseconds grace, std::function<void()> on_stopped = {});
 
   ServerStats stats() const;
