@@ -212,50 +212,58 @@ TEST(GracefulStop, RequestInFlightIsAnsweredThenTheServerStops) {
                         "fdmd is not running: no socket at " + path));
 }
 
+// A server on `path` (in `io`, run by `runner`) whose one route is never reached in these tests,
+// and a raw connection to it carrying a request whose body never finishes arriving: a request in
+// flight.
+class HalfSentRequest {
+ public:
+  HalfSentRequest(boost::asio::io_context& io, const std::string& path) {
+    Router router;
+    EXPECT_TRUE(
+        router.Add("POST", "/v1/never", [](const Request&) { return Response::Json({}); }).ok());
+    ServerOptions options;
+    options.unix_socket.path = path;
+    server = ValueOrFail(Server::Start(io, std::move(router), options), "start");
+    runner = std::thread([&io] { io.run(); });
+    fd = RawConnect(path);
+    EXPECT_TRUE(
+        SendAll(fd, "POST /v1/never HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\nabc"));
+    EXPECT_TRUE(Eventually([&] { return server->stats().connections_open == 1; }));
+  }
+  ~HalfSentRequest() {
+    server.reset();
+    if (runner.joinable()) runner.join();
+    ::close(fd);
+  }
+
+  std::unique_ptr<Server> server;
+  std::thread runner;
+  int fd = -1;
+};
+
 TEST(GracefulStop, GraceRunsOutAndTheRequestIsCut) {
   TempDir dir;
-  const std::string path = dir.File("api.sock");
-  Router router;
-  ASSERT_TRUE(
-      router.Add("POST", "/v1/never", [](const Request&) { return Response::Json({}); }).ok());
-  ServerOptions options;
-  options.unix_socket.path = path;
-  auto server = ValueOrFail(RunningServer::Start(std::move(router), options), "start");
-  // A request that never finishes arriving: it is in flight when the stop comes.
-  const int fd = RawConnect(path);
-  ASSERT_GE(fd, 0);
-  ASSERT_TRUE(SendAll(fd, "POST /v1/never HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\nabc"));
-  ASSERT_TRUE(Eventually([&] { return server->server().stats().connections_open == 1; }));
+  boost::asio::io_context io;
+  HalfSentRequest half(io, dir.File("api.sock"));
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_TRUE(server->StopAndWait(std::chrono::milliseconds(200)));
+  std::promise<void> stopped;
+  half.server->Stop(std::chrono::milliseconds(200), [&] { stopped.set_value(); });
+  EXPECT_EQ(stopped.get_future().wait_for(std::chrono::seconds(3)), std::future_status::ready);
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
-  EXPECT_EQ(ReadFor(fd, std::chrono::seconds(1)), "");
-  ::close(fd);
+  EXPECT_EQ(ReadFor(half.fd, std::chrono::seconds(1)), "");
 }
 
 TEST(GracefulStop, DestroyingTheServerCutsAGraceUnderWay) {
   TempDir dir;
-  const std::string path = dir.File("api.sock");
-  Router router;
-  ASSERT_TRUE(
-      router.Add("POST", "/v1/never", [](const Request&) { return Response::Json({}); }).ok());
-  ServerOptions options;
-  options.unix_socket.path = path;
   boost::asio::io_context io;
-  auto server = ValueOrFail(Server::Start(io, std::move(router), options), "start");
-  std::thread runner([&] { io.run(); });
-  const int fd = RawConnect(path);
-  ASSERT_GE(fd, 0);
-  ASSERT_TRUE(SendAll(fd, "POST /v1/never HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\nabc"));
-  ASSERT_TRUE(Eventually([&] { return server->stats().connections_open == 1; }));
-  server->Stop(std::chrono::minutes(10));
-  server.reset();
+  HalfSentRequest half(io, dir.File("api.sock"));
+  half.server->Stop(std::chrono::minutes(10));
+  half.server.reset();
   // io.run() returns only when nothing is left: the connection and the grace timer are gone.
   const auto start = std::chrono::steady_clock::now();
-  runner.join();
+  half.runner.join();
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
-  EXPECT_EQ(ReadFor(fd, std::chrono::seconds(1)), "");
-  ::close(fd);
+  EXPECT_EQ(ReadFor(half.fd, std::chrono::seconds(1)), "");
 }
 
 }  // namespace
