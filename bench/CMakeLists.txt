@@ -30,3 +30,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cmake)
 
 # The simulator serving a link (fdm-sim serve) against a streaming host.
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim_serve.cmake)
+# The API transport: a small JSON GET over the Unix socket (p50, p99) and the idle server's memory.
+find_package(Boost 1.74 REQUIRED)
+add_executable(api_bench api_bench.cc)
+target_link_libraries(api_bench PRIVATE fdm_api Boost::headers Threads::Threads fdm_warnings
+                      benchmark::benchmark)

@@ -56,3 +56,4 @@ add_subdirectory(pipeline)
 add_subdirectory(sqlite)
 add_subdirectory(daemon)  # fdmd: configuration and job store
 add_subdirectory(sim)
+add_subdirectory(api)
