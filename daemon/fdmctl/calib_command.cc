@@ -22,6 +22,7 @@ extern char** environ;
 
 #include "args.h"
 #include "calib_output.h"
+#include "calib_program.h"
 #include "commands.h"
 #include "fdm/calibdb/calibration_block.h"
 #include "fdm/calibdb/database.h"
@@ -34,6 +35,7 @@ extern char** environ;
 #include "fdm/common/atomic_file.h"
 #include "fdm/common/input_file.h"
 #include "fdm/common/json_writer.h"
+#include "fdm/pipeline/calibdb_profile.h"
 
 namespace fdm::cli {
 namespace {
@@ -64,6 +66,7 @@ constexpr const char* kUsage =
     "  plan                 the test block and the flows to command, recording nothing\n"
     "  measure              add a measured road width (or a sheet: --file) to a run\n"
     "  sheet RUN            print a blank measurement sheet for a run's block\n"
+    "  program RUN          write a run's block as a machine program (--out FILE)\n"
     "  withdraw             withdraw a wrong measurement (kept, left out of later fits)\n"
     "  fit                  fit flow curves to a profile's measurements (stored, not active)\n"
     "  activate             make a fit the one its profile uses\n"
@@ -713,17 +716,33 @@ Status Plan(Context& ctx) {
   return PrintPlan(ctx, plan, model.get(), roads, source);
 }
 
+// A recorded run's block and the roads to lay in it, with where their flows came from.
+struct RunBlock {
+  calibdb::CalibrationRun run;
+  calibdb::Profile profile;
+  calibdb::CalibrationBlockPlan plan;
+  std::vector<calibdb::PlannedRoad> roads;
+  std::string source;
+};
+
+Result<RunBlock> LoadRunBlock(CalibrationDb& db, int64_t id) {
+  RunBlock b;
+  FDM_ASSIGN_OR_RETURN(b.run, db.GetRun(id));
+  FDM_ASSIGN_OR_RETURN(b.profile, db.GetProfile(b.run.profile));
+  b.plan = calibdb::MakeCalibrationBlockPlan(b.run.parameters);
+  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, b.run.profile);
+  b.roads = PlanRoads(b.plan, model.get(), b.profile.head_speed_mm_per_s, &b.source);
+  return b;
+}
+
 // sheet RUN: a blank measurement sheet for the run's block.
 Status Sheet(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(const int64_t id, RunArgument(ctx.args));
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
-  FDM_ASSIGN_OR_RETURN(const calibdb::CalibrationRun run, db.GetRun(id));
-  FDM_ASSIGN_OR_RETURN(const calibdb::Profile profile, db.GetProfile(run.profile));
-  const calibdb::CalibrationBlockPlan plan = calibdb::MakeCalibrationBlockPlan(run.parameters);
-  std::unique_ptr<calibdb::StoredFlowModel> model = ActiveModel(db, run.profile);
-  std::string source;
-  const std::vector<calibdb::PlannedRoad> roads =
-      PlanRoads(plan, model.get(), profile.head_speed_mm_per_s, &source);
+  FDM_ASSIGN_OR_RETURN(const RunBlock block, LoadRunBlock(db, id));
+  const calibdb::CalibrationRun& run = block.run;
+  const std::vector<calibdb::PlannedRoad>& roads = block.roads;
+  const std::string& source = block.source;
   const std::string text = calibdb::FormatBlankSheet(
       roads, ctx.unit,
       fmt::format("measurement sheet for run {} ({}), profile {}, {}; flows from {}", run.id,
@@ -736,6 +755,32 @@ Status Sheet(Context& ctx) {
   FDM_RETURN_IF_ERROR(WriteFileAtomically(out, text));
   std::fprintf(stderr, "wrote a sheet of %zu roads for run %lld to %s\n", roads.size(),
                static_cast<long long>(id), out.c_str());
+  return Status::Ok();
+}
+
+// program RUN --out FILE: the run's block as a machine program, laid at the run's temperatures.
+Status Program(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(const int64_t id, RunArgument(ctx.args));
+  FDM_ASSIGN_OR_RETURN(std::string out, Required(ctx.args, "out"));
+  FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
+  FDM_ASSIGN_OR_RETURN(const RunBlock block, LoadRunBlock(db, id));
+  const calibdb::CalibrationRun& run = block.run;
+  const calibdb::CalibrationBlockPlan& plan = block.plan;
+  const std::vector<calibdb::PlannedRoad>& roads = block.roads;
+  FDM_ASSIGN_OR_RETURN(pipeline::CalibratedProfile build,
+                       pipeline::LoadCalibratedProfile(db, run.profile));
+  build.profile.liquefier_c = run.parameters.liquefier_c;
+  build.profile.chamber_c = run.parameters.chamber_c;
+  FDM_ASSIGN_OR_RETURN(const hwlink::ProgramFile program,
+                       CalibrationBlockProgram(plan, roads, build.profile,
+                                               block.profile.head_speed_mm_per_s, run.uid));
+  FDM_RETURN_IF_ERROR(hwlink::WriteProgramFile(out, program));
+  std::fprintf(stderr,
+               "wrote the block of run %lld (%zu layers, %zu planned roads, %.0f/%.0f C) to %s; "
+               "flows from %s\n",
+               static_cast<long long>(id), plan.layers.size(), roads.size(),
+               run.parameters.liquefier_c, run.parameters.chamber_c, out.c_str(),
+               block.source.c_str());
   return Status::Ok();
 }
 
@@ -1120,6 +1165,15 @@ const std::map<std::string, Subcommand>& Subcommands() {
         "Prints a blank measurement sheet (CSV, units in the header) for the run's block: one\n"
         "row a road, width left to fill in. Read it back with 'fdmctl calib measure RUN "
         "--file'.\n"}},
+      {"program",
+       {Program,
+        {{"run", true, "the run whose block is built (or name it as RUN)", "ID"},
+         {"out", true, "the machine program file to write (required)", "FILE"}},
+        "Usage: fdmctl calib program RUN --out block.fdmprog\n\n"
+        "Writes the run's calibration block as a machine program: home, heat to the run's\n"
+        "temperatures and wait, then every layer bottom to top with its band's roads, one\n"
+        "straight 1.0 in road per planned width at the plan's flow, 0.25 in apart; then END.\n"
+        "Replay it with 'fdm-sim replay --measurements' or send it to the machine.\n"}},
       {"measure",
        {Measure,
         {{"run", true, "the run measured (or name it as RUN)", "ID"},
@@ -1239,7 +1293,8 @@ int RunCalib(const std::vector<std::string>& argv) {
     return kExitOk;
   }
   ctx.args = std::move(*args);
-  if (sub != "import" && sub != "measure" && sub != "sheet" && !ctx.args.positional().empty()) {
+  if (sub != "import" && sub != "measure" && sub != "sheet" && sub != "program" &&
+      !ctx.args.positional().empty()) {
     return Usage(ctx, "unexpected argument '" + ctx.args.positional().front() + "'");
   }
   if (auto u = ctx.args.Get("units")) {
