@@ -17,6 +17,11 @@ if(TARGET fdm-sim AND TARGET fdmctl)
   add_test(NAME sim.fdm_sim_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdm_sim_cli_test.sh $<TARGET_FILE:fdm-sim>
                    $<TARGET_FILE:fdmctl>)
+  # The calibration loop: the block laid by the simulator, measured, fitted, a part planned again.
+  add_test(NAME sim.calibration_loop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration_loop_test.sh
+                   $<TARGET_FILE:fdm-sim> $<TARGET_FILE:fdmctl>)
+  set_tests_properties(sim.calibration_loop PROPERTIES TIMEOUT 120)
 endif()
 
 # fdm-sim serve over real ptys: a HostSession on a SerialTransport against the served machine.
