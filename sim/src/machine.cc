@@ -192,7 +192,8 @@ struct Machine::Impl {
                    "ROAD before any Z_STEP: the layer thickness is not known");
     }
     const double w = c.width_um * 1e-3, q = c.flow_nl_s * 1e-3;
-    const double v = RoadHeadSpeedMmS(q, w, thickness);
+    const double v =
+        model.road_speed_mm_s > 0.0 ? model.road_speed_mm_s : RoadHeadSpeedMmS(q, w, thickness);
     if (!(v > 0.0)) {
       return Fault(hwlink::FaultCode::kInvalidCommand,
                    fmt::format("ROAD of width {:.3f} mm and flow {:.3f} mm3/s at thickness "
@@ -362,5 +363,6 @@ BuildReport Machine::Report() const {
 const Deposit& Machine::deposit() const { return impl_->deposit; }
 const std::vector<RoadMeasurement>& Machine::measurements() const { return impl_->measurements; }
 const MachineModel& Machine::model() const { return impl_->model; }
+void Machine::SetRoadSpeed(double mm_s) { impl_->model.road_speed_mm_s = std::max(0.0, mm_s); }
 
 }  // namespace fdm::sim

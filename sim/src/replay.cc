@@ -48,6 +48,8 @@ Result<ReplayOutcome> ReplayGcode(std::string_view text, std::string_view name,
                                   const ProgressFn& progress) {
   ReplayOutcome out;
   out.gcode = true;
+  // G-code gives every move its speed (F): roads move at it, whatever the machine's setting.
+  machine.SetRoadSpeed(0.0);
   uint64_t seen = 0;
   const double total_lines =
       static_cast<double>(std::max<size_t>(1, std::count(text.begin(), text.end(), '\n')));

@@ -67,7 +67,7 @@ TEST(MachineTime, ASquareRoadStopsAtItsRightAngleCorners) {
   Exec(m, hwlink::ZStep{254, 254});
   Exec(m, hwlink::Travel{{10000, 10000}, 1000});
   const double t0 = m.now_s();
-  const double v = 2.0 / (0.254 * (0.5 - (1 - M_PI / 4) * 0.254));
+  const double v = model.road_speed_mm_s;  // every road at the machine's head speed
   Exec(m, hwlink::Road{500, 2000, {{30000, 10000}, {30000, 30000}}});
   const double a = model.x.acceleration_mm_s2;
   const double s = std::sqrt(0.5);
@@ -85,13 +85,18 @@ TEST(MachineMaterial, ARoadIsLaidAtTheWidthTheMaterialModelGives) {
   Exec(m, hwlink::SetTemperature{hwlink::Heater::kLiquefier, 2700, true});
   Exec(m, hwlink::ZStep{381, 381});
   Exec(m, hwlink::Travel{{10000, 10000}, 1000});
-  const double h = 0.381, w = 0.6, q = 2.5;
+  // The flow calibdb's default table gives a 0.6 mm road at 0.381 mm and the head speed.
+  const double h = 0.381, w = 0.6;
+  const uint16_t flow_nl_s = static_cast<uint16_t>(
+      std::lround(model.road_speed_mm_s * h * (w - (1 - M_PI / 4) * h) * 1000.0));
+  const double q = flow_nl_s * 1e-3;
   const double liq = m.liquefier_decidegrees() / 10.0, ch = m.chamber_decidegrees() / 10.0;
-  Exec(m, hwlink::Road{600, 2500, {{40000, 10000}}});
+  Exec(m, hwlink::Road{600, flow_nl_s, {{40000, 10000}}});
   ASSERT_EQ(m.measurements().size(), 1u);
   const RoadMeasurement& r = m.measurements()[0];
-  const double v = q / (h * (w - (1 - M_PI / 4) * h));
+  const double v = model.road_speed_mm_s;  // the machine's setting, not the road's width
   EXPECT_NEAR(r.head_speed_mm_s, v, 1e-9);
+  EXPECT_NEAR(r.commanded_width_mm, w, 1e-9);
   // The hidden truth, written out: thicker layers come out wider than calibdb's stadium.
   const MaterialModel& mm = model.material;
   const double f_liq = 1 - mm.liquefier_narrowing_per_c_mm * (liq - 270.0) * h;
@@ -107,6 +112,28 @@ TEST(MachineMaterial, ARoadIsLaidAtTheWidthTheMaterialModelGives) {
     if (!d.Column(i, j).empty()) ++covered;
   }
   EXPECT_NEAR(covered * d.cell_mm(), r.laid_width_mm, d.cell_mm());
+}
+
+TEST(MachineMaterial, TheFlowNotTheCommandedWidthDecidesHowWideARoadComesOut) {
+  // A machine moves at its set head speed; the width it lays follows from the flow. So a flow
+  // from a calibrated table changes the width laid (what calibration is for), and the width a
+  // ROAD names is only what the planner aimed at.
+  const MachineModel model = MachineModel::Fdm1600();
+  auto laid = [&](uint16_t width_um, uint16_t flow_nl_s, MachineModel mm) {
+    Machine m(mm);
+    Exec(m, hwlink::Home{});
+    Exec(m, hwlink::ZStep{381, 381});
+    Exec(m, hwlink::Travel{{10000, 10000}, 1000});
+    Exec(m, hwlink::Road{width_um, flow_nl_s, {{30000, 10000}}});
+    return m.measurements().back().laid_width_mm;
+  };
+  EXPECT_DOUBLE_EQ(laid(500, 3000, model), laid(600, 3000, model));
+  EXPECT_GT(laid(500, 3300, model), laid(500, 3000, model) * 1.05);
+  // With road_speed_mm_s = 0 each road's speed comes from its width and flow (a program of
+  // unknown profile): then the width named decides, whatever the flow.
+  MachineModel derived = model;
+  derived.road_speed_mm_s = 0.0;
+  EXPECT_NEAR(laid(500, 3000, derived), laid(500, 3300, derived), 1e-9);
 }
 
 TEST(MachineMaterial, AHotterLiquefierNarrowsThickRoadsAndACoolerChamberWidensThem) {
@@ -176,8 +203,8 @@ TEST(MachineFaults, TheFilamentRunsOutPartWayThroughARoad) {
   Exec(m, hwlink::Home{});
   Exec(m, hwlink::ZStep{254, 254});
   Exec(m, hwlink::Travel{{10000, 10000}, 1000});
-  // 0.5 mm at 0.254 mm: A = 0.254 (0.5 - 0.2146 0.254) mm2 per mm of road.
-  const double area = 0.254 * (0.5 - (1 - M_PI / 4) * 0.254);
+  // 2.0 mm3/s at the machine's head speed: Q / v mm3 per mm of road.
+  const double area = 2.0 / MachineModel::Fdm1600().road_speed_mm_s;
   m.RunOutOfFilament(5.0 * area);
   const Executed e = m.Execute(hwlink::Road{500, 2000, {{20000, 10000}}});
   EXPECT_EQ(e.fault, FaultCode::kFilamentOut);

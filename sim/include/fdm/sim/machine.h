@@ -68,6 +68,9 @@ class Machine {
   // Every road laid so far, in order (what a calibration would measure).
   const std::vector<RoadMeasurement>& measurements() const;
   const MachineModel& model() const;
+  // Changes the head-speed setting of ROADs (MachineModel::road_speed_mm_s; 0: each road's
+  // speed from its width and flow). G-code replay sets 0, since G-code gives every move's speed.
+  void SetRoadSpeed(double mm_s);
 
  private:
   struct Impl;

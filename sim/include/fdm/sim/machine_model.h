@@ -47,8 +47,13 @@ struct MachineModel {
   double envelope_x_mm = 254.0, envelope_y_mm = 254.0, envelope_z_mm = 254.0;  // 10 x 10 x 10 in
   AxisLimits x{}, y{}, z{};
   double junction_deviation_mm = 0.02;  // corner speed inside a ROAD (motion.h)
-  double z_settle_s = 0.5;              // after each platform move
-  double home_s = 15.0;                 // HOME, whatever the axes
+  // Every ROAD's head speed: a machine setting, as on an FDM 1600, which must be the head speed
+  // of the profile the program was planned with (docs/PROGRAM.md); the flow then decides how wide
+  // the road comes out. Default 0.8 in/s, the built-in profiles'. 0: derive each road's speed
+  // from its commanded width and flow instead (material.h), for programs of unknown profile.
+  double road_speed_mm_s = 20.32;
+  double z_settle_s = 0.5;  // after each platform move
+  double home_s = 15.0;     // HOME, whatever the axes
   HeaterModel liquefier{}, chamber{};
   MaterialModel material{};
   double filament_mm3 = 0.0;      // filament on the spool at power-up; 0: unlimited

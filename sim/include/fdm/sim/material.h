@@ -1,6 +1,8 @@
 // The material: how fast the head moves for a ROAD, and how wide the road it lays comes out.
 //
-// Head speed. A ROAD carries its width w and flow Q; the layer thickness h is the last Z_STEP's.
+// Head speed. A machine moves roads at its set head speed (MachineModel::road_speed_mm_s); when
+// that is 0 (G-code replay) it derives it: a ROAD carries its width w and flow Q, and the layer
+// thickness h is the last Z_STEP's.
 // The project's roads are stadiums (calibdb/defaults.h, roads/road.h): a road's cross-section is
 // its pitch times its thickness, A = h (w - (1 - pi/4) h), so the head speed that carries Q is
 //   v = Q / A = Q / (h (w - (1 - pi/4) h)),
