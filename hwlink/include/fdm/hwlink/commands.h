@@ -64,7 +64,8 @@ struct ZStep {
 
 // Deposits a road from the current position through `points` (1..255), at road width
 // `width_um` and volumetric flow `flow_nl_s` (nanolitres = 0.001 mm^3 per second). The head
-// speed follows from flow, width and layer thickness.
+// moves at the machine's head speed, the profile's the program was planned for; the flow
+// decides the width laid, and `width_um` is the width the planner aimed at.
 struct Road {
   uint16_t width_um = 0;
   uint16_t flow_nl_s = 0;
