@@ -183,12 +183,14 @@ TEST(SerialTransport, ReconnectsWhenTheDeviceReturns) {
   RecordingEndpoint ep;
   auto t = SerialTransport::Start(Options(link.string()), ep);
   ASSERT_TRUE(t) << t.error().ToString();
-  // Unplug: the pty disappears. The transport notices and retries with back-off.
+  // Unplug: the pty and its name disappear, as a USB adapter's node does (were the name left,
+  // a pty another process opens meanwhile could get the freed number behind it). The transport
+  // notices and retries with back-off.
   pty->Close();
+  fs::remove(link);
   ASSERT_TRUE(WaitFor([&] { return ep.downs.load() == 1; }));
-  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  ASSERT_TRUE(WaitFor([&] { return (*t)->status().open_failures >= 1; }));
   EXPECT_FALSE((*t)->status().connected);
-  EXPECT_GE((*t)->status().open_failures, 1u);
   // Replug: a new pty behind the same name.
   auto pty2 = std::make_unique<Pty>();
   fs::remove(link);
