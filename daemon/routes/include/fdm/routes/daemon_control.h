@@ -1,0 +1,71 @@
+// DaemonControl: what the API's routes ask of the running daemon beyond the job store: the
+// machines' live state, a job's progress on its machine, and the operations that reach a build
+// in progress (pause, resume, cancel). fdmd's Daemon implements it; the routes never touch a link
+// or a worker themselves. Every call returns quickly: the work is handed to the machine's runner,
+// and the store records the outcome as it happens.
+//
+// Thread-safety: every member may be called from any thread.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fdm/common/status.h"
+
+namespace fdm::routes {
+
+using JobId = int64_t;
+
+// A job's progress on its machine, from the link's reports and the program's layer index.
+struct JobProgress {
+  JobId job = 0;
+  std::string machine;
+  uint64_t commands_executed = 0;  // of the program, counted from its start
+  uint64_t commands_total = 0;
+  uint32_t z_step = 0;  // the z step being built (0-based)
+  uint32_t z_steps = 0;
+  double elapsed_s = 0.0;    // since the build (or its resume) started, wall time
+  double remaining_s = 0.0;  // the program's estimate from the current command on
+  int64_t finish_by_unix_ms = 0;  // now + remaining
+};
+
+// A machine as its runner sees it now.
+struct MachineState {
+  std::string name;
+  std::string device;
+  std::string link;  // "connecting", "connected", "lost", "refused", "failed"
+  std::string activity;  // "idle", "slicing", "printing", "pausing", "paused", "waiting for plate", ...
+  std::optional<JobId> job;  // the job on the machine, if any
+  bool plate_clear = false;
+  std::string last_error;  // the last link or machine fault, "" when none
+  // The link's counters (frames, bytes, retransmissions, CRC errors, round-trip time ...), as
+  // name and value, in a fixed order.
+  std::vector<std::pair<std::string, double>> link_stats;
+};
+
+class DaemonControl {
+ public:
+  virtual ~DaemonControl() = default;
+
+  // The store changed in a way a runner may act on: a job was submitted or queued again, a plate
+  // was confirmed clear, a start time was set.
+  virtual void Wake() = 0;
+
+  // Pauses a printing job at the next safe point (the end of a z step). FailedPrecondition naming
+  // the job's state unless it is printing; NotFound for an unknown job.
+  virtual Status Pause(JobId id) = 0;
+  // Continues a paused job, or an interrupted one from its last completed z step (the operator
+  // has confirmed the machine and the part are fit to go on). FailedPrecondition otherwise.
+  virtual Status Resume(JobId id) = 0;
+  // Cancels a job in any unfinished state; a build in progress is aborted on the machine first
+  // (the link's urgent lane). FailedPrecondition for a finished job.
+  virtual Status Cancel(JobId id) = 0;
+
+  virtual std::vector<MachineState> Machines() = 0;
+  // The progress of a job on a machine now; none when it is not on one.
+  virtual std::optional<JobProgress> Progress(JobId id) = 0;
+};
+
+}  // namespace fdm::routes
