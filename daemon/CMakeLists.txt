@@ -1,5 +1,6 @@
 add_subdirectory(pipeline)  # fdm_pipeline: the job pipeline, for fdmctl and fdmd
 add_subdirectory(api)  # fdm_api: the HTTP transport of fdmd's API, and its client
+add_subdirectory(routes)  # fdm_routes: fdmd's API endpoints
 
 # fdmctl's command-line parser and output folders, a library of their own so their unit tests
 # (tests/cli) link them without the commands.

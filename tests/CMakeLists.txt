@@ -55,5 +55,6 @@ add_subdirectory(roads)
 add_subdirectory(pipeline)
 add_subdirectory(sqlite)
 add_subdirectory(daemon)  # fdmd: configuration and job store
+add_subdirectory(fdmd)  # fdmd's daemon core against simulated machines
 add_subdirectory(sim)
 add_subdirectory(api)

@@ -1,4 +1,20 @@
-# fdmd: the daemon. Today it checks its configuration (--check); serving comes with the API.
-add_executable(fdmd main.cc)
+# fdmd: the daemon. fdmd_core holds its work (the slicing worker, the machine runners and the
+# daemon's control of jobs) so the tests link it.
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+add_library(fdmd_core STATIC
+  stream_plan.cc
+  job_events.cc
+  slicing_worker.cc
+  machine_runner.cc
+  daemon.cc)
+target_include_directories(fdmd_core PUBLIC .)
+target_link_libraries(fdmd_core
+  PUBLIC fdm_daemon_config fdm_jobstore fdm_api fdm_routes fdm_pipeline fdm_hwlink
+         nlohmann_json::nlohmann_json
+  PRIVATE fdm_calibdb Boost::headers Threads::Threads fdm_warnings)
+
+# The command: its flags, --check, and the serving loop (the API server and the signals).
+add_executable(fdmd main.cc serve.cc)
 target_compile_definitions(fdmd PRIVATE FDM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(fdmd PRIVATE fdm_daemon_config fdm_warnings)
+target_link_libraries(fdmd PRIVATE fdmd_core Boost::headers fdm_warnings)

@@ -1,6 +1,6 @@
-// fdmd: the machine-control daemon. Its one mode today is --check: read the configuration, name
-// every mistake in it, and print what it configures. Serving (the API, the links, the queue)
-// stands on the configuration and the job store and comes next.
+// fdmd: the machine-control daemon. `fdmd --check` reads the configuration and names every
+// mistake in it; `fdmd` serves: the API (serve.h) over the job store, the slicing worker and one
+// runner per machine (daemon.h).
 #include <string>
 #include <string_view>
 #include <vector>
@@ -9,6 +9,7 @@
 #include <fmt/ranges.h>
 
 #include "fdm/daemon/config.h"
+#include "serve.h"
 
 namespace {
 
@@ -18,21 +19,29 @@ constexpr int kExitNoInput = 66;  // EX_NOINPUT: the configuration file cannot b
 constexpr int kExitConfig = 78;   // EX_CONFIG: the configuration has mistakes
 constexpr std::string_view kDefaultConfig = "/etc/fdmd/fdmd.conf";
 
-constexpr std::string_view kUsage = R"(usage: fdmd --check [--config FILE]
+constexpr std::string_view kUsage = R"(usage: fdmd [--config FILE]
+       fdmd --check [--config FILE]
        fdmd --help | --version
 
-fdmd drives FDM machines and runs their job queue. This build checks its configuration only;
-serving (the API, the machine links, the queue) is not part of it yet.
+fdmd drives FDM machines and runs their job queue: it serves its API (docs/API.md) on the
+configured Unix socket, slices submitted jobs, and streams each ready job to its machine over
+the serial link, recording every state change and a checkpoint per z step in the job store.
+fdmctl is its client.
 
-  --check          read the configuration, list every mistake (file, line, key) or print a
-                   summary of what it configures
   --config FILE    the configuration file (default /etc/fdmd/fdmd.conf); docs/CONFIG.md
                    describes every key
+  --check          read the configuration, its token file and every machine's calibration
+                   profile, list every mistake (file, line, key) or print a summary, and exit
   --help           this text
   --version        the version
 
-exit status: 0 the configuration is good, 64 wrong usage, 66 the file cannot be read,
-78 the configuration has mistakes (each is listed on stderr)
+signals: SIGTERM and SIGINT pause every build at its next safe point (the end of a z step),
+record its checkpoint and stop; SIGHUP checks the configuration file again and reports what
+changed (changes take effect at the next start)
+
+exit status: 0 stopped cleanly (or the configuration is good), 64 wrong usage, 66 the
+configuration file cannot be read, 78 the configuration has mistakes (each is listed on
+stderr), 69 the API socket or a state file cannot be used, 1 another failure
 )";
 
 std::string Ms(std::chrono::milliseconds d) { return fmt::format("{} ms", d.count()); }
@@ -40,6 +49,8 @@ std::string Ms(std::chrono::milliseconds d) { return fmt::format("{} ms", d.coun
 void PrintSummary(const fdm::daemon::Config& c) {
   fmt::print("{}: ok\n", c.file);
   fmt::print("state directory   {}\n", c.state_directory);
+  fmt::print("calibration       {}\n",
+             c.calibration_db.empty() ? "the built-in defaults" : c.calibration_db);
   fmt::print("api socket        {}\n", c.api.socket);
   if (c.api.tcp_port) {
     fmt::print("api tcp           loopback port {}, bearer token in {}\n", *c.api.tcp_port,
@@ -104,17 +115,18 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "fdmd: --config needs a file\n");
     return kExitUsage;
   }
-  if (!check) {
-    fmt::print(stderr, "fdmd: this build only checks its configuration: run fdmd --check\n\n{}",
-               kUsage);
-    return kExitUsage;
-  }
   fdm::Result<fdm::daemon::Config> loaded = fdm::daemon::LoadConfig(config);
   if (!loaded) {
     fmt::print(stderr, "{}\n", loaded.error().message());
     if (loaded.error().code() == fdm::StatusCode::kNotFound) return kExitNoInput;
     return kExitConfig;
   }
+  if (!check) return fdm::fdmd::Serve(*loaded);
+  int status = kExitOk;
+  if (fdm::Status s = fdm::fdmd::CheckBeyondTheFile(*loaded); !s.ok()) {
+    fmt::print(stderr, "{}\n", s.message());
+    status = kExitConfig;
+  }
   PrintSummary(*loaded);
-  return kExitOk;
+  return status;
 }

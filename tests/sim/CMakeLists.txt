@@ -28,6 +28,7 @@ endif()
 add_executable(sim_serve_test serve_link_test.cc serve_settings_test.cc serve_endpoint_test.cc)
 target_link_libraries(sim_serve_test PRIVATE fdm_sim_serve fdm_hwlink nlohmann_json::nlohmann_json
                       fmt::fmt fdm_warnings GTest::gtest_main Threads::Threads)
+target_include_directories(sim_serve_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 gtest_discover_tests(sim_serve_test TEST_PREFIX "sim.serve." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 60)
 

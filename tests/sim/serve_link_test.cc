@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "fdm/common/thread_annotations.h"
+#include "executed_log.h"
 #include "fdm/hwlink/host_session.h"
 #include "fdm/hwlink/serial_transport.h"
 #include "fdm/sim/control_socket.h"
@@ -57,22 +57,7 @@ ServeOptions FastOptions() {
   return o;
 }
 
-// What the executed hook saw, from the I/O thread.
-class ExecutedLog {
- public:
-  void Add(uint64_t index, const Command& c) EXCLUDES(mu_) {
-    MutexLock lock(mu_);
-    entries_.emplace_back(index, c);
-  }
-  std::vector<std::pair<uint64_t, Command>> Get() EXCLUDES(mu_) {
-    MutexLock lock(mu_);
-    return entries_;
-  }
-
- private:
-  Mutex mu_;
-  std::vector<std::pair<uint64_t, Command>> entries_ GUARDED_BY(mu_);
-};
+using test_support::ExecutedLog;
 
 // A simulator and a host on its pty, with every executed command logged.
 struct Rig {

@@ -423,9 +423,12 @@ ConfigCheck ParseConfig(std::string_view text, const std::string& file) {
 
   Config config;
   config.file = file;
-  if (c.Object(doc, "", {"state_directory", "api", "machines", "queue"})) {
+  if (c.Object(doc, "", {"state_directory", "calibration_db", "api", "machines", "queue"})) {
     if (const json* dir = c.Member(doc, "", "state_directory", true)) {
       if (auto p = c.FilePath(*dir, "state_directory")) config.state_directory = *p;
+    }
+    if (const json* db = c.Member(doc, "", "calibration_db", false)) {
+      if (auto p = c.FilePath(*db, "calibration_db")) config.calibration_db = *p;
     }
     if (const json* api = c.Member(doc, "", "api", true)) CheckApi(c, *api, config.api);
     if (const json* queue = c.Member(doc, "", "queue", false)) CheckQueue(c, *queue, config.queue);

@@ -64,6 +64,9 @@ struct QueuePolicy {
 struct Config {
   std::string file;             // the configuration file, absolute
   std::string state_directory;  // absolute
+  // The calibration database (fdmctl calib's) whose profiles plan the machines' roads, absolute;
+  // empty: the built-in defaults, which know only their own profile.
+  std::string calibration_db;
   ApiConfig api;
   QueuePolicy queue;
   std::vector<MachineConfig> machines;  // in the file's order; names are unique

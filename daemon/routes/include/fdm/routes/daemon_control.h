@@ -26,8 +26,8 @@ struct JobProgress {
   uint64_t commands_total = 0;
   uint32_t z_step = 0;  // the z step being built (0-based)
   uint32_t z_steps = 0;
-  double elapsed_s = 0.0;    // since the build (or its resume) started, wall time
-  double remaining_s = 0.0;  // the program's estimate from the current command on
+  double elapsed_s = 0.0;         // since the build (or its resume) started, wall time
+  double remaining_s = 0.0;       // the program's estimate from the current command on
   int64_t finish_by_unix_ms = 0;  // now + remaining
 };
 
@@ -36,7 +36,8 @@ struct MachineState {
   std::string name;
   std::string device;
   std::string link;  // "connecting", "connected", "lost", "refused", "failed"
-  std::string activity;  // "idle", "slicing", "printing", "pausing", "paused", "waiting for plate", ...
+  std::string
+      activity;  // "idle", "slicing", "printing", "pausing", "paused", "waiting for plate", ...
   std::optional<JobId> job;  // the job on the machine, if any
   bool plate_clear = false;
   std::string last_error;  // the last link or machine fault, "" when none

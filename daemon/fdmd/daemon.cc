@@ -1,0 +1,164 @@
+#include "daemon.h"
+
+#include <fmt/format.h>
+
+#include "fdm/calibdb/database.h"
+#include "fdm/calibdb/defaults.h"
+
+namespace fdm::fdmd {
+
+using jobstore::JobState;
+
+Result<pipeline::CalibratedProfile> LoadProfile(const std::string& calibration_db,
+                                                const std::string& name) {
+  if (calibration_db.empty()) {
+    if (name != calibdb::kDefaultProfileName) {
+      return Status::NotFound(fmt::format(
+          "profile '{}': no calibration_db is configured, and the built-in defaults know only "
+          "'{}'",
+          name, calibdb::kDefaultProfileName));
+    }
+    return pipeline::DefaultCalibratedProfile();
+  }
+  calibdb::OpenOptions open;
+  open.mode = calibdb::OpenMode::kReadOnly;
+  Result<calibdb::CalibrationDb> db = calibdb::CalibrationDb::Open(calibration_db, open);
+  if (!db) return db.error().WithContext(calibration_db);
+  Result<pipeline::CalibratedProfile> p = pipeline::LoadCalibratedProfile(*db, name);
+  if (!p) return p.error().WithContext(calibration_db);
+  return p;
+}
+
+Daemon::Daemon(const daemon::Config& config, std::shared_ptr<api::EventTopic> topic)
+    : config_(config), events_(std::move(topic)) {}
+
+Result<std::unique_ptr<Daemon>> Daemon::Start(const daemon::Config& config,
+                                              std::shared_ptr<api::EventTopic> topic,
+                                              DaemonOptions options) {
+  std::unique_ptr<Daemon> d(new Daemon(config, std::move(topic)));
+  for (const daemon::MachineConfig& m : d->config_.machines) {
+    if (d->profiles_.contains(m.profile)) continue;
+    Result<pipeline::CalibratedProfile> p = LoadProfile(d->config_.calibration_db, m.profile);
+    if (!p) return p.error().WithContext(fmt::format("machine '{}'", m.name));
+    d->profiles_.emplace(m.profile, std::move(*p));
+  }
+  FDM_ASSIGN_OR_RETURN(jobstore::JobStore store,
+                       jobstore::JobStore::Open(d->config_.state_directory, options.store));
+  FDM_ASSIGN_OR_RETURN(const std::vector<jobstore::RecoveredJob> recovered,
+                       store.RecoverAfterRestart(kDaemonActor));
+  for (const jobstore::RecoveredJob& r : recovered) {
+    if (options.log) {
+      options.log(fmt::format("job {}: {} -> {} (fdmd was not stopped cleanly)", r.id,
+                              jobstore::JobStateName(r.from), jobstore::JobStateName(r.to)));
+    }
+  }
+  d->store_.emplace(std::move(store));
+
+  SlicingOptions so;
+  so.config = &d->config_;
+  for (const auto& [name, p] : d->profiles_) so.profiles.emplace(name, &p);
+  so.events = &d->events_;
+  so.store = options.store;
+  so.threads = options.slicing_threads;
+  Daemon* raw = d.get();
+  so.on_ready = [raw](jobstore::JobId) {
+    for (auto& [name, r] : raw->runners_) r->Wake();
+  };
+  for (const daemon::MachineConfig& m : d->config_.machines) {
+    RunnerOptions ro;
+    ro.machine = &m;
+    ro.state_directory = d->config_.state_directory;
+    ro.require_plate_clear = d->config_.queue.require_plate_clear;
+    ro.events = &d->events_;
+    ro.store = options.store;
+    FDM_ASSIGN_OR_RETURN(std::unique_ptr<MachineRunner> r, MachineRunner::Start(std::move(ro)));
+    d->runners_.emplace(m.name, std::move(r));
+  }
+  FDM_ASSIGN_OR_RETURN(d->worker_, SlicingWorker::Start(std::move(so)));
+  d->worker_->Wake();
+  return d;
+}
+
+Daemon::~Daemon() {
+  if (worker_) worker_->Stop();
+  for (auto& [name, r] : runners_) r->Stop();
+}
+
+void Daemon::Wake() {
+  if (worker_) worker_->Wake();
+  for (auto& [name, r] : runners_) r->Wake();
+}
+
+MachineRunner* Daemon::RunnerOf(routes::JobId id, Status& status) {
+  std::lock_guard lock(store_mu_);
+  Result<jobstore::JobDetail> job = store_->Show(id);
+  if (!job) {
+    status = job.error();
+    return nullptr;
+  }
+  auto it = runners_.find(job->job.machine);
+  if (it == runners_.end()) {
+    status = Status::NotFound(
+        fmt::format("job {}: machine '{}' is not configured", id, job->job.machine));
+    return nullptr;
+  }
+  return it->second.get();
+}
+
+Status Daemon::Pause(routes::JobId id) {
+  Status s;
+  MachineRunner* r = RunnerOf(id, s);
+  if (!r) return s;
+  return r->Pause(id);
+}
+
+Status Daemon::Resume(routes::JobId id) {
+  Status s;
+  MachineRunner* r = RunnerOf(id, s);
+  if (!r) return s;
+  return r->Resume(id);
+}
+
+Status Daemon::Cancel(routes::JobId id) {
+  if (worker_ && worker_->Cancel(id)) return Status::Ok();
+  Status s;
+  MachineRunner* r = RunnerOf(id, s);
+  if (r) return r->Cancel(id);
+  if (s.code() != StatusCode::kNotFound || !store_) return s;
+  // A job of a machine no longer configured: nothing runs it.
+  std::lock_guard lock(store_mu_);
+  return events_.Transition(*store_, id, JobState::kCancelled, "cancelled by the operator");
+}
+
+std::vector<routes::MachineState> Daemon::Machines() {
+  std::vector<routes::MachineState> out;
+  for (const daemon::MachineConfig& m : config_.machines) {
+    routes::MachineState s = runners_.at(m.name)->State();
+    std::lock_guard lock(store_mu_);
+    if (Result<bool> clear = store_->PlateClear(m.name)) s.plate_clear = *clear;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::optional<routes::JobProgress> Daemon::Progress(routes::JobId id) {
+  for (auto& [name, r] : runners_) {
+    if (auto p = r->Progress(id)) return p;
+  }
+  return std::nullopt;
+}
+
+bool Daemon::Shutdown(std::chrono::milliseconds timeout) {
+  if (worker_) worker_->Stop();
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  bool all = true;
+  for (auto& [name, r] : runners_) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    all = r->PauseForShutdown(std::max(left, std::chrono::milliseconds(0))) && all;
+  }
+  for (auto& [name, r] : runners_) r->Stop();
+  return all;
+}
+
+}  // namespace fdm::fdmd

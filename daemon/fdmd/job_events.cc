@@ -1,0 +1,43 @@
+#include "job_events.h"
+
+namespace fdm::fdmd {
+
+Status JobEvents::Transition(jobstore::JobStore& store, jobstore::JobId id, jobstore::JobState to,
+                             std::string_view reason) {
+  Result<jobstore::JobDetail> before = store.Show(id);
+  FDM_RETURN_IF_ERROR(store.Transition(id, to, reason, kDaemonActor));
+  nlohmann::json data = {
+      {"job", id}, {"state", jobstore::JobStateName(to)}, {"reason", std::string(reason)}};
+  if (before) data["from"] = jobstore::JobStateName(before->job.state);
+  Publish("job", data);
+  return Status::Ok();
+}
+
+void JobEvents::Progress(const routes::JobProgress& p) {
+  Publish("progress", {{"job", p.job},
+                       {"machine", p.machine},
+                       {"commands_executed", p.commands_executed},
+                       {"commands_total", p.commands_total},
+                       {"z_step", p.z_step},
+                       {"z_steps", p.z_steps},
+                       {"elapsed_s", p.elapsed_s},
+                       {"remaining_s", p.remaining_s},
+                       {"finish_by_unix_ms", p.finish_by_unix_ms}});
+}
+
+void JobEvents::Slicing(jobstore::JobId id, std::string_view stage, double fraction) {
+  Publish("slicing", {{"job", id}, {"stage", std::string(stage)}, {"fraction", fraction}});
+}
+
+void JobEvents::Machine(std::string_view machine, std::string_view link, std::string_view message) {
+  Publish("machine", {{"machine", std::string(machine)},
+                      {"link", std::string(link)},
+                      {"message", std::string(message)}});
+}
+
+void JobEvents::Publish(std::string_view type, const nlohmann::json& data) {
+  if (topic_)
+    topic_->Publish(type, data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+}  // namespace fdm::fdmd

@@ -1,0 +1,46 @@
+// JobEvents: the daemon's changes to jobs, made in the job store and then published on the API's
+// event topic, so a client following /v1/events sees every state change fdmd makes, in order,
+// and the progress of slicing and building (at most a few events a second per job).
+//
+// Event types and their data (JSON): "job" {"job", "state", "from", "reason"}; "progress"
+// {"job", "machine", "commands_executed", "commands_total", "z_step", "z_steps", "elapsed_s",
+// "remaining_s", "finish_by_unix_ms"}; "slicing" {"job", "stage", "fraction"}; "machine"
+// {"machine", "link", "message"}.
+//
+// Thread-safety: every member may be called from any thread; the store passed in is the
+// caller's (one connection per thread).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "fdm/api/event_topic.h"
+#include "fdm/jobstore/job_store.h"
+#include "fdm/routes/daemon_control.h"
+
+namespace fdm::fdmd {
+
+inline constexpr char kDaemonActor[] = "fdmd";
+
+class JobEvents {
+ public:
+  explicit JobEvents(std::shared_ptr<api::EventTopic> topic) : topic_(std::move(topic)) {}
+
+  // Moves the job in `store` and publishes the change when the store made it.
+  Status Transition(jobstore::JobStore& store, jobstore::JobId id, jobstore::JobState to,
+                    std::string_view reason);
+  void Progress(const routes::JobProgress& progress);
+  void Slicing(jobstore::JobId id, std::string_view stage, double fraction);
+  void Machine(std::string_view machine, std::string_view link, std::string_view message);
+
+  const std::shared_ptr<api::EventTopic>& topic() const { return topic_; }
+
+ private:
+  void Publish(std::string_view type, const nlohmann::json& data);
+  std::shared_ptr<api::EventTopic> topic_;
+};
+
+}  // namespace fdm::fdmd

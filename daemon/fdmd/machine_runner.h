@@ -1,0 +1,78 @@
+// MachineRunner: one machine's queue and link. It holds the machine's serial transport and host
+// session, starts the ready job the job store says is next (priority, age, start time, the
+// plate-clear gate), streams its program, records a checkpoint at least once per z step, and
+// moves the job through printing, paused, done, interrupted and cancelled as the machine
+// reports:
+//
+// - Pause stops submitting at the next z step and the job is paused once the machine has
+//   executed everything before it; resume goes on from there. A machine fault (filament out, a
+//   heater) pauses the job; resume sends the machine RESUME.
+// - Cancel aborts on the machine through the link's urgent lane, ahead of every queued command;
+//   the job is cancelled once the machine confirms.
+// - A lost link reconnects and resumes by itself (the session's handshake). A machine that lost
+//   its state (power) fails the session: the job becomes interrupted, and resume rebuilds it from
+//   the first z step not completed, after the program's homing and heating.
+// - At start, an interrupted job of the machine (fdmd was killed while it printed) is resumed
+//   from the machine's own account if the machine still holds its program, and stays
+//   interrupted otherwise.
+//
+// The runner's work runs on its transport's I/O thread; while the device is absent (fdmd started
+// without it), a retry thread opens it with back-off and the runner answers from the store.
+//
+// Thread-safety: every public member may be called from any thread.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "fdm/daemon/config.h"
+#include "fdm/jobstore/job_store.h"
+#include "fdm/routes/daemon_control.h"
+#include "job_events.h"
+
+namespace fdm::fdmd {
+
+struct RunnerOptions {
+  const daemon::MachineConfig* machine = nullptr;  // REQUIRES: outlives the runner
+  std::string state_directory;
+  bool require_plate_clear = true;
+  JobEvents* events = nullptr;  // REQUIRES: not null, outlives the runner
+  jobstore::JobStoreOptions store;
+};
+
+class MachineRunner {
+ public:
+  // Opens the runner's own connection to the job store and starts the link (a device that is
+  // not there yet is retried in the background).
+  static Result<std::unique_ptr<MachineRunner>> Start(RunnerOptions options);
+  ~MachineRunner();  // Stop()
+  MachineRunner(const MachineRunner&) = delete;
+  MachineRunner& operator=(const MachineRunner&) = delete;
+
+  // Looks for a job to start now (a submission, a plate confirmed clear, a job made ready).
+  void Wake();
+  // As DaemonControl's. NotFound when the job is not this machine's build in progress (the
+  // daemon then acts on the store itself).
+  Status Pause(jobstore::JobId id);
+  Status Resume(jobstore::JobId id);
+  Status Cancel(jobstore::JobId id);
+
+  routes::MachineState State() const;
+  std::optional<routes::JobProgress> Progress(jobstore::JobId id) const;
+
+  // For shutdown: pauses a printing build at its next safe point and waits for it, at most
+  // `timeout`. True when no build is left printing.
+  bool PauseForShutdown(std::chrono::milliseconds timeout);
+  // Stops the link; a build still printing stays printing in the store (it becomes interrupted
+  // at the next start, which asks the machine where it is). Idempotent.
+  void Stop();
+
+  struct Impl;
+
+ private:
+  explicit MachineRunner(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fdm::fdmd

@@ -1,0 +1,3 @@
+add_library(fdm_routes INTERFACE)
+target_include_directories(fdm_routes INTERFACE include)
+target_link_libraries(fdm_routes INTERFACE fdm_common)

@@ -1,0 +1,310 @@
+// The daemon's work end to end, in one process: the real Daemon (slicing worker and machine
+// runners) against simulated FDM 1600s served on real ptys (sim::Server), with the jobs
+// submitted to the real job store in a temporary state directory. What the simulator executed
+// is compared with the program fdmd sliced, command by command.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <limits>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "daemon.h"
+#include "executed_log.h"
+#include "fdm/calibdb/defaults.h"
+#include "fdm/hwlink/program_file.h"
+#include "fdm/mesh/mesh_generators.h"
+#include "fdm/mesh/stl_writer.h"
+#include "fdm/sim/serve.h"
+#include "state_paths.h"
+#include "stream_plan.h"
+#include "value_or_fail.h"
+
+namespace fdm::fdmd {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using hwlink::Command;
+using jobstore::JobId;
+using jobstore::JobState;
+using test_support::ValueOrFail;
+
+std::string TestName() { return ::testing::UnitTest::GetInstance()->current_test_info()->name(); }
+
+using test_support::ExecutedLog;
+
+struct SimMachine {
+  ExecutedLog log;
+  std::unique_ptr<sim::Server> server;
+  nlohmann::json Control(const nlohmann::json& request) {
+    return nlohmann::json::parse(server->Control(request.dump()));
+  }
+};
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / fmt::format("fdmd_{}_{}", getpid(), TestName());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    config_.file = (dir_ / "fdmd.conf").string();
+    config_.state_directory = (dir_ / "state").string();
+    config_.api.socket = (dir_ / "api.sock").string();
+    config_.queue.require_plate_clear = false;
+    options_.store.durability = jobstore::Durability::kProcessCrash;
+    options_.slicing_threads = 1;
+  }
+  void TearDown() override {
+    daemon_.reset();
+    sims_.clear();
+    fs::remove_all(dir_);
+  }
+
+  // A simulated machine named `name`, added to the configuration.
+  SimMachine& AddMachine(const std::string& name) {
+    sim::ServeOptions o;
+    o.link.speed = std::numeric_limits<double>::infinity();
+    o.link.underrun_after = 1s;
+    o.link_path = (dir_ / ("link-" + name)).string();
+    auto sim = std::make_unique<SimMachine>();
+    SimMachine* raw = sim.get();
+    raw->server = ValueOrFail(
+        sim::Server::Start(o, [raw](uint64_t i, const Command& c) { raw->log.Add(i, c); }),
+        "starting the simulator");
+    daemon::MachineConfig m;
+    m.name = name;
+    m.device = raw->server->host_path();
+    m.profile = calibdb::kDefaultProfileName;
+    m.envelope_mm = {254.0, 254.0, 254.0};
+    m.link.heartbeat = 100ms;
+    m.link.link_timeout = 1500ms;
+    config_.machines.push_back(m);
+    sims_.push_back(std::move(sim));
+    return *raw;
+  }
+
+  void StartDaemon() {
+    topic_ = std::make_shared<api::EventTopic>(100000);
+    daemon_ = ValueOrFail(Daemon::Start(config_, topic_, options_), "starting the daemon");
+    store_.emplace(ValueOrFail(jobstore::JobStore::Open(config_.state_directory, options_.store),
+                               "opening the store"));
+  }
+
+  // Submits a block of `size_mm` (x, y, z) to `machine`.
+  JobId Submit(const std::string& machine, mesh::Vec3 size_mm, int priority = 0,
+               std::optional<int64_t> not_before = std::nullopt) {
+    const mesh::Mesh block = mesh::MakeBlock({0, 0, 0}, size_mm);
+    const jobstore::StoredPart part =
+        ValueOrFail(store_->StorePart(mesh::StlBytes(block)), "storing the part");
+    jobstore::NewJob job;
+    job.name = "block";
+    job.parts.push_back({"block.stl", part.hash, 0, std::nullopt});
+    job.profile = calibdb::kDefaultProfileName;
+    job.machine = machine;
+    job.priority = priority;
+    job.not_before_unix_ms = not_before;
+    const JobId id = ValueOrFail(store_->Submit(job, "test"), "submitting");
+    daemon_->Wake();
+    return id;
+  }
+
+  JobState StateOf(JobId id) { return ValueOrFail(store_->Show(id), "show").job.state; }
+
+  // Waits until job `id` is in `state`; fails the test with the job's events otherwise.
+  bool WaitFor(JobId id, JobState state, std::chrono::seconds timeout = 60s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (StateOf(id) == state) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    std::string events;
+    for (const jobstore::JobEvent& e : ValueOrFail(store_->Show(id), "show").events) {
+      events += fmt::format("\n  -> {}: {}", jobstore::JobStateName(e.to), e.reason);
+    }
+    ADD_FAILURE() << "job " << id << " did not become " << jobstore::JobStateName(state)
+                  << "; its events:" << events;
+    return false;
+  }
+
+  std::vector<Command> ProgramOf(JobId id) {
+    const hwlink::ProgramFile program = ValueOrFail(
+        hwlink::ReadProgramFile(ProgramPath(config_.state_directory, id)), "reading the program");
+    return ValueOrFail(hwlink::DecodeCommands(program.commands), "decoding the program");
+  }
+
+  std::string Reasons(JobId id) {
+    std::string out;
+    for (const jobstore::JobEvent& e : ValueOrFail(store_->Show(id), "show").events) {
+      out += fmt::format("{}: {}\n", jobstore::JobStateName(e.to), e.reason);
+    }
+    return out;
+  }
+
+  fs::path dir_;
+  daemon::Config config_;
+  DaemonOptions options_;
+  std::vector<std::unique_ptr<SimMachine>> sims_;
+  std::shared_ptr<api::EventTopic> topic_;
+  std::unique_ptr<Daemon> daemon_;
+  std::optional<jobstore::JobStore> store_;
+};
+
+// Every command of `program` executed once, in order, from the machine's index `first` on.
+void ExpectExecutedOnceInOrder(const std::vector<std::pair<uint64_t, Command>>& log,
+                               const std::vector<Command>& program, uint64_t first = 0) {
+  ASSERT_EQ(log.size(), program.size());
+  for (size_t i = 0; i < log.size(); ++i) {
+    ASSERT_EQ(log[i].first, first + i) << "command " << i << " executed out of order";
+    ASSERT_EQ(log[i].second, program[i]) << "command " << i << " differs from the program";
+  }
+}
+
+TEST_F(DaemonTest, AJobGoesFromSubmissionToDoneAndTheMachineExecutedItsProgramExactly) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {12, 12, 3});
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  ExpectExecutedOnceInOrder(sim.log.Get(), ProgramOf(id));
+  const jobstore::JobDetail detail = ValueOrFail(store_->Show(id), "show");
+  ASSERT_TRUE(detail.job.checkpoint);
+  EXPECT_EQ(detail.job.checkpoint->command_index, ProgramOf(id).size());
+  // A checkpoint for every z step of the program.
+  const hwlink::ProgramFile program = ValueOrFail(
+      hwlink::ReadProgramFile(ProgramPath(config_.state_directory, id)), "reading the program");
+  EXPECT_EQ(detail.steps.size(), program.layers.size());
+  std::vector<std::string> states;
+  for (const jobstore::JobEvent& e : detail.events) states.emplace_back(JobStateName(e.to));
+  EXPECT_EQ(states, (std::vector<std::string>{"queued", "slicing", "ready", "printing", "done"}));
+  EXPECT_EQ(ValueOrFail(store_->IntegrityCheck(), "integrity"), "ok");
+}
+
+TEST_F(DaemonTest, PauseStopsAtAZStepAndResumeFinishesTheBuildExactlyOnce) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(daemon_->Pause(id).ok());
+  ASSERT_TRUE(WaitFor(id, JobState::kPaused)) << Reasons(id);
+  // Paused at a safe point: the machine executed everything up to a Z_STEP, and nothing more.
+  const auto at_pause = sim.log.Get();
+  ASSERT_FALSE(at_pause.empty());
+  const std::vector<Command> program = ProgramOf(id);
+  ASSERT_LT(at_pause.size(), program.size()) << "the build finished before the pause";
+  EXPECT_TRUE(std::holds_alternative<hwlink::ZStep>(program[at_pause.size()]))
+      << "paused before command " << at_pause.size() << ", not a Z_STEP";
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(sim.log.Get().size(), at_pause.size()) << "the machine went on while paused";
+  ASSERT_TRUE(daemon_->Resume(id).ok());
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  ExpectExecutedOnceInOrder(sim.log.Get(), program);
+}
+
+TEST_F(DaemonTest, CancelAbortsTheBuildOnTheMachine) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(daemon_->Cancel(id).ok());
+  ASSERT_TRUE(WaitFor(id, JobState::kCancelled)) << Reasons(id);
+  const size_t executed = sim.log.Get().size();
+  EXPECT_LT(executed, ProgramOf(id).size());
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(sim.log.Get().size(), executed) << "the machine went on after the abort";
+  // The machine is free for the next job, which is built whole.
+  const JobId next = Submit("m0", {8, 8, 2});
+  ASSERT_TRUE(WaitFor(next, JobState::kDone)) << Reasons(next);
+}
+
+TEST_F(DaemonTest, TwoMachinesBuildAtOnce) {
+  SimMachine& a = AddMachine("a");
+  SimMachine& b = AddMachine("b");
+  StartDaemon();
+  const JobId ja = Submit("a", {14, 14, 3});
+  const JobId jb = Submit("b", {10, 16, 3});
+  ASSERT_TRUE(WaitFor(ja, JobState::kDone)) << Reasons(ja);
+  ASSERT_TRUE(WaitFor(jb, JobState::kDone)) << Reasons(jb);
+  ExpectExecutedOnceInOrder(a.log.Get(), ProgramOf(ja));
+  ExpectExecutedOnceInOrder(b.log.Get(), ProgramOf(jb));
+}
+
+TEST_F(DaemonTest, TheNextJobWaitsUntilThePlateIsConfirmedClear) {
+  config_.queue.require_plate_clear = true;
+  AddMachine("m0");
+  StartDaemon();
+  ASSERT_TRUE(store_->ConfirmPlateClear("m0", "test").ok());
+  const JobId first = Submit("m0", {8, 8, 2});
+  ASSERT_TRUE(WaitFor(first, JobState::kDone)) << Reasons(first);
+  const JobId second = Submit("m0", {8, 8, 2});
+  ASSERT_TRUE(WaitFor(second, JobState::kReady));
+  std::this_thread::sleep_for(1500ms);  // more than the runner's poll interval
+  EXPECT_EQ(StateOf(second), JobState::kReady) << "started with the last part on the plate";
+  const auto machines = daemon_->Machines();
+  ASSERT_EQ(machines.size(), 1u);
+  EXPECT_EQ(machines[0].activity, "waiting for the plate to be confirmed clear");
+  ASSERT_TRUE(store_->ConfirmPlateClear("m0", "operator").ok());
+  daemon_->Wake();
+  ASSERT_TRUE(WaitFor(second, JobState::kDone)) << Reasons(second);
+}
+
+TEST_F(DaemonTest, AScheduledJobWaitsForItsStartTime) {
+  AddMachine("m0");
+  StartDaemon();
+  const int64_t now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count();
+  const JobId id = Submit("m0", {8, 8, 2}, 0, now_ms + 2500);
+  ASSERT_TRUE(WaitFor(id, JobState::kReady));
+  std::this_thread::sleep_for(1000ms);
+  EXPECT_EQ(StateOf(id), JobState::kReady) << "started before its time";
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  const jobstore::JobDetail d = ValueOrFail(store_->Show(id), "show");
+  for (const jobstore::JobEvent& e : d.events) {
+    if (e.to == JobState::kPrinting) {
+      EXPECT_GE(e.at_unix_ms, now_ms + 2500);
+    }
+  }
+}
+
+TEST_F(DaemonTest, PowerLossInterruptsTheJobAndResumeRebuildsFromTheFirstIncompleteStep) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  std::this_thread::sleep_for(500ms);
+  ASSERT_EQ(sim.Control({{"op", "fault"}, {"kind", "power-loss"}, {"lasts_ms", 200}})["ok"], true);
+  ASSERT_TRUE(WaitFor(id, JobState::kInterrupted)) << Reasons(id);
+  const jobstore::JobDetail d = ValueOrFail(store_->Show(id), "show");
+  ASSERT_TRUE(d.job.checkpoint);
+  const hwlink::ProgramFile program = ValueOrFail(
+      hwlink::ReadProgramFile(ProgramPath(config_.state_directory, id)), "reading the program");
+  const size_t step = FirstIncompleteStep(program, d.job.checkpoint->command_index);
+  ASSERT_LT(step, program.layers.size());
+  const size_t before = sim.log.Get().size();
+  // The machine is back and shakes hands afresh; the operator resumes.
+  Status resumed = Status::Unavailable("not yet");
+  for (int i = 0; i < 100 && !resumed.ok(); ++i) {
+    std::this_thread::sleep_for(50ms);
+    resumed = daemon_->Resume(id);
+  }
+  ASSERT_TRUE(resumed.ok()) << resumed.ToString();
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  // After the loss: the preamble (homing, heating), then the program from that step on.
+  const std::vector<Command> all = ProgramOf(id);
+  const uint64_t preamble = program.layers.front().command;
+  std::vector<Command> expected(all.begin(), all.begin() + preamble);
+  expected.insert(expected.end(), all.begin() + program.layers[step].command, all.end());
+  const auto log = sim.log.Get();
+  ASSERT_GE(log.size(), before);
+  std::vector<std::pair<uint64_t, Command>> after(log.begin() + before, log.end());
+  ASSERT_FALSE(after.empty());
+  ExpectExecutedOnceInOrder(after, expected, after.front().first);
+}
+
+}  // namespace
+}  // namespace fdm::fdmd
