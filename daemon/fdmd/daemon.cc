@@ -1,5 +1,7 @@
 #include "daemon.h"
 
+#include <thread>
+
 #include <fmt/format.h>
 
 #include "fdm/calibdb/database.h"
@@ -150,12 +152,14 @@ std::optional<routes::JobProgress> Daemon::Progress(routes::JobId id) {
 
 bool Daemon::Shutdown(std::chrono::milliseconds timeout) {
   if (worker_) worker_->Stop();
+  for (auto& [name, r] : runners_) r->PauseForShutdown();
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  bool all = true;
-  for (auto& [name, r] : runners_) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    all = r->PauseForShutdown(std::max(left, std::chrono::milliseconds(0))) && all;
+  bool all = false;
+  while (!all) {
+    all = true;
+    for (auto& [name, r] : runners_) all = r->Paused() && all;
+    if (all || std::chrono::steady_clock::now() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (auto& [name, r] : runners_) r->Stop();
   return all;

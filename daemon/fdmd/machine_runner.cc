@@ -522,10 +522,30 @@ struct MachineRunner::Impl {
       return Status::Unavailable(fmt::format("machine '{}' is not connected ({}{}{})", machine.name,
                                              link, last_error.empty() ? "" : ": ", last_error));
     }
-    // The machine lost the build's state: build again from the first z step not completed,
-    // after the program's homing and heating.
     FDM_ASSIGN_OR_RETURN(Build b, LoadBuild(state_dir(), id));
     const uint64_t executed = job.job.checkpoint ? job.job.checkpoint->command_index : 0;
+    // A job paused before fdmd stopped: if the machine's numbering goes on where the build
+    // paused, the machine kept its state, and the build goes on from there.
+    if (job.job.state == JobState::kPaused) {
+      Result<InputFile> text = InputFile::Read(StreamPlanPath(state_dir(), id), 64 * 1024);
+      Result<StreamPlan> plan =
+          text ? StreamPlan::Decode(text->bytes()) : Result<StreamPlan>(text.error());
+      if (plan && executed > 0 && plan->size() <= b.commands.size()) {
+        const uint64_t at = std::min(plan->size(), plan->PositionOf(executed - 1) + 1);
+        if (session().next_index() == plan->base + at) {
+          FDM_RETURN_IF_ERROR(Stream(b, *plan, at));
+          FDM_RETURN_IF_ERROR(
+              events().Transition(store, id, JobState::kPrinting,
+                                  fmt::format("resumed at command {} of {}", at, b.plan.size())));
+          build = std::move(b);
+          activity = "printing";
+          Advance();
+          return Status::Ok();
+        }
+      }
+    }
+    // The machine lost the build's state: build again from the first z step not completed,
+    // after the program's homing and heating.
     const size_t step = FirstIncompleteStep(b.program, executed);
     StreamPlan plan = step < b.program.layers.size() ? StreamPlan::FromStep(b.program, step)
                                                      : StreamPlan::Whole(b.program);
@@ -637,28 +657,23 @@ std::optional<routes::JobProgress> MachineRunner::Progress(jobstore::JobId id) c
   return std::nullopt;
 }
 
-bool MachineRunner::PauseForShutdown(std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
-  std::optional<jobstore::JobId> printing;
-  (void)impl_->OnLoop([&] {
+void MachineRunner::PauseForShutdown() {
+  (void)impl_->OnLoop([this] {
     Impl& i = *impl_;
     if (i.build && !i.build->paused && !i.build->awaiting_handshake && !i.build->cancelling) {
-      printing = i.build->id;
       (void)i.Pause(i.build->id);
     }
     return Status::Ok();
   });
-  if (!printing) return true;
-  while (Clock::now() < deadline) {
-    bool done = false;
-    (void)impl_->OnLoop([&] {
-      done = !impl_->build || impl_->build->paused;
-      return Status::Ok();
-    });
-    if (done) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
+}
+
+bool MachineRunner::Paused() {
+  bool done = false;
+  (void)impl_->OnLoop([&] {
+    done = !impl_->build || impl_->build->paused || impl_->build->awaiting_handshake;
+    return Status::Ok();
+  });
+  return done;
 }
 
 void MachineRunner::Stop() {

@@ -61,9 +61,10 @@ class MachineRunner {
   routes::MachineState State() const;
   std::optional<routes::JobProgress> Progress(jobstore::JobId id) const;
 
-  // For shutdown: pauses a printing build at its next safe point and waits for it, at most
-  // `timeout`. True when no build is left printing.
-  bool PauseForShutdown(std::chrono::milliseconds timeout);
+  // For shutdown: asks a printing build to pause at its next safe point.
+  void PauseForShutdown();
+  // True when no build of the machine is printing (none, or paused).
+  bool Paused();
   // Stops the link; a build still printing stays printing in the store (it becomes interrupted
   // at the next start, which asks the machine where it is). Idempotent.
   void Stop();

@@ -306,5 +306,90 @@ TEST_F(DaemonTest, PowerLossInterruptsTheJobAndResumeRebuildsFromTheFirstIncompl
   ExpectExecutedOnceInOrder(after, expected, after.front().first);
 }
 
+TEST_F(DaemonTest, ShutdownPausesTheBuildAndTheNextDaemonResumesItWhereItPaused) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  std::this_thread::sleep_for(300ms);
+  EXPECT_TRUE(daemon_->Shutdown(10s));
+  daemon_.reset();
+  ASSERT_EQ(StateOf(id), JobState::kPaused) << Reasons(id);
+  const std::vector<Command> program = ProgramOf(id);
+  ASSERT_LT(sim.log.Get().size(), program.size()) << "the build finished before the shutdown";
+  StartDaemon();
+  Status resumed = Status::Unavailable("not yet");
+  for (int i = 0; i < 100 && !resumed.ok(); ++i) {
+    std::this_thread::sleep_for(50ms);
+    resumed = daemon_->Resume(id);
+  }
+  ASSERT_TRUE(resumed.ok()) << resumed.ToString();
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  ExpectExecutedOnceInOrder(sim.log.Get(), program);
+}
+
+TEST_F(DaemonTest, ADaemonThatEndsMidBuildIsFollowedByOneThatResumesFromTheMachinesAccount) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  std::this_thread::sleep_for(400ms);
+  daemon_.reset();  // no pause: the store still says printing, the machine holds commands
+  const std::vector<Command> program = ProgramOf(id);
+  ASSERT_LT(sim.log.Get().size(), program.size()) << "the build finished before the end";
+  StartDaemon();
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  ExpectExecutedOnceInOrder(sim.log.Get(), program);
+  std::vector<std::string> states;
+  for (const jobstore::JobEvent& e : ValueOrFail(store_->Show(id), "show").events) {
+    states.emplace_back(JobStateName(e.to));
+  }
+  EXPECT_EQ(states, (std::vector<std::string>{"queued", "slicing", "ready", "printing",
+                                              "interrupted", "printing", "done"}));
+}
+
+TEST_F(DaemonTest, ADisconnectAndLineNoiseDuringABuildLoseNothingAndRepeatNothing) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  ASSERT_EQ(
+      sim.Control(
+          {{"op", "noise"}, {"bit_error_rate_per_bit", 2e-5}, {"drop_rate_per_byte", 1e-4}})["ok"],
+      true);
+  std::this_thread::sleep_for(300ms);
+  ASSERT_EQ(sim.Control({{"op", "fault"}, {"kind", "disconnect"}, {"lasts_ms", 300}})["ok"], true);
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  ExpectExecutedOnceInOrder(sim.log.Get(), ProgramOf(id));
+  const auto machines = daemon_->Machines();
+  ASSERT_EQ(machines.size(), 1u);
+  double handshakes = 0, repaired = 0;
+  std::string stats;
+  for (const auto& [name, value] : machines[0].link_stats) {
+    if (name == "handshakes") handshakes = value;
+    if (name == "crc_errors" || name == "naks_rx" || name == "retransmitted_frames") {
+      repaired += value;
+    }
+    stats += fmt::format(" {}={}", name, value);
+  }
+  EXPECT_GE(handshakes, 2) << "the link did not reconnect:" << stats;
+  EXPECT_GT(repaired, 0) << "no noise reached the link:" << stats;
+}
+
+TEST_F(DaemonTest, AFilamentOutPausesTheJobAndResumeCarriesOn) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  std::this_thread::sleep_for(200ms);
+  ASSERT_EQ(sim.Control({{"op", "fault"}, {"kind", "filament-out"}, {"after_mm3", 0}})["ok"], true);
+  ASSERT_TRUE(WaitFor(id, JobState::kPaused)) << Reasons(id);
+  EXPECT_NE(Reasons(id).find("filament"), std::string::npos) << Reasons(id);
+  ASSERT_EQ(sim.Control({{"op", "clear"}, {"kind", "filament"}})["ok"], true);
+  ASSERT_TRUE(daemon_->Resume(id).ok());
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  ExpectExecutedOnceInOrder(sim.log.Get(), ProgramOf(id));
+}
+
 }  // namespace
 }  // namespace fdm::fdmd
