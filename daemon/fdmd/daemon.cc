@@ -73,6 +73,7 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const daemon::Config& config,
     ro.require_plate_clear = d->config_.queue.require_plate_clear;
     ro.events = &d->events_;
     ro.store = options.store;
+    ro.head_speed_mm_s = d->profiles_.at(m.profile).flow->HeadSpeedMmPerS();
     FDM_ASSIGN_OR_RETURN(std::unique_ptr<MachineRunner> r, MachineRunner::Start(std::move(ro)));
     d->runners_.emplace(m.name, std::move(r));
   }
@@ -130,6 +131,17 @@ Status Daemon::Cancel(routes::JobId id) {
   // A job of a machine no longer configured: nothing runs it.
   std::lock_guard lock(store_mu_);
   return events_.Transition(*store_, id, JobState::kCancelled, "cancelled by the operator");
+}
+
+Result<routes::DriveResult> Daemon::Drive(const std::string& name,
+                                          const routes::DriveRequest& request) {
+  auto it = runners_.find(name);
+  if (it == runners_.end()) {
+    std::string known;
+    for (const auto& [n, r] : runners_) known += (known.empty() ? "" : ", ") + n;
+    return Status::NotFound(fmt::format("no machine named '{}' (configured: {})", name, known));
+  }
+  return it->second->Drive(request);
 }
 
 std::vector<routes::MachineState> Daemon::Machines() {

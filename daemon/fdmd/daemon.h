@@ -45,6 +45,8 @@ class Daemon final : public routes::DaemonControl {
   Status Pause(routes::JobId id) override;
   Status Resume(routes::JobId id) override;
   Status Cancel(routes::JobId id) override;
+  Result<routes::DriveResult> Drive(const std::string& name,
+                                    const routes::DriveRequest& request) override;
   std::vector<routes::MachineState> Machines() override;
   std::optional<routes::JobProgress> Progress(routes::JobId id) override;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <filesystem>
 #include <future>
@@ -50,6 +51,7 @@ hwlink::HostConfig HostConfigFor(const daemon::MachineConfig& m, uint32_t nonce)
 // A build on the machine: its program, the plan of what is streamed, and how far it got.
 struct Build {
   JobId id = 0;
+  bool drive = false;  // a program run by `drive`, not a job: nothing goes to the store
   hwlink::ProgramFile program;
   std::vector<hwlink::Command> commands;
   StreamPlan plan;
@@ -250,7 +252,9 @@ struct MachineRunner::Impl {
         OnFault(e);
         break;
       case HostEvent::Kind::kAborted:
-        if (build && build->cancelling) {
+        if (build && build->drive) {
+          EndBuild();
+        } else if (build && build->cancelling) {
           const JobId id = build->id;
           Checkpoint(true);
           (void)events().Transition(store, id, JobState::kCancelled,
@@ -285,6 +289,10 @@ struct MachineRunner::Impl {
     last_error = what;
     events().Machine(machine.name, link, what);
     if (!build || build->paused || build->cancelling) return;
+    if (build->drive) {
+      EndBuild();  // the operator drives: the fault is theirs to clear
+      return;
+    }
     build->paused = true;
     build->fault_hold = true;
     build->pause_at.reset();
@@ -296,7 +304,7 @@ struct MachineRunner::Impl {
   // Records a checkpoint when the build entered a new z step, or every few seconds.
   void Checkpoint(bool force) {
     Build& b = *build;
-    if (b.executed == 0) return;
+    if (b.executed == 0 || b.drive) return;
     const uint64_t index = b.plan.ProgramIndex(b.executed - 1);
     const uint32_t step = ZStepOf(b.program, index);
     const auto now = Clock::now();
@@ -351,8 +359,10 @@ struct MachineRunner::Impl {
     if (!b.paused && !b.cancelling) {
       const uint64_t stop = b.pause_at.value_or(b.plan.size());
       while (b.submitted < stop && b.submitted < b.executed + kSubmitAhead) {
-        Result<uint64_t> index = session().Submit(b.commands[b.plan.ProgramIndex(b.submitted)]);
+        const hwlink::Command& c = b.commands[b.plan.ProgramIndex(b.submitted)];
+        Result<uint64_t> index = session().Submit(c);
         if (!index) break;  // an abort in progress or a failed session: the events say what
+        Track(c);
         ++b.submitted;
       }
     }
@@ -364,6 +374,12 @@ struct MachineRunner::Impl {
       (void)events().Transition(
           store, b.id, JobState::kPaused,
           fmt::format("paused before z step {} of {}", step + 1, b.program.layers.size()));
+    }
+    if (b.executed >= b.plan.size() && b.drive) {
+      events().Machine(machine.name, link,
+                       fmt::format("drive: the program's {} commands are done", b.plan.size()));
+      EndBuild();
+      return;
     }
     if (b.executed >= b.plan.size() && !b.cancelling) {
       Checkpoint(true);
@@ -382,7 +398,9 @@ struct MachineRunner::Impl {
   }
 
   void Interrupt(const std::string& why) {
-    if (build->cancelling) {
+    if (build->drive) {
+      events().Machine(machine.name, link, "drive: the program stopped: " + why);
+    } else if (build->cancelling) {
       (void)events().Transition(store, build->id, JobState::kCancelled,
                                 "cancelled by the operator; " + why);
     } else if (!build->awaiting_handshake) {
@@ -466,6 +484,213 @@ struct MachineRunner::Impl {
     }
     activity = "printing";
     Checkpoint(true);
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // Where the head will be once what was submitted is executed (drive's jogs are relative).
+
+  std::optional<hwlink::PointUm> head;
+  uint32_t z_um = 0;
+
+  void Track(const hwlink::Command& c) {
+    if (const auto* h = std::get_if<hwlink::Home>(&c)) {
+      if ((h->axes & (hwlink::kAxisX | hwlink::kAxisY)) == (hwlink::kAxisX | hwlink::kAxisY)) {
+        head = hwlink::PointUm{0, 0};
+      } else {
+        head.reset();
+      }
+      if (h->axes & hwlink::kAxisZ) z_um = 0;
+    } else if (const auto* t = std::get_if<hwlink::Travel>(&c)) {
+      if (head) head = t->to;
+    } else if (const auto* r = std::get_if<hwlink::Road>(&c)) {
+      if (head && !r->points.empty()) head = r->points.back();
+    } else if (const auto* z = std::get_if<hwlink::ZStep>(&c)) {
+      z_um = z->z_um;
+    }
+  }
+
+  Result<routes::DriveResult> SubmitDrive(const std::vector<hwlink::Command>& commands,
+                                          std::string message) {
+    routes::DriveResult r;
+    r.first_index = session().next_index();
+    for (const hwlink::Command& c : commands) {
+      FDM_ASSIGN_OR_RETURN(const uint64_t index, session().Submit(c));
+      (void)index;
+      Track(c);
+    }
+    r.end_index = session().next_index();
+    r.message = std::move(message);
+    events().Machine(machine.name, link, "drive: " + r.message);
+    return r;
+  }
+
+  Result<routes::DriveResult> Drive(const routes::DriveRequest& q) {
+    using Op = routes::DriveRequest::Op;
+    if (q.op == Op::kEmergencyStop) {
+      FDM_RETURN_IF_ERROR(session().SendUrgent(hwlink::UrgentOp::kAbort));
+      std::string what = "emergency stop sent ahead of every queued command";
+      if (build && !build->drive) {
+        const JobId id = build->id;
+        build->cancelling = false;
+        Checkpoint(true);
+        (void)events().Transition(store, id, JobState::kInterrupted,
+                                  "emergency stop by the operator");
+        what += fmt::format("; job {} is interrupted", id);
+      }
+      if (build) EndBuild();
+      head.reset();  // the machine stops where it is
+      routes::DriveResult r;
+      r.first_index = r.end_index = session().next_index();
+      r.message = what;
+      events().Machine(machine.name, link, "drive: " + what);
+      return r;
+    }
+    if (build) {
+      return Status::FailedPrecondition(
+          build->drive ? fmt::format("machine '{}' is running a drive program", machine.name)
+                       : fmt::format("machine '{}' is busy with job {}: pause or cancel it first",
+                                     machine.name, build->id));
+    }
+    Result<jobstore::NextRunnable> next = store.Next(machine.name, false);
+    if (next && next->busy_with) {
+      return Status::FailedPrecondition(fmt::format(
+          "machine '{}' holds job {} (paused or interrupted): resume or cancel it first",
+          machine.name, *next->busy_with));
+    }
+    if (session().state() != hwlink::HostState::kConnected) {
+      return Status::Unavailable(
+          fmt::format("machine '{}' is not connected ({})", machine.name, link));
+    }
+    const auto um = [](double mm) { return static_cast<int64_t>(std::llround(mm * 1000.0)); };
+    const auto in_range = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+    const auto& env = machine.envelope_mm;
+    switch (q.op) {
+      case Op::kHome: {
+        if (q.axes == 0 || q.axes > 7) {
+          return Status::InvalidArgument("home: axes must be a combination of x, y and z");
+        }
+        return SubmitDrive({hwlink::Home{q.axes}}, "homing");
+      }
+      case Op::kJog: {
+        if (!head) {
+          return Status::InvalidArgument(
+              "jog: the head's position is not known: home the machine first");
+        }
+        if (!in_range(q.speed_mm_s, 0.1, 6553.5)) {
+          return Status::InvalidArgument(
+              fmt::format("jog: speed {} mm/s is outside 0.1 to 6553.5 mm/s", q.speed_mm_s));
+        }
+        const int64_t x = head->x + um(q.dx_mm), y = head->y + um(q.dy_mm);
+        const int64_t z = int64_t{z_um} + um(q.dz_mm);
+        if (x < 0 || y < 0 || z < 0 || x > um(env[0]) || y > um(env[1]) || z > um(env[2])) {
+          return Status::InvalidArgument(fmt::format(
+              "jog: the move would leave the envelope: to ({:.3f}, {:.3f}, {:.3f}) mm, the "
+              "envelope is {} x {} x {} mm",
+              x / 1000.0, y / 1000.0, z / 1000.0, env[0], env[1], env[2]));
+        }
+        std::vector<hwlink::Command> moves;
+        if (z != z_um) {
+          const uint32_t delta = static_cast<uint32_t>(std::llabs(z - int64_t{z_um}));
+          moves.push_back(hwlink::ZStep{static_cast<uint32_t>(z),
+                                        static_cast<uint16_t>(std::min<uint32_t>(delta, 65535))});
+        }
+        if (x != head->x || y != head->y) {
+          moves.push_back(hwlink::Travel{{static_cast<int32_t>(x), static_cast<int32_t>(y)},
+                                         static_cast<uint16_t>(std::lround(q.speed_mm_s * 10))});
+        }
+        if (moves.empty()) return Status::InvalidArgument("jog: no move given");
+        return SubmitDrive(moves, fmt::format("jog to ({:.3f}, {:.3f}, {:.3f}) mm", x / 1000.0,
+                                              y / 1000.0, z / 1000.0));
+      }
+      case Op::kTemperature: {
+        hwlink::Heater heater;
+        if (q.heater == "liquefier") {
+          heater = hwlink::Heater::kLiquefier;
+        } else if (q.heater == "chamber") {
+          heater = hwlink::Heater::kChamber;
+        } else {
+          return Status::InvalidArgument(
+              fmt::format("temperature: heater '{}' is not liquefier or chamber", q.heater));
+        }
+        const double max = heater == hwlink::Heater::kLiquefier ? 350.0 : 120.0;
+        if (!in_range(q.target_c, 0.0, max)) {
+          return Status::InvalidArgument(fmt::format(
+              "temperature: {} C is outside 0 to {} C for the {}", q.target_c, max, q.heater));
+        }
+        return SubmitDrive(
+            {hwlink::SetTemperature{heater, static_cast<uint16_t>(std::lround(q.target_c * 10)),
+                                    q.wait}},
+            fmt::format("{} to {:.1f} C{}", q.heater, q.target_c, q.wait ? ", waiting" : ""));
+      }
+      case Op::kExtrude: {
+        if (!head) {
+          return Status::InvalidArgument(
+              "extrude: the head's position is not known: home the machine first");
+        }
+        if (!in_range(q.length_mm, 0.1, 1000.0) || !in_range(q.width_mm, 0.05, 5.0) ||
+            !in_range(q.thickness_mm, 0.01, 2.0)) {
+          return Status::InvalidArgument(
+              "extrude: length must be 0.1 to 1000 mm, width 0.05 to 5 mm, thickness 0.01 to "
+              "2 mm");
+        }
+        const int64_t x_end = head->x + um(q.length_mm);
+        if (x_end > um(env[0])) {
+          return Status::InvalidArgument(
+              fmt::format("extrude: a {} mm road from x = {:.3f} mm leaves the envelope ({} mm)",
+                          q.length_mm, head->x / 1000.0, env[0]));
+        }
+        const double flow_mm3_s = q.width_mm * q.thickness_mm * options.head_speed_mm_s;
+        const long flow_nl_s = std::lround(flow_mm3_s * 1000.0);
+        if (flow_nl_s < 1 || flow_nl_s > 65535) {
+          return Status::InvalidArgument(fmt::format(
+              "extrude: the flow {:.3f} mm3/s is outside what a ROAD carries", flow_mm3_s));
+        }
+        hwlink::Road road;
+        road.width_um = static_cast<uint16_t>(um(q.width_mm));
+        road.flow_nl_s = static_cast<uint16_t>(flow_nl_s);
+        road.points = {{static_cast<int32_t>(x_end), head->y}};
+        return SubmitDrive({road},
+                           fmt::format("a {} mm test road, {} mm wide, {} mm thick, at "
+                                       "{:.3f} mm3/s",
+                                       q.length_mm, q.width_mm, q.thickness_mm, flow_mm3_s));
+      }
+      case Op::kProgram: {
+        FDM_ASSIGN_OR_RETURN(hwlink::ProgramFile program, hwlink::ReadProgramFile(q.program_path));
+        Build b;
+        b.drive = true;
+        FDM_ASSIGN_OR_RETURN(b.commands, hwlink::DecodeCommands(program.commands));
+        const size_t steps = program.layers.size();
+        StreamPlan plan = StreamPlan::Whole(program);
+        std::string what = fmt::format("{}: the whole program, {} commands", q.program_path,
+                                       program.command_count);
+        if (q.from_step || q.to_step) {
+          const uint32_t from = q.from_step.value_or(1), to = q.to_step.value_or(steps);
+          if (steps == 0 || from < 1 || to < from || to > steps) {
+            return Status::InvalidArgument(
+                fmt::format("program: z steps {} to {} are not within 1 to {}", from, to, steps));
+          }
+          plan = StreamPlan::FromStep(program, from - 1);
+          if (to < steps) plan.pieces.back().end = program.layers[to].command;
+          what = fmt::format("{}: z steps {} to {} of {}, after its homing and heating",
+                             q.program_path, from, to, steps);
+        }
+        b.program = std::move(program);
+        plan.base = session().next_index();
+        b.plan = std::move(plan);
+        routes::DriveResult r;
+        r.first_index = b.plan.base;
+        r.end_index = b.plan.base + b.plan.size();
+        r.message = what;
+        build = std::move(b);
+        activity = "running a drive program";
+        Advance();
+        events().Machine(machine.name, link, "drive: " + what);
+        return r;
+      }
+      case Op::kEmergencyStop:
+        break;
+    }
+    return Status::InvalidArgument("drive: unknown operation");
   }
 
   // ---------------------------------------------------------------------------------------------
@@ -592,7 +817,7 @@ struct MachineRunner::Impl {
     s.link = link;
     s.activity = activity;
     s.last_error = last_error;
-    if (build) s.job = build->id;
+    if (build && !build->drive) s.job = build->id;
     if (slot) {
       const hwlink::LinkStats st = session().stats();
       s.link_stats = {{"bytes_tx", double(st.bytes_tx)},
@@ -609,9 +834,10 @@ struct MachineRunner::Impl {
                       {"srtt_ms", std::chrono::duration<double, std::milli>(st.srtt).count()},
                       {"exec_next", double(session().exec_next())},
                       {"credits", double(st.credits)}};
+      s.exec_next = session().exec_next();
     }
     std::optional<routes::JobProgress> p;
-    if (build && !build->awaiting_handshake) p = ProgressOf(*build);
+    if (build && !build->awaiting_handshake && !build->drive) p = ProgressOf(*build);
     std::lock_guard lock(snap_mu);
     snap = std::move(s);
     snap_progress = std::move(p);
@@ -644,6 +870,22 @@ Status MachineRunner::Resume(jobstore::JobId id) {
 }
 Status MachineRunner::Cancel(jobstore::JobId id) {
   return impl_->OnLoop([this, id] { return impl_->Cancel(id); });
+}
+
+Result<routes::DriveResult> MachineRunner::Drive(const routes::DriveRequest& request) {
+  Result<routes::DriveResult> result = Status::Internal("drive did not run");
+  const Status s = impl_->OnLoop([&] {
+    if (!impl_->slot || !impl_->transport) {
+      result = Status::Unavailable(
+          fmt::format("machine '{}' is not connected ({}{}{})", impl_->machine.name, impl_->link,
+                      impl_->last_error.empty() ? "" : ": ", impl_->last_error));
+    } else {
+      result = impl_->Drive(request);
+    }
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return result;
 }
 
 routes::MachineState MachineRunner::State() const {

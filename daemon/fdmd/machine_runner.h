@@ -39,6 +39,8 @@ struct RunnerOptions {
   bool require_plate_clear = true;
   JobEvents* events = nullptr;  // REQUIRES: not null, outlives the runner
   jobstore::JobStoreOptions store;
+  // The head speed the machine's flow tables assume (its profile's), for drive's test roads.
+  double head_speed_mm_s = 20.32;
 };
 
 class MachineRunner {
@@ -57,6 +59,9 @@ class MachineRunner {
   Status Pause(jobstore::JobId id);
   Status Resume(jobstore::JobId id);
   Status Cancel(jobstore::JobId id);
+
+  // As DaemonControl's.
+  Result<routes::DriveResult> Drive(const routes::DriveRequest& request);
 
   routes::MachineState State() const;
   std::optional<routes::JobProgress> Progress(jobstore::JobId id) const;

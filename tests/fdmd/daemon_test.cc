@@ -391,5 +391,120 @@ TEST_F(DaemonTest, AFilamentOutPausesTheJobAndResumeCarriesOn) {
   ExpectExecutedOnceInOrder(sim.log.Get(), ProgramOf(id));
 }
 
+// Waits until the machine executed everything below `index`.
+bool WaitExecuted(Daemon& d, uint64_t index) {
+  for (int i = 0; i < 500; ++i) {
+    const auto machines = d.Machines();
+    if (!machines.empty() && machines[0].exec_next >= index) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  ADD_FAILURE() << "the machine did not execute up to " << index;
+  return false;
+}
+
+TEST_F(DaemonTest, DriveHomesJogsHeatsAndLaysATestRoad) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  using Op = routes::DriveRequest::Op;
+  routes::DriveRequest jog;
+  jog.op = Op::kJog;
+  jog.dx_mm = 10;
+  // Before homing the head's position is not known.
+  Result<routes::DriveResult> refused = Status::Unavailable("not connected yet");
+  for (int i = 0; i < 100 && !refused && refused.error().code() == StatusCode::kUnavailable; ++i) {
+    std::this_thread::sleep_for(50ms);
+    refused = daemon_->Drive("m0", jog);
+  }
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code(), StatusCode::kInvalidArgument) << refused.error().ToString();
+  EXPECT_NE(refused.error().message().find("home"), std::string::npos);
+
+  routes::DriveRequest home;
+  home.op = Op::kHome;
+  ValueOrFail(daemon_->Drive("m0", home), "home");
+  jog.dx_mm = 10;
+  jog.dy_mm = 5;
+  jog.dz_mm = 0.254;
+  ValueOrFail(daemon_->Drive("m0", jog), "jog");
+  routes::DriveRequest heat;
+  heat.op = Op::kTemperature;
+  heat.target_c = 270;
+  heat.wait = true;
+  ValueOrFail(daemon_->Drive("m0", heat), "heat");
+  routes::DriveRequest road;
+  road.op = Op::kExtrude;
+  road.length_mm = 15;
+  const routes::DriveResult last = ValueOrFail(daemon_->Drive("m0", road), "extrude");
+  ASSERT_TRUE(WaitExecuted(*daemon_, last.end_index));
+  const auto log = sim.log.Get();
+  ASSERT_EQ(log.size(), 5u);
+  EXPECT_EQ(log[0].second, Command(hwlink::Home{7}));
+  EXPECT_EQ(log[1].second, Command(hwlink::ZStep{254, 254}));
+  EXPECT_EQ(log[2].second, Command(hwlink::Travel{{10000, 5000}, 200}));
+  EXPECT_EQ(log[3].second, Command(hwlink::SetTemperature{hwlink::Heater::kLiquefier, 2700, true}));
+  const auto* r = std::get_if<hwlink::Road>(&log[4].second);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->points, (std::vector<hwlink::PointUm>{{25000, 5000}}));
+  EXPECT_EQ(r->width_um, 500);
+
+  // Out of the envelope: refused, nothing sent.
+  jog.dx_mm = 1000;
+  jog.dz_mm = 0;
+  Result<routes::DriveResult> outside = daemon_->Drive("m0", jog);
+  ASSERT_FALSE(outside);
+  EXPECT_NE(outside.error().message().find("envelope"), std::string::npos);
+  EXPECT_FALSE(daemon_->Drive("nope", home));
+}
+
+TEST_F(DaemonTest, DriveIsRefusedDuringAJobAndTheEmergencyStopInterruptsIt) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {40, 40, 4});
+  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  routes::DriveRequest home;
+  home.op = routes::DriveRequest::Op::kHome;
+  Result<routes::DriveResult> busy = daemon_->Drive("m0", home);
+  ASSERT_FALSE(busy);
+  EXPECT_EQ(busy.error().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(busy.error().message().find("job " + std::to_string(id)), std::string::npos);
+  std::this_thread::sleep_for(200ms);
+  routes::DriveRequest stop;
+  stop.op = routes::DriveRequest::Op::kEmergencyStop;
+  ValueOrFail(daemon_->Drive("m0", stop), "emergency stop");
+  ASSERT_TRUE(WaitFor(id, JobState::kInterrupted)) << Reasons(id);
+  std::this_thread::sleep_for(200ms);
+  const size_t executed = sim.log.Get().size();
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(sim.log.Get().size(), executed) << "the machine went on after the emergency stop";
+  EXPECT_LT(executed, ProgramOf(id).size());
+}
+
+TEST_F(DaemonTest, DriveRunsARangeOfAProgramsZSteps) {
+  SimMachine& sim = AddMachine("m0");
+  StartDaemon();
+  const JobId id = Submit("m0", {10, 10, 3});
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+  const std::vector<Command> all = ProgramOf(id);
+  const size_t before = sim.log.Get().size();
+  const hwlink::ProgramFile program = ValueOrFail(
+      hwlink::ReadProgramFile(ProgramPath(config_.state_directory, id)), "reading the program");
+  ASSERT_GE(program.layers.size(), 3u);
+  routes::DriveRequest run;
+  run.op = routes::DriveRequest::Op::kProgram;
+  run.program_path = ProgramPath(config_.state_directory, id);
+  run.from_step = 2;
+  run.to_step = 3;
+  const routes::DriveResult r = ValueOrFail(daemon_->Drive("m0", run), "program");
+  ASSERT_TRUE(WaitExecuted(*daemon_, r.end_index));
+  std::vector<Command> expected(all.begin(), all.begin() + program.layers[0].command);
+  const uint64_t end = program.layers.size() > 3 ? program.layers[3].command : all.size();
+  expected.insert(expected.end(), all.begin() + program.layers[1].command, all.begin() + end);
+  const auto log = sim.log.Get();
+  std::vector<std::pair<uint64_t, Command>> ran(log.begin() + before, log.end());
+  ExpectExecutedOnceInOrder(ran, expected, r.first_index);
+  run.to_step = 99999;
+  EXPECT_FALSE(daemon_->Drive("m0", run));
+}
+
 }  // namespace
 }  // namespace fdm::fdmd

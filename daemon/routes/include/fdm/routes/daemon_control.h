@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "fdm/common/status.h"
+#include "fdm/common/result.h"
 
 namespace fdm::routes {
 
@@ -44,6 +44,40 @@ struct MachineState {
   // The link's counters (frames, bytes, retransmissions, CRC errors, round-trip time ...), as
   // name and value, in a fixed order.
   std::vector<std::pair<std::string, double>> link_stats;
+  uint64_t exec_next = 0;  // the machine's index: every command below it was executed
+};
+
+// A direct command to a machine (`fdmctl drive`). Lengths in millimetres, speeds in millimetres
+// per second, temperatures in degrees Celsius; jogs are relative to where the head is.
+struct DriveRequest {
+  enum class Op {
+    kHome,           // `axes` (1 x, 2 y, 4 z)
+    kJog,            // by dx, dy, dz at `speed_mm_s` (x and y; z moves the platform)
+    kTemperature,    // `heater` ("liquefier" or "chamber") to `target_c`, waiting if `wait`
+    kExtrude,        // a test road of `length_mm` along +x from the head, `width_mm` wide and
+                     // `thickness_mm` thick, at the profile's flow for them
+    kProgram,        // a program file on the server, or z steps `from_step`..`to_step` of it
+                     // (1-based, inclusive) after its homing and heating
+    kEmergencyStop,  // the urgent lane's abort, ahead of every queued command
+  };
+  Op op = Op::kHome;
+  uint8_t axes = 7;
+  double dx_mm = 0.0, dy_mm = 0.0, dz_mm = 0.0;
+  double speed_mm_s = 20.0;
+  std::string heater = "liquefier";
+  double target_c = 0.0;
+  bool wait = false;
+  double length_mm = 20.0, width_mm = 0.5, thickness_mm = 0.254;
+  std::string program_path;
+  std::optional<uint32_t> from_step, to_step;
+};
+
+// What a drive command queued: the machine's indices [first_index, end_index) (the machine's
+// `exec_next` reaching end_index means it is done), and what was done in words.
+struct DriveResult {
+  uint64_t first_index = 0;
+  uint64_t end_index = 0;
+  std::string message;
 };
 
 class DaemonControl {
@@ -63,6 +97,12 @@ class DaemonControl {
   // Cancels a job in any unfinished state; a build in progress is aborted on the machine first
   // (the link's urgent lane). FailedPrecondition for a finished job.
   virtual Status Cancel(JobId id) = 0;
+
+  // Drives machine `name` directly. Only while no job is on it (FailedPrecondition naming the
+  // job), except the emergency stop, which also interrupts a build in progress. NotFound for an
+  // unknown machine, Unavailable while its link is down, InvalidArgument naming a value out of
+  // range (a jog without a known position: home first).
+  virtual Result<DriveResult> Drive(const std::string& name, const DriveRequest& request) = 0;
 
   virtual std::vector<MachineState> Machines() = 0;
   // The progress of a job on a machine now; none when it is not on one.
