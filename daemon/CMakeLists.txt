@@ -38,4 +38,5 @@ target_link_libraries(fdmctl PRIVATE fdm_hwlink)
 # fdmd: its configuration, its durable job store, and the daemon itself.
 add_subdirectory(config)    # fdm_daemon_config
 add_subdirectory(jobstore)  # fdm_jobstore
+add_subdirectory(systemd)   # fdm_systemd: sd_notify, the watchdog, journal-aware logging
 add_subdirectory(fdmd)      # fdmd
