@@ -23,6 +23,7 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+include(GNUInstallDirs)  # cmake --install: bin, etc, share/doc under the prefix
 include(cmake/FdmWarnings.cmake)
 include(cmake/FdmSanitizers.cmake)
 if(FDM_FUZZ)
@@ -52,6 +53,7 @@ if(FDM_FUZZ)
   return()
 endif()
 add_subdirectory(daemon)
+add_subdirectory(systemd)  # the unit, udev rule, sysusers file and example config, installed
 add_subdirectory(tests)
 if(FDM_BENCH)
   add_subdirectory(bench)

@@ -20,6 +20,7 @@ add_executable(fdmctl
 target_compile_definitions(fdmctl PRIVATE FDM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(fdmctl PRIVATE fdmctl_core fdm_mesh fdm_meshgen fdm_slicer fdm_pipeline
                       fdm_warnings)
+install(TARGETS fdmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # fdmctl calib: the calibration database. Without it (FDM_CALIBDB=OFF) the command says so.
 if(TARGET fdm_calibdb)

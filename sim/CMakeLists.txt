@@ -27,6 +27,7 @@ if(NOT FDM_FUZZ)
   target_compile_definitions(fdm-sim PRIVATE FDM_VERSION="${PROJECT_VERSION}")
   target_link_libraries(fdm-sim PRIVATE fdm_sim fdmctl_core fmt::fmt nlohmann_json::nlohmann_json
                         fdm_warnings)
+  install(TARGETS fdm-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
 # fdm_sim_serve: `fdm-sim serve`, the simulated machine on a pty: the real MachineSession
