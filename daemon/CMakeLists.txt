@@ -21,6 +21,7 @@ add_executable(fdmctl
 target_compile_definitions(fdmctl PRIVATE FDM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(fdmctl PRIVATE fdmctl_core fdm_mesh fdm_meshgen fdm_slicer fdm_pipeline
                       fdm_warnings)
+install(TARGETS fdmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # fdmctl calib: the calibration database. Without it (FDM_CALIBDB=OFF) the command says so.
 if(TARGET fdm_calibdb)
@@ -39,4 +40,5 @@ target_link_libraries(fdmctl PRIVATE fdm_hwlink)
 # fdmd: its configuration, its durable job store, and the daemon itself.
 add_subdirectory(config)    # fdm_daemon_config
 add_subdirectory(jobstore)  # fdm_jobstore
+add_subdirectory(systemd)   # fdm_systemd: sd_notify, the watchdog, journal-aware logging
 add_subdirectory(fdmd)      # fdmd

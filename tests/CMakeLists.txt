@@ -58,3 +58,4 @@ add_subdirectory(daemon)  # fdmd: configuration and job store
 add_subdirectory(fdmd)  # fdmd's daemon core against simulated machines
 add_subdirectory(sim)
 add_subdirectory(api)
+add_subdirectory(systemd)  # fdm_systemd, the unit, cmake --install

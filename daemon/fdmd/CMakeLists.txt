@@ -17,4 +17,5 @@ target_link_libraries(fdmd_core
 # The command: its flags, --check, and the serving loop (the API server and the signals).
 add_executable(fdmd main.cc serve.cc)
 target_compile_definitions(fdmd PRIVATE FDM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(fdmd PRIVATE fdmd_core Boost::headers fdm_warnings)
+target_link_libraries(fdmd PRIVATE fdmd_core fdm_systemd Boost::headers fdm_warnings)
+install(TARGETS fdmd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
