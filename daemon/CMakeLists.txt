@@ -38,4 +38,5 @@ target_link_libraries(fdmctl PRIVATE fdm_hwlink)
 # fdmd: its configuration, its durable job store, and the daemon itself.
 add_subdirectory(config)    # fdm_daemon_config
 add_subdirectory(jobstore)  # fdm_jobstore
+add_subdirectory(routes)    # fdm_routes: the API's endpoints
 add_subdirectory(fdmd)      # fdmd

@@ -57,3 +57,4 @@ add_subdirectory(sqlite)
 add_subdirectory(daemon)  # fdmd: configuration and job store
 add_subdirectory(sim)
 add_subdirectory(api)
+add_subdirectory(routes)  # fdmd's API endpoints

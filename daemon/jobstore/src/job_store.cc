@@ -440,6 +440,39 @@ Result<JobDetail> JobStore::Show(JobId id) {
   return d;
 }
 
+Result<std::vector<std::pair<JobState, int64_t>>> JobStore::CountByState() {
+  FDM_ASSIGN_OR_RETURN(Statement s,
+                       impl_->db.Prepare("SELECT state, count(*) FROM jobs GROUP BY state"));
+  std::vector<std::pair<JobState, int64_t>> counts;
+  for (JobState state : kAllJobStates) counts.emplace_back(state, 0);
+  while (true) {
+    FDM_ASSIGN_OR_RETURN(bool row, s.Step());
+    if (!row) break;
+    const JobState state = StateOf(s.Text(0));
+    for (auto& [st, n] : counts) {
+      if (st == state) n = s.Int(1);
+    }
+  }
+  return counts;
+}
+
+Status JobStore::Delete(JobId id) {
+  FDM_ASSIGN_OR_RETURN(Transaction tx,
+                       Transaction::Begin(impl_->db, Transaction::Kind::kImmediate));
+  FDM_ASSIGN_OR_RETURN(const JobState state, impl_->CurrentState(id));
+  if (state != JobState::kDone && state != JobState::kFailed && state != JobState::kCancelled) {
+    return Status::FailedPrecondition(
+        fmt::format("job {} is {}: only a done, failed or cancelled job can be deleted (cancel "
+                    "it first)",
+                    id, JobStateName(state)));
+  }
+  // The part list, the events and the checkpoints go with the row (ON DELETE CASCADE).
+  FDM_ASSIGN_OR_RETURN(Statement s, impl_->db.Prepare("DELETE FROM jobs WHERE id = ?"));
+  s.Bind(1, id);
+  FDM_RETURN_IF_ERROR(s.Run());
+  return tx.Commit();
+}
+
 Result<NextRunnable> JobStore::Next(std::string_view machine, bool require_plate_clear) {
   FDM_ASSIGN_OR_RETURN(Transaction tx, Transaction::Begin(impl_->db, Transaction::Kind::kDeferred));
   NextRunnable next;

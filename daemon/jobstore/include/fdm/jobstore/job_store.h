@@ -26,6 +26,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "fdm/common/result.h"
@@ -113,6 +114,14 @@ class JobStore {
 
   Result<ListPage> List(const ListQuery& query);
   Result<JobDetail> Show(JobId id);
+  // How many jobs are in each state: every state of kAllJobStates, in that order, 0 included.
+  Result<std::vector<std::pair<JobState, int64_t>>> CountByState();
+
+  // Removes a done, failed or cancelled job with its part list, events and checkpoints, in one
+  // transaction (FailedPrecondition naming its state for any other job, NotFound for an unknown
+  // one). The stored parts stay: other jobs may name them, and a part uploaded a moment ago may
+  // be about to be named by a new job.
+  Status Delete(JobId id);
 
   // The ready job `machine` should start: the highest priority, then the oldest, among those
   // whose start time has come; none while the machine has a printing, paused or interrupted job,

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "fdm/common/status.h"
@@ -26,8 +28,8 @@ struct JobProgress {
   uint64_t commands_total = 0;
   uint32_t z_step = 0;  // the z step being built (0-based)
   uint32_t z_steps = 0;
-  double elapsed_s = 0.0;    // since the build (or its resume) started, wall time
-  double remaining_s = 0.0;  // the program's estimate from the current command on
+  double elapsed_s = 0.0;         // since the build (or its resume) started, wall time
+  double remaining_s = 0.0;       // the program's estimate from the current command on
   int64_t finish_by_unix_ms = 0;  // now + remaining
 };
 
@@ -36,7 +38,8 @@ struct MachineState {
   std::string name;
   std::string device;
   std::string link;  // "connecting", "connected", "lost", "refused", "failed"
-  std::string activity;  // "idle", "slicing", "printing", "pausing", "paused", "waiting for plate", ...
+  std::string
+      activity;  // "idle", "slicing", "printing", "pausing", "paused", "waiting for plate", ...
   std::optional<JobId> job;  // the job on the machine, if any
   bool plate_clear = false;
   std::string last_error;  // the last link or machine fault, "" when none
@@ -54,14 +57,15 @@ class DaemonControl {
   virtual void Wake() = 0;
 
   // Pauses a printing job at the next safe point (the end of a z step). FailedPrecondition naming
-  // the job's state unless it is printing; NotFound for an unknown job.
-  virtual Status Pause(JobId id) = 0;
+  // the job's state unless it is printing; NotFound for an unknown job. `actor` is who asked (the
+  // request's "actor", else "api"), for the events the change records.
+  virtual Status Pause(JobId id, std::string_view actor) = 0;
   // Continues a paused job, or an interrupted one from its last completed z step (the operator
   // has confirmed the machine and the part are fit to go on). FailedPrecondition otherwise.
-  virtual Status Resume(JobId id) = 0;
+  virtual Status Resume(JobId id, std::string_view actor) = 0;
   // Cancels a job in any unfinished state; a build in progress is aborted on the machine first
   // (the link's urgent lane). FailedPrecondition for a finished job.
-  virtual Status Cancel(JobId id) = 0;
+  virtual Status Cancel(JobId id, std::string_view actor) = 0;
 
   virtual std::vector<MachineState> Machines() = 0;
   // The progress of a job on a machine now; none when it is not on one.
