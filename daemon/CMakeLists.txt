@@ -1,6 +1,5 @@
 add_subdirectory(pipeline)  # fdm_pipeline: the job pipeline, for fdmctl and fdmd
 add_subdirectory(api)  # fdm_api: the HTTP transport of fdmd's API, and its client
-add_subdirectory(routes)  # fdm_routes: fdmd's API endpoints
 
 # fdmctl's command-line parser and output folders, a library of their own so their unit tests
 # (tests/cli) link them without the commands.
@@ -41,4 +40,5 @@ target_link_libraries(fdmctl PRIVATE fdm_hwlink)
 add_subdirectory(config)    # fdm_daemon_config
 add_subdirectory(jobstore)  # fdm_jobstore
 add_subdirectory(systemd)   # fdm_systemd: sd_notify, the watchdog, journal-aware logging
+add_subdirectory(routes)    # fdm_routes: the API's endpoints
 add_subdirectory(fdmd)      # fdmd

@@ -59,3 +59,4 @@ add_subdirectory(fdmd)  # fdmd's daemon core against simulated machines
 add_subdirectory(sim)
 add_subdirectory(api)
 add_subdirectory(systemd)  # fdm_systemd, the unit, cmake --install
+add_subdirectory(routes)  # fdmd's API endpoints

@@ -108,29 +108,29 @@ MachineRunner* Daemon::RunnerOf(routes::JobId id, Status& status) {
   return it->second.get();
 }
 
-Status Daemon::Pause(routes::JobId id) {
+Status Daemon::Pause(routes::JobId id, std::string_view actor) {
   Status s;
   MachineRunner* r = RunnerOf(id, s);
   if (!r) return s;
-  return r->Pause(id);
+  return r->Pause(id, actor);
 }
 
-Status Daemon::Resume(routes::JobId id) {
+Status Daemon::Resume(routes::JobId id, std::string_view actor) {
   Status s;
   MachineRunner* r = RunnerOf(id, s);
   if (!r) return s;
-  return r->Resume(id);
+  return r->Resume(id, actor);
 }
 
-Status Daemon::Cancel(routes::JobId id) {
+Status Daemon::Cancel(routes::JobId id, std::string_view actor) {
   if (worker_ && worker_->Cancel(id)) return Status::Ok();
   Status s;
   MachineRunner* r = RunnerOf(id, s);
-  if (r) return r->Cancel(id);
+  if (r) return r->Cancel(id, actor);
   if (s.code() != StatusCode::kNotFound || !store_) return s;
   // A job of a machine no longer configured: nothing runs it.
   std::lock_guard lock(store_mu_);
-  return events_.Transition(*store_, id, JobState::kCancelled, "cancelled by the operator");
+  return events_.Transition(*store_, id, JobState::kCancelled, "cancelled by the operator", actor);
 }
 
 Result<routes::DriveResult> Daemon::Drive(const std::string& name,
@@ -160,6 +160,13 @@ std::optional<routes::JobProgress> Daemon::Progress(routes::JobId id) {
     if (auto p = r->Progress(id)) return p;
   }
   return std::nullopt;
+}
+
+bool Daemon::Responsive() {
+  for (auto& [name, r] : runners_) {
+    if (!r->Responsive()) return false;
+  }
+  return true;
 }
 
 bool Daemon::Shutdown(std::chrono::milliseconds timeout) {

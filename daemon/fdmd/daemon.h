@@ -42,9 +42,9 @@ class Daemon final : public routes::DaemonControl {
   ~Daemon() override;
 
   void Wake() override;
-  Status Pause(routes::JobId id) override;
-  Status Resume(routes::JobId id) override;
-  Status Cancel(routes::JobId id) override;
+  Status Pause(routes::JobId id, std::string_view actor) override;
+  Status Resume(routes::JobId id, std::string_view actor) override;
+  Status Cancel(routes::JobId id, std::string_view actor) override;
   Result<routes::DriveResult> Drive(const std::string& name,
                                     const routes::DriveRequest& request) override;
   std::vector<routes::MachineState> Machines() override;
@@ -53,6 +53,9 @@ class Daemon final : public routes::DaemonControl {
   // SIGTERM: pauses every printing build at its next safe point, waiting at most `timeout` in
   // all; then stops the worker and the runners. True when every build reached its safe point.
   bool Shutdown(std::chrono::milliseconds timeout);
+
+  // True when every machine's runner answers (within a few seconds): what the watchdog proves.
+  bool Responsive();
 
   const daemon::Config& config() const { return config_; }
 

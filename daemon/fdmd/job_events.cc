@@ -1,15 +1,16 @@
 #include "job_events.h"
 
+#include "fdm/routes/event_data.h"
+
 namespace fdm::fdmd {
 
 Status JobEvents::Transition(jobstore::JobStore& store, jobstore::JobId id, jobstore::JobState to,
-                             std::string_view reason) {
-  Result<jobstore::JobDetail> before = store.Show(id);
-  FDM_RETURN_IF_ERROR(store.Transition(id, to, reason, kDaemonActor));
-  nlohmann::json data = {
-      {"job", id}, {"state", jobstore::JobStateName(to)}, {"reason", std::string(reason)}};
-  if (before) data["from"] = jobstore::JobStateName(before->job.state);
-  Publish("job", data);
+                             std::string_view reason, std::string_view actor) {
+  FDM_RETURN_IF_ERROR(store.Transition(id, to, reason, actor));
+  if (topic_) {
+    topic_->Publish(routes::kJobEventType,
+                    routes::JobEventData(id, jobstore::JobStateName(to), reason, actor));
+  }
   return Status::Ok();
 }
 

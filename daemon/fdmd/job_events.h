@@ -2,7 +2,8 @@
 // event topic, so a client following /v1/events sees every state change fdmd makes, in order,
 // and the progress of slicing and building (at most a few events a second per job).
 //
-// Event types and their data (JSON): "job" {"job", "state", "from", "reason"}; "progress"
+// Event types and their data (JSON): "job" {"job", "state", "reason", "actor"} (the routes'
+// shape, fdm/routes/event_data.h); "progress"
 // {"job", "machine", "commands_executed", "commands_total", "z_step", "z_steps", "elapsed_s",
 // "remaining_s", "finish_by_unix_ms"}; "slicing" {"job", "stage", "fraction"}; "machine"
 // {"machine", "link", "message"}.
@@ -31,7 +32,7 @@ class JobEvents {
 
   // Moves the job in `store` and publishes the change when the store made it.
   Status Transition(jobstore::JobStore& store, jobstore::JobId id, jobstore::JobState to,
-                    std::string_view reason);
+                    std::string_view reason, std::string_view actor = kDaemonActor);
   void Progress(const routes::JobProgress& progress);
   void Slicing(jobstore::JobId id, std::string_view stage, double fraction);
   void Machine(std::string_view machine, std::string_view link, std::string_view message);

@@ -59,9 +59,10 @@ struct Build {
   uint64_t executed = 0;             // stream positions the machine reported executed
   std::optional<uint64_t> pause_at;  // submission stops here (a Z_STEP), then the job pauses
   bool paused = false;
-  bool fault_hold = false;          // paused by a machine fault: resuming sends RESUME
-  bool cancelling = false;          // an abort is on its way
-  bool awaiting_handshake = false;  // recovery: the machine's account decides
+  bool fault_hold = false;           // paused by a machine fault: resuming sends RESUME
+  bool cancelling = false;           // an abort is on its way
+  bool awaiting_handshake = false;   // recovery: the machine's account decides
+  std::string actor = kDaemonActor;  // who asked for the pause or cancel under way
   uint32_t recorded_step = UINT32_MAX;
   Clock::time_point recorded_at{};
   Clock::time_point started = Clock::now();
@@ -259,7 +260,8 @@ struct MachineRunner::Impl {
           Checkpoint(true);
           (void)events().Transition(store, id, JobState::kCancelled,
                                     "cancelled by the operator; the machine discarded what it "
-                                    "had not built");
+                                    "had not built",
+                                    build->actor);
           EndBuild();
         }
         break;
@@ -696,7 +698,7 @@ struct MachineRunner::Impl {
   // ---------------------------------------------------------------------------------------------
   // Operations (on the loop).
 
-  Status Pause(JobId id) {
+  Status Pause(JobId id, const std::string& actor) {
     if (!build || build->id != id || build->awaiting_handshake) return NotOurs(id, "paused");
     Build& b = *build;
     if (b.paused || b.pause_at) return Status::Ok();  // already paused or pausing
@@ -709,12 +711,13 @@ struct MachineRunner::Impl {
       ++at;
     }
     b.pause_at = at;
+    b.actor = actor;
     activity = "pausing";
     Advance();
     return Status::Ok();
   }
 
-  Status Resume(JobId id) {
+  Status Resume(JobId id, const std::string& actor) {
     if (build && build->id == id && !build->awaiting_handshake) {
       Build& b = *build;
       if (b.cancelling)
@@ -727,7 +730,7 @@ struct MachineRunner::Impl {
         FDM_RETURN_IF_ERROR(session().SendUrgent(hwlink::UrgentOp::kResume));
       }
       b.paused = b.fault_hold = false;
-      FDM_RETURN_IF_ERROR(events().Transition(store, id, JobState::kPrinting, "resumed"));
+      FDM_RETURN_IF_ERROR(events().Transition(store, id, JobState::kPrinting, "resumed", actor));
       activity = "printing";
       Advance();
       return Status::Ok();
@@ -759,9 +762,9 @@ struct MachineRunner::Impl {
         const uint64_t at = std::min(plan->size(), plan->PositionOf(executed - 1) + 1);
         if (session().next_index() == plan->base + at) {
           FDM_RETURN_IF_ERROR(Stream(b, *plan, at));
-          FDM_RETURN_IF_ERROR(
-              events().Transition(store, id, JobState::kPrinting,
-                                  fmt::format("resumed at command {} of {}", at, b.plan.size())));
+          FDM_RETURN_IF_ERROR(events().Transition(
+              store, id, JobState::kPrinting,
+              fmt::format("resumed at command {} of {}", at, b.plan.size()), actor));
           build = std::move(b);
           activity = "printing";
           Advance();
@@ -778,27 +781,29 @@ struct MachineRunner::Impl {
     FDM_RETURN_IF_ERROR(events().Transition(
         store, id, JobState::kPrinting,
         fmt::format("resumed by the operator from z step {} of {}, after homing and heating",
-                    step + 1, b.program.layers.size())));
+                    step + 1, b.program.layers.size()),
+        actor));
     build = std::move(b);
     activity = "printing";
     Advance();
     return Status::Ok();
   }
 
-  Status Cancel(JobId id) {
+  Status Cancel(JobId id, const std::string& actor) {
     if (build && build->id == id && !build->awaiting_handshake) {
       Build& b = *build;
       if (b.cancelling) return Status::Ok();
       if (session().state() == hwlink::HostState::kConnected &&
           session().SendUrgent(hwlink::UrgentOp::kAbort).ok()) {
         b.cancelling = true;
+        b.actor = actor;
         activity = "cancelling";
         return Status::Ok();
       }
       // No link to abort through: the machine holds nothing more than it was sent.
     }
     FDM_RETURN_IF_ERROR(
-        events().Transition(store, id, JobState::kCancelled, "cancelled by the operator"));
+        events().Transition(store, id, JobState::kCancelled, "cancelled by the operator", actor));
     if (build && build->id == id) EndBuild();
     return Status::Ok();
   }
@@ -862,14 +867,14 @@ void MachineRunner::Wake() {
   });
 }
 
-Status MachineRunner::Pause(jobstore::JobId id) {
-  return impl_->OnLoop([this, id] { return impl_->Pause(id); });
+Status MachineRunner::Pause(jobstore::JobId id, std::string_view actor) {
+  return impl_->OnLoop([this, id, who = std::string(actor)] { return impl_->Pause(id, who); });
 }
-Status MachineRunner::Resume(jobstore::JobId id) {
-  return impl_->OnLoop([this, id] { return impl_->Resume(id); });
+Status MachineRunner::Resume(jobstore::JobId id, std::string_view actor) {
+  return impl_->OnLoop([this, id, who = std::string(actor)] { return impl_->Resume(id, who); });
 }
-Status MachineRunner::Cancel(jobstore::JobId id) {
-  return impl_->OnLoop([this, id] { return impl_->Cancel(id); });
+Status MachineRunner::Cancel(jobstore::JobId id, std::string_view actor) {
+  return impl_->OnLoop([this, id, who = std::string(actor)] { return impl_->Cancel(id, who); });
 }
 
 Result<routes::DriveResult> MachineRunner::Drive(const routes::DriveRequest& request) {
@@ -903,10 +908,14 @@ void MachineRunner::PauseForShutdown() {
   (void)impl_->OnLoop([this] {
     Impl& i = *impl_;
     if (i.build && !i.build->paused && !i.build->awaiting_handshake && !i.build->cancelling) {
-      (void)i.Pause(i.build->id);
+      (void)i.Pause(i.build->id, kDaemonActor);
     }
     return Status::Ok();
   });
+}
+
+bool MachineRunner::Responsive() {
+  return impl_->OnLoop([] { return Status::Ok(); }).ok();
 }
 
 bool MachineRunner::Paused() {

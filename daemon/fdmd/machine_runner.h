@@ -56,9 +56,9 @@ class MachineRunner {
   void Wake();
   // As DaemonControl's. NotFound when the job is not this machine's build in progress (the
   // daemon then acts on the store itself).
-  Status Pause(jobstore::JobId id);
-  Status Resume(jobstore::JobId id);
-  Status Cancel(jobstore::JobId id);
+  Status Pause(jobstore::JobId id, std::string_view actor);
+  Status Resume(jobstore::JobId id, std::string_view actor);
+  Status Cancel(jobstore::JobId id, std::string_view actor);
 
   // As DaemonControl's.
   Result<routes::DriveResult> Drive(const routes::DriveRequest& request);
@@ -68,6 +68,8 @@ class MachineRunner {
 
   // For shutdown: asks a printing build to pause at its next safe point.
   void PauseForShutdown();
+  // True when the runner's loop answers within a few seconds.
+  bool Responsive();
   // True when no build of the machine is printing (none, or paused).
   bool Paused();
   // Stops the link; a build still printing stays printing in the store (it becomes interrupted

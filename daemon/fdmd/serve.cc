@@ -10,13 +10,17 @@
 
 #include <fmt/format.h>
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 
 #include "daemon.h"
 #include "fdm/api/server.h"
 #include "fdm/common/input_file.h"
-#include "fdm/routes/api_routes.h"
+#include "fdm/routes/routes.h"
+#include "fdm/systemd/logger.h"
+#include "fdm/systemd/notify.h"
+#include "fdm/systemd/watchdog.h"
 
 namespace fdm::fdmd {
 namespace {
@@ -27,8 +31,22 @@ constexpr int kExitConfig = 78;
 constexpr auto kShutdownPause = std::chrono::seconds(50);  // within the unit's stop timeout
 constexpr auto kStopGrace = std::chrono::seconds(2);
 
-void Log(std::string_view level, std::string_view line) {
-  fmt::print(stderr, "fdmd: {}{}\n", level, line);
+// One logger for the process: the journal's priorities under systemd, "fdmd: warning: ..." on a
+// terminal.
+systemd::Logger& TheLog() {
+  static systemd::Logger logger;
+  return logger;
+}
+
+// What systemd's STATUS= shows: each machine's link and activity.
+std::string StatusLine(Daemon& daemon) {
+  std::string line;
+  for (const routes::MachineState& m : daemon.Machines()) {
+    if (!line.empty()) line += "; ";
+    line += fmt::format("{}: {}, {}", m.name, m.link, m.activity);
+    if (m.job) line += fmt::format(" (job {})", *m.job);
+  }
+  return line;
 }
 
 Result<std::string> ReadToken(const std::string& path) {
@@ -68,20 +86,20 @@ Status CheckBeyondTheFile(const daemon::Config& config) {
 
 int Serve(const daemon::Config& config) {
   if (Status s = CheckBeyondTheFile(config); !s.ok()) {
-    Log("error: ", s.message());
+    TheLog().Error(s.message());
     return kExitConfig;
   }
   auto topic = std::make_shared<api::EventTopic>();
   DaemonOptions options;
-  options.log = [](std::string_view line) { Log("", line); };
+  options.log = [](std::string_view line) { TheLog().Info(line); };
   Result<std::unique_ptr<Daemon>> daemon = Daemon::Start(config, topic, options);
   if (!daemon) {
-    Log("error: ", daemon.error().message());
+    TheLog().Error(daemon.error().message());
     return kExitUnavailable;
   }
   Result<jobstore::JobStore> store = jobstore::JobStore::Open(config.state_directory);
   if (!store) {
-    Log("error: ", store.error().message());
+    TheLog().Error(store.error().message());
     return kExitUnavailable;
   }
 
@@ -92,8 +110,9 @@ int Serve(const daemon::Config& config) {
   context.control = daemon->get();
   context.events = topic;
   context.config = &config;
+  context.version = FDM_VERSION;
   if (Status s = routes::AddRoutes(router, context); !s.ok()) {
-    Log("error: ", s.message());
+    TheLog().Error(s.message());
     return 1;
   }
   api::ServerOptions so;
@@ -101,53 +120,86 @@ int Serve(const daemon::Config& config) {
   if (config.api.tcp_port) {
     Result<std::string> token = ReadToken(config.api.token_file);
     if (!token) {
-      Log("error: ", token.error().message());
+      TheLog().Error(token.error().message());
       return kExitConfig;
     }
     so.tcp = api::TcpOptions{"127.0.0.1", *config.api.tcp_port, *token};
   }
-  so.log = [](std::string_view line) { Log("api: ", line); };
+  so.log = [](std::string_view line) { TheLog().Warning(fmt::format("api: {}", line)); };
   Result<std::unique_ptr<api::Server>> server = api::Server::Start(io, std::move(router), so);
   if (!server) {
-    Log("error: ", server.error().message());
+    TheLog().Error(server.error().message());
     return kExitUnavailable;
   }
-  Log("", fmt::format("serving on {} with {} machine{}", config.api.socket, config.machines.size(),
-                      config.machines.size() == 1 ? "" : "s"));
+  TheLog().Info(fmt::format("serving on {} with {} machine{}", config.api.socket,
+                            config.machines.size(), config.machines.size() == 1 ? "" : "s"));
 
   std::atomic<bool> stopping{false};
   std::thread shutdown;
+  Daemon& work = **daemon;
   asio::signal_set signals(io, SIGTERM, SIGINT, SIGHUP);
   std::function<void(const boost::system::error_code&, int)> on_signal =
       [&](const boost::system::error_code& ec, int sig) {
         if (ec) return;
         if (sig == SIGHUP) {
+          (void)systemd::NotifyReloading("checking the configuration file again");
           Result<daemon::Config> again = daemon::LoadConfig(config.file);
           if (!again) {
-            Log("warning: ", "the configuration was not reloaded: " + again.error().message());
+            TheLog().Warning("the configuration was not reloaded: " + again.error().message());
           } else {
-            Log("",
+            TheLog().Info(
                 "the configuration file checks out; its changes take effect when fdmd is "
                 "restarted");
           }
+          (void)systemd::NotifyReady(StatusLine(work));
           signals.async_wait(on_signal);
           return;
         }
         if (stopping.exchange(true)) return;
-        Log("", fmt::format("{}: pausing builds at their next safe point",
-                            sig == SIGTERM ? "SIGTERM" : "SIGINT"));
+        (void)systemd::NotifyStopping("pausing builds at their next safe point");
+        TheLog().Info(fmt::format("{}: pausing builds at their next safe point",
+                                  sig == SIGTERM ? "SIGTERM" : "SIGINT"));
         shutdown = std::thread([&] {
-          const bool paused = (*daemon)->Shutdown(kShutdownPause);
-          if (!paused) Log("warning: ", "a build did not reach its safe point; it is interrupted");
+          if (!work.Shutdown(kShutdownPause)) {
+            TheLog().Warning(
+                "a build did not reach its safe point in time; it becomes interrupted at the "
+                "next start, which asks the machine where it is");
+          }
           asio::post(io, [&] { (*server)->Stop(kStopGrace, [&] { io.stop(); }); });
         });
       };
   signals.async_wait(on_signal);
+
+  // The watchdog is fed from the API's loop, and only while every machine's runner answers: a
+  // stuck loop or runner stops the pings and systemd restarts fdmd.
+  Result<std::optional<systemd::WatchdogRequest>> watchdog = systemd::RequestedWatchdog();
+  if (!watchdog) TheLog().Warning(watchdog.error().message());
+  const auto tick =
+      (watchdog && *watchdog)
+          ? std::chrono::duration_cast<std::chrono::milliseconds>((*watchdog)->ping_interval)
+          : std::chrono::milliseconds(5000);
+  asio::steady_timer timer(io);
+  std::string last_status;
+  std::function<void()> arm = [&] {
+    timer.expires_after(tick);
+    timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec || stopping) return;
+      const std::string status = StatusLine(work);
+      if (status != last_status) {
+        (void)systemd::NotifyStatus(status);
+        last_status = status;
+      }
+      if (watchdog && *watchdog && work.Responsive()) (void)systemd::NotifyWatchdog();
+      arm();
+    });
+  };
+  arm();
+  (void)systemd::NotifyReady(StatusLine(work));
   io.run();
   if (shutdown.joinable()) shutdown.join();
   server->reset();
   daemon->reset();
-  Log("", "stopped");
+  TheLog().Info("stopped");
   return 0;
 }
 

@@ -188,7 +188,7 @@ TEST_F(DaemonTest, PauseStopsAtAZStepAndResumeFinishesTheBuildExactlyOnce) {
   const JobId id = Submit("m0", {40, 40, 4});
   ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
   std::this_thread::sleep_for(300ms);
-  ASSERT_TRUE(daemon_->Pause(id).ok());
+  ASSERT_TRUE(daemon_->Pause(id, "test").ok());
   ASSERT_TRUE(WaitFor(id, JobState::kPaused)) << Reasons(id);
   // Paused at a safe point: the machine executed everything up to a Z_STEP, and nothing more.
   const auto at_pause = sim.log.Get();
@@ -199,7 +199,7 @@ TEST_F(DaemonTest, PauseStopsAtAZStepAndResumeFinishesTheBuildExactlyOnce) {
       << "paused before command " << at_pause.size() << ", not a Z_STEP";
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(sim.log.Get().size(), at_pause.size()) << "the machine went on while paused";
-  ASSERT_TRUE(daemon_->Resume(id).ok());
+  ASSERT_TRUE(daemon_->Resume(id, "test").ok());
   ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
   ExpectExecutedOnceInOrder(sim.log.Get(), program);
 }
@@ -210,7 +210,7 @@ TEST_F(DaemonTest, CancelAbortsTheBuildOnTheMachine) {
   const JobId id = Submit("m0", {40, 40, 4});
   ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
   std::this_thread::sleep_for(300ms);
-  ASSERT_TRUE(daemon_->Cancel(id).ok());
+  ASSERT_TRUE(daemon_->Cancel(id, "test").ok());
   ASSERT_TRUE(WaitFor(id, JobState::kCancelled)) << Reasons(id);
   const size_t executed = sim.log.Get().size();
   EXPECT_LT(executed, ProgramOf(id).size());
@@ -290,7 +290,7 @@ TEST_F(DaemonTest, PowerLossInterruptsTheJobAndResumeRebuildsFromTheFirstIncompl
   Status resumed = Status::Unavailable("not yet");
   for (int i = 0; i < 100 && !resumed.ok(); ++i) {
     std::this_thread::sleep_for(50ms);
-    resumed = daemon_->Resume(id);
+    resumed = daemon_->Resume(id, "test");
   }
   ASSERT_TRUE(resumed.ok()) << resumed.ToString();
   ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
@@ -321,7 +321,7 @@ TEST_F(DaemonTest, ShutdownPausesTheBuildAndTheNextDaemonResumesItWhereItPaused)
   Status resumed = Status::Unavailable("not yet");
   for (int i = 0; i < 100 && !resumed.ok(); ++i) {
     std::this_thread::sleep_for(50ms);
-    resumed = daemon_->Resume(id);
+    resumed = daemon_->Resume(id, "test");
   }
   ASSERT_TRUE(resumed.ok()) << resumed.ToString();
   ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
@@ -386,7 +386,7 @@ TEST_F(DaemonTest, AFilamentOutPausesTheJobAndResumeCarriesOn) {
   ASSERT_TRUE(WaitFor(id, JobState::kPaused)) << Reasons(id);
   EXPECT_NE(Reasons(id).find("filament"), std::string::npos) << Reasons(id);
   ASSERT_EQ(sim.Control({{"op", "clear"}, {"kind", "filament"}})["ok"], true);
-  ASSERT_TRUE(daemon_->Resume(id).ok());
+  ASSERT_TRUE(daemon_->Resume(id, "test").ok());
   ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
   ExpectExecutedOnceInOrder(sim.log.Get(), ProgramOf(id));
 }

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "fdm/common/result.h"
@@ -89,14 +91,15 @@ class DaemonControl {
   virtual void Wake() = 0;
 
   // Pauses a printing job at the next safe point (the end of a z step). FailedPrecondition naming
-  // the job's state unless it is printing; NotFound for an unknown job.
-  virtual Status Pause(JobId id) = 0;
+  // the job's state unless it is printing; NotFound for an unknown job. `actor` is who asked (the
+  // request's "actor", else "api"), for the events the change records.
+  virtual Status Pause(JobId id, std::string_view actor) = 0;
   // Continues a paused job, or an interrupted one from its last completed z step (the operator
   // has confirmed the machine and the part are fit to go on). FailedPrecondition otherwise.
-  virtual Status Resume(JobId id) = 0;
+  virtual Status Resume(JobId id, std::string_view actor) = 0;
   // Cancels a job in any unfinished state; a build in progress is aborted on the machine first
   // (the link's urgent lane). FailedPrecondition for a finished job.
-  virtual Status Cancel(JobId id) = 0;
+  virtual Status Cancel(JobId id, std::string_view actor) = 0;
 
   // Drives machine `name` directly. Only while no job is on it (FailedPrecondition naming the
   // job), except the emergency stop, which also interrupts a build in progress. NotFound for an
