@@ -162,6 +162,10 @@ std::optional<routes::JobProgress> Daemon::Progress(routes::JobId id) {
   return std::nullopt;
 }
 
+void Daemon::SetQueuePolicy(const daemon::QueuePolicy& policy) {
+  for (auto& [name, r] : runners_) r->SetRequirePlateClear(policy.require_plate_clear);
+}
+
 bool Daemon::Responsive() {
   for (auto& [name, r] : runners_) {
     if (!r->Responsive()) return false;

@@ -54,6 +54,9 @@ class Daemon final : public routes::DaemonControl {
   // all; then stops the worker and the runners. True when every build reached its safe point.
   bool Shutdown(std::chrono::milliseconds timeout);
 
+  // A reloaded configuration's queue policy: the plate-clear gate applies from the next job on.
+  void SetQueuePolicy(const daemon::QueuePolicy& policy);
+
   // True when every machine's runner answers (within a few seconds): what the watchdog proves.
   bool Responsive();
 

@@ -1,6 +1,7 @@
 #include "machine_runner.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -87,6 +88,7 @@ Result<Build> LoadBuild(const std::string& state, JobId id) {
 struct MachineRunner::Impl {
   RunnerOptions options;
   const daemon::MachineConfig& machine;
+  std::atomic<bool> require_plate_clear;
   jobstore::JobStore store;
   uint32_t nonce = 1;
 
@@ -112,7 +114,10 @@ struct MachineRunner::Impl {
   std::optional<routes::JobProgress> snap_progress;
 
   Impl(RunnerOptions o, jobstore::JobStore s)
-      : options(std::move(o)), machine(*options.machine), store(std::move(s)) {
+      : options(std::move(o)),
+        machine(*options.machine),
+        require_plate_clear(options.require_plate_clear),
+        store(std::move(s)) {
     nonce = static_cast<uint32_t>(Clock::now().time_since_epoch().count()) | 1u;
     snap.name = machine.name;
     snap.device = machine.device;
@@ -428,7 +433,8 @@ struct MachineRunner::Impl {
   }
 
   void StartNext() {
-    Result<jobstore::NextRunnable> next = store.Next(machine.name, options.require_plate_clear);
+    Result<jobstore::NextRunnable> next =
+        store.Next(machine.name, require_plate_clear.load(std::memory_order_relaxed));
     if (!next) {
       last_error = next.error().message();
       return;
@@ -859,6 +865,11 @@ Result<std::unique_ptr<MachineRunner>> MachineRunner::Start(RunnerOptions option
 
 MachineRunner::MachineRunner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 MachineRunner::~MachineRunner() { Stop(); }
+
+void MachineRunner::SetRequirePlateClear(bool required) {
+  impl_->require_plate_clear.store(required, std::memory_order_relaxed);
+  Wake();
+}
 
 void MachineRunner::Wake() {
   (void)impl_->OnLoop([this] {

@@ -52,6 +52,8 @@ class MachineRunner {
   MachineRunner(const MachineRunner&) = delete;
   MachineRunner& operator=(const MachineRunner&) = delete;
 
+  // The queue policy's plate-clear gate, changed by a reload of the configuration.
+  void SetRequirePlateClear(bool required);
   // Looks for a job to start now (a submission, a plate confirmed clear, a job made ready).
   void Wake();
   // As DaemonControl's. NotFound when the job is not this machine's build in progress (the

@@ -36,8 +36,9 @@ fdmctl is its client.
   --version        the version
 
 signals: SIGTERM and SIGINT pause every build at its next safe point (the end of a z step),
-record its checkpoint and stop; SIGHUP checks the configuration file again and reports what
-changed (changes take effect at the next start)
+record its checkpoint and stop; SIGHUP reloads the configuration: the queue policy takes
+effect at once, changes to the machines, the API and the state directory at the next start,
+and a file with mistakes is reported and the running configuration kept
 
 exit status: 0 stopped cleanly (or the configuration is good), 64 wrong usage, 66 the
 configuration file cannot be read, 78 the configuration has mistakes (each is listed on

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/signal_set.hpp>
@@ -62,6 +63,41 @@ Result<std::string> ReadToken(const std::string& path) {
   return token;
 }
 
+// What a reload changes and what waits for a restart, in words ("" when nothing changed).
+std::string Changes(const daemon::Config& now, const daemon::Config& file) {
+  std::vector<std::string> applied, later;
+  const auto& a = now.queue;
+  const auto& b = file.queue;
+  if (a.require_plate_clear != b.require_plate_clear ||
+      a.default_not_before != b.default_not_before || a.max_parts_bytes != b.max_parts_bytes) {
+    applied.emplace_back("the queue policy");
+  }
+  if (now.state_directory != file.state_directory) later.emplace_back("state_directory");
+  if (now.calibration_db != file.calibration_db) later.emplace_back("calibration_db");
+  if (now.api.socket != file.api.socket || now.api.tcp_port != file.api.tcp_port ||
+      now.api.token_file != file.api.token_file) {
+    later.emplace_back("api");
+  }
+  bool machines_same = now.machines.size() == file.machines.size();
+  for (size_t i = 0; machines_same && i < now.machines.size(); ++i) {
+    const daemon::MachineConfig &m = now.machines[i], &n = file.machines[i];
+    machines_same =
+        m.name == n.name && m.device == n.device && m.baud == n.baud && m.profile == n.profile &&
+        m.envelope_mm == n.envelope_mm && m.link.window_frames == n.link.window_frames &&
+        m.link.heartbeat == n.link.heartbeat && m.link.link_timeout == n.link.link_timeout &&
+        m.link.retransmit_initial == n.link.retransmit_initial &&
+        m.link.reconnect_max == n.link.reconnect_max;
+  }
+  if (!machines_same) later.emplace_back("machines");
+  std::string out;
+  if (!applied.empty()) out += fmt::format("applied: {}", fmt::join(applied, ", "));
+  if (!later.empty()) {
+    if (!out.empty()) out += "; ";
+    out += fmt::format("changes to {} take effect when fdmd is restarted", fmt::join(later, ", "));
+  }
+  return out;
+}
+
 }  // namespace
 
 Status CheckBeyondTheFile(const daemon::Config& config) {
@@ -84,7 +120,9 @@ Status CheckBeyondTheFile(const daemon::Config& config) {
   return Status::DataError(problems);
 }
 
-int Serve(const daemon::Config& config) {
+int Serve(const daemon::Config& config_at_start) {
+  // The routes read the queue policy from here on the API's thread, where a reload changes it.
+  daemon::Config config = config_at_start;
   if (Status s = CheckBeyondTheFile(config); !s.ok()) {
     TheLog().Error(s.message());
     return kExitConfig;
@@ -145,11 +183,14 @@ int Serve(const daemon::Config& config) {
           (void)systemd::NotifyReloading("checking the configuration file again");
           Result<daemon::Config> again = daemon::LoadConfig(config.file);
           if (!again) {
-            TheLog().Warning("the configuration was not reloaded: " + again.error().message());
+            TheLog().Warning("the configuration was not reloaded (the running one stays): " +
+                             again.error().message());
           } else {
-            TheLog().Info(
-                "the configuration file checks out; its changes take effect when fdmd is "
-                "restarted");
+            const std::string changes = Changes(config, *again);
+            config.queue = again->queue;
+            work.SetQueuePolicy(config.queue);
+            TheLog().Info(changes.empty() ? std::string("reloaded: nothing changed")
+                                          : "reloaded: " + changes);
           }
           (void)systemd::NotifyReady(StatusLine(work));
           signals.async_wait(on_signal);

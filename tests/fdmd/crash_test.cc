@@ -55,6 +55,7 @@ class FdmdProcess {
   }
   ~FdmdProcess() { Kill(); }
   bool ok() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   // SIGKILL, and the exit collected.
   void Kill() {
     if (pid_ <= 0) return;
@@ -228,6 +229,53 @@ TEST_F(FdmdCrashTest, SigtermPausesTheBuildAtASafePointAndExitsCleanly) {
   EXPECT_TRUE(std::holds_alternative<hwlink::ZStep>(commands[executed]));
   ASSERT_TRUE(d.job.checkpoint);
   EXPECT_EQ(d.job.checkpoint->command_index, executed);
+}
+
+TEST_F(FdmdCrashTest, SighupAppliesTheQueuePolicyAndKeepsTheRunningOneWhenTheFileIsBad) {
+  const std::string log = (dir_ / "fdmd.log").string();
+  FdmdProcess fdmd(config_, log);
+  ASSERT_TRUE(fdmd.ok());
+  const auto wait_for_log = [&](std::string_view text) {
+    for (int i = 0; i < 250; ++i) {
+      if (ReadAll(log).find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    ADD_FAILURE() << "fdmd's log lacks '" << text << "':\n" << ReadAll(log);
+    return false;
+  };
+  ASSERT_TRUE(wait_for_log("serving on"));
+  const std::string good = ReadAll(config_);
+  std::string gated = good;
+  gated.replace(gated.find("\"require_plate_clear\": false"), 28, "\"require_plate_clear\": true ");
+  std::ofstream(config_) << gated;
+  ::kill(fdmd.pid(), SIGHUP);
+  ASSERT_TRUE(wait_for_log("reloaded: applied: the queue policy"));
+  std::ofstream(config_) << "{\"state_directory\": 7}";
+  ::kill(fdmd.pid(), SIGHUP);
+  ASSERT_TRUE(wait_for_log("the configuration was not reloaded (the running one stays)"));
+  // The gate reloaded is the one in force: a job waits for the plate.
+  jobstore::JobStore store = OpenStore();
+  const jobstore::StoredPart part =
+      ValueOrFail(store.StorePart(mesh::StlBytes(mesh::MakeBlock({0, 0, 0}, {8, 8, 2}))), "part");
+  jobstore::NewJob job;
+  job.name = "block";
+  job.parts.push_back({"block.stl", part.hash, 0, std::nullopt});
+  job.profile = calibdb::kDefaultProfileName;
+  job.machine = "m0";
+  const jobstore::JobId id = ValueOrFail(store.Submit(job, "test"), "submit");
+  for (int i = 0; i < 500; ++i) {
+    if (ValueOrFail(store.Show(id), "show").job.state == JobState::kReady) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_EQ(ValueOrFail(store.Show(id), "show").job.state, JobState::kReady) << ReadAll(log);
+  ASSERT_TRUE(store.ConfirmPlateClear("m0", "test").ok());
+  for (int i = 0; i < 1000; ++i) {
+    if (ValueOrFail(store.Show(id), "show").job.state == JobState::kDone) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(ValueOrFail(store.Show(id), "show").job.state, JobState::kDone) << ReadAll(log);
+  EXPECT_EQ(fdmd.Terminate(30s), 0);
 }
 
 }  // namespace
