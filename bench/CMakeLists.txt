@@ -35,3 +35,7 @@ find_package(Boost 1.74 REQUIRED)
 add_executable(api_bench api_bench.cc)
 target_link_libraries(api_bench PRIVATE fdm_api Boost::headers Threads::Threads fdm_warnings
                       benchmark::benchmark)
+# fdmd's API endpoints over 1,000 jobs: list, detail, status, machines through the real server.
+add_executable(api_latency_bench api_latency_bench.cc)
+target_link_libraries(api_latency_bench PRIVATE fdm_routes Boost::headers Threads::Threads
+                      fdm_warnings benchmark::benchmark)

@@ -4,7 +4,7 @@
 find_package(Boost 1.74 REQUIRED)
 add_executable(routes_test
   iso_time_test.cc
-  job_store_delete_test.cc
+  job_store_additions_test.cc
   routes_test_util.cc
   routes_parts_test.cc
   routes_jobs_test.cc

@@ -129,7 +129,7 @@ TEST_F(RoutesTest, SubmitRefusesBadRequestsAndStoresNothing) {
   ExpectRefused(with({{"parts", {{{"name", "a"}, {"hash", "ABC"}}}}}), 400, "bad_request",
                 "'ABC' is not a part hash");
   ExpectRefused(with({{"parts", {{{"name", "a"}, {"hash", "0123456789abcdef"}}}}}), 400,
-                "unknown_part", "no stored part 0123456789abcdef");
+                "unknown_part", "parts[0].hash: no stored part 0123456789abcdef");
   ExpectRefused(with({{"machine", "nope"}}), 400, "unknown_machine",
                 "'nope' is not configured (machines: p400, sim)");
   ExpectRefused(with({{"actor", std::string(65, 'a')}}), 400, "bad_request", "actor: 65 bytes");
@@ -195,8 +195,32 @@ TEST_F(RoutesTest, SubmitChecksFilePartsBeforeStoringAny) {
        json{{"name", "j"},
             {"machine", "p400"},
             {"parts", {{{"name", "a"}, {"path", half}}, {{"name", "b"}, {"path", half}}}}}},
-      413, "payload_too_large", "the files of parts[0] to parts[1] hold");
+      413, "payload_too_large", "parts[1].path: with this file the job's parts hold");
   EXPECT_TRUE(fdm::testing::Names(store_->parts().directory()).empty());
+}
+
+TEST_F(RoutesTest, SubmitRefusedForAStoredPartStoresNoFileOfIt) {
+  Start();
+  const std::string good = dir_.File("good.stl");
+  WriteFile(good, BlockStl());
+  // A file part first, then a hash no upload stored: the file is not stored either.
+  ExpectRefused({"POST", "/v1/jobs",
+                 json{{"name", "j"},
+                      {"machine", "p400"},
+                      {"parts",
+                       {{{"name", "good"}, {"path", good}},
+                        {{"name", "gone"}, {"hash", "0123456789abcdef"}}}}}},
+                400, "unknown_part", "parts[1].hash: no stored part");
+  // A stored part and a file that together pass the bound.
+  const std::string stored = Upload(SphereStl(3000));
+  const std::string file = dir_.File("other.stl");
+  WriteFile(file, SphereStl(3001));
+  ExpectRefused(
+      {"POST", "/v1/jobs",
+       json{{"name", "j"},
+            {"machine", "p400"},
+            {"parts", {{{"name", "a"}, {"path", file}}, {{"name", "b"}, {"hash", stored}}}}}},
+      413, "payload_too_large", "parts[0].path: with this file the job's parts hold");
 }
 
 TEST_F(RoutesTest, ListPagesFiltersAndRefusesBadParameters) {

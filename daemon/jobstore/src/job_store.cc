@@ -240,6 +240,15 @@ Result<StoredPart> JobStore::StorePart(std::string_view bytes) {
   return part;
 }
 
+Result<std::optional<StoredPart>> JobStore::FindPart(std::string_view hash) {
+  FDM_ASSIGN_OR_RETURN(Statement s,
+                       impl_->db.Prepare("SELECT size_bytes FROM parts WHERE hash = ?"));
+  s.Bind(1, hash);
+  FDM_ASSIGN_OR_RETURN(bool row, s.Step());
+  if (!row) return std::optional<StoredPart>();
+  return std::optional<StoredPart>(StoredPart{std::string(hash), static_cast<uint64_t>(s.Int(0))});
+}
+
 Result<JobId> JobStore::Submit(const NewJob& job, std::string_view actor) {
   FDM_RETURN_IF_ERROR(CheckLabel("the job's name", job.name, kMaxNameBytes));
   FDM_RETURN_IF_ERROR(CheckLabel("the actor", actor, kMaxNameBytes));

@@ -149,11 +149,22 @@ Reply PostJob(const Context& c, const api::Request& request) {
                                             Quote(r.machine), MachineList(c.config())));
   }
 
-  // Every file is read and checked before anything is stored, so a refused submission stores
-  // nothing; together they stay within the bound on one job's parts.
+  // Every part is found or read and checked before anything is stored, so a refused submission
+  // stores nothing; together they stay within the bound on one job's parts.
   const uint64_t limit = c.config().queue.max_parts_bytes;
-  uint64_t read_bytes = 0;
-  std::optional<size_t> first_file;
+  uint64_t total = 0;
+  for (size_t i = 0; i < r.parts.size(); ++i) {
+    if (r.parts[i].hash.empty()) continue;
+    FDM_ASSIGN_OR_RETURN(const std::optional<jobstore::StoredPart> stored,
+                         c.store().FindPart(r.parts[i].hash));
+    if (!stored) {
+      return api::Response::Error(
+          400, kUnknownPart,
+          fmt::format("parts[{}].hash: no stored part {}; upload it first (POST /v1/parts)", i,
+                      r.parts[i].hash));
+    }
+    total += stored->bytes;
+  }
   std::vector<std::optional<InputFile>> files(r.parts.size());
   for (size_t i = 0; i < r.parts.size(); ++i) {
     if (r.parts[i].path.empty()) continue;
@@ -168,14 +179,13 @@ Reply PostJob(const Context& c, const api::Request& request) {
       if (e.code() == StatusCode::kInvalidArgument) return e.WithContext(where);
       return api::Response::Error(400, kUnreadablePart, fmt::format("{}: {}", where, e.message()));
     }
-    if (!first_file) first_file = i;
-    read_bytes += file->bytes().size();
-    if (read_bytes > limit) {
+    total += file->bytes().size();
+    if (total > limit) {
       return api::Response::Error(
           413, kPayloadTooLarge,
-          fmt::format("the files of parts[{}] to parts[{}] hold {}, over the limit of {} on one "
+          fmt::format("{}: with this file the job's parts hold {}, over the limit of {} on one "
                       "job's parts (queue.max_parts_mib)",
-                      *first_file, i, DescribeByteCount(read_bytes), DescribeByteCount(limit)));
+                      where, DescribeByteCount(total), DescribeByteCount(limit)));
     }
     Result<StlSummary> stl = CheckStl(file->bytes(), r.parts[i].path);
     if (!stl) {
@@ -206,22 +216,14 @@ Reply PostJob(const Context& c, const api::Request& request) {
     }
     job.parts.push_back(std::move(part));
   }
-  Result<jobstore::JobId> id = c.store().Submit(job, r.actor);
-  if (!id) {
-    const Status& e = id.error();
-    if (e.code() == StatusCode::kNotFound)
-      return api::Response::Error(400, kUnknownPart, e.message());
-    if (e.code() == StatusCode::kOutOfRange) {
-      return api::Response::Error(413, kPayloadTooLarge, e.message());
-    }
-    return e;
-  }
+  // The parts were found and measured above; the store checks them again in its transaction.
+  FDM_ASSIGN_OR_RETURN(const jobstore::JobId id, c.store().Submit(job, r.actor));
   c.Publish(kJobEventType,
-            JobEventData(*id, jobstore::JobStateName(JobState::kQueued), "submitted", r.actor));
+            JobEventData(id, jobstore::JobStateName(JobState::kQueued), "submitted", r.actor));
   c.control().Wake();
-  FDM_ASSIGN_OR_RETURN(json out, Detail(c, *id));
+  FDM_ASSIGN_OR_RETURN(json out, Detail(c, id));
   api::Response response = api::Response::Json(std::move(out), 201);
-  response.headers.emplace_back("Location", fmt::format("/v1/jobs/{}", *id));
+  response.headers.emplace_back("Location", fmt::format("/v1/jobs/{}", id));
   return response;
 }
 

@@ -27,7 +27,8 @@ Result<StlSummary> CheckStl(std::string_view bytes, std::string_view name);
 // The bytes of the part file at `path` on the server, read with the bound `max_bytes`.
 // InvalidArgument unless the path is absolute and free of NUL bytes; NotFound when it does not
 // exist or cannot be read, or is not a regular file (a directory, a device such as /dev/zero,
-// a pipe: never opened, so a FIFO cannot hold the caller); OutOfRange over the bound.
+// a pipe: refused from stat before any open, so a FIFO does not hold the caller); OutOfRange
+// over the bound.
 Result<InputFile> ReadPartFile(const std::string& path, uint64_t max_bytes);
 
 }  // namespace fdm::routes::internal

@@ -97,6 +97,8 @@ class JobStore {
   // Stores a part's bytes in `parts/` (part_store.h) and records it. The returned hash is what
   // NewJob::parts name.
   Result<StoredPart> StorePart(std::string_view bytes);
+  // The stored part `hash`, or none when no part of that hash is recorded.
+  Result<std::optional<StoredPart>> FindPart(std::string_view hash);
 
   // Records a new job, queued, with its submission event. Its parts must be stored; their total
   // size is bounded by max_parts_bytes (OutOfRange).

@@ -1,5 +1,5 @@
 // What the routes added to the job store: Delete (a finished job with its history, in one
-// transaction) and CountByState.
+// transaction), CountByState and FindPart.
 #include <gtest/gtest.h>
 
 #include "../daemon/jobstore_test_util.h"
@@ -7,7 +7,7 @@
 namespace fdm::jobstore::testing {
 namespace {
 
-class JobStoreDeleteTest : public ::testing::Test {
+class JobStoreAdditionsTest : public ::testing::Test {
  protected:
   void SetUp() override {
     store_ = OpenStore(dir_.path().string(), &clock_);
@@ -18,7 +18,7 @@ class JobStoreDeleteTest : public ::testing::Test {
   std::unique_ptr<JobStore> store_;
 };
 
-TEST_F(JobStoreDeleteTest, DeletesFinishedJobsWithEventsAndCheckpointsKeepingParts) {
+TEST_F(JobStoreAdditionsTest, DeletesFinishedJobsWithEventsAndCheckpointsKeepingParts) {
   JobStore* store = store_.get();
   const JobId done = SubmitJob(*store, "done");
   Walk(*store, done, {JobState::kSlicing, JobState::kReady, JobState::kPrinting});
@@ -43,7 +43,7 @@ TEST_F(JobStoreDeleteTest, DeletesFinishedJobsWithEventsAndCheckpointsKeepingPar
   EXPECT_EQ(again.code(), StatusCode::kNotFound) << again.ToString();
 }
 
-TEST_F(JobStoreDeleteTest, RefusesUnfinishedJobsAndWritesNothing) {
+TEST_F(JobStoreAdditionsTest, RefusesUnfinishedJobsAndWritesNothing) {
   JobStore* store = store_.get();
   const JobId id = SubmitJob(*store, "live");
   for (JobState next : {JobState::kSlicing, JobState::kReady, JobState::kPrinting,
@@ -63,7 +63,7 @@ TEST_F(JobStoreDeleteTest, RefusesUnfinishedJobsAndWritesNothing) {
   EXPECT_TRUE(store->Delete(cancelled).ok());
 }
 
-TEST_F(JobStoreDeleteTest, CountsJobsInEveryState) {
+TEST_F(JobStoreAdditionsTest, CountsJobsInEveryState) {
   JobStore* store = store_.get();
   auto counts = store->CountByState();
   ASSERT_TRUE(counts);
@@ -77,6 +77,18 @@ TEST_F(JobStoreDeleteTest, CountsJobsInEveryState) {
   EXPECT_EQ((*counts)[0], std::make_pair(JobState::kQueued, int64_t{2}));
   EXPECT_EQ((*counts)[1], std::make_pair(JobState::kSlicing, int64_t{1}));
   EXPECT_EQ((*counts)[5], std::make_pair(JobState::kDone, int64_t{0}));
+}
+
+TEST_F(JobStoreAdditionsTest, FindsStoredPartsByHash) {
+  const Result<StoredPart> stored = store_->StorePart("solid a\nendsolid a\n");
+  ASSERT_TRUE(stored);
+  const auto found = store_->FindPart(stored->hash);
+  ASSERT_TRUE(found);
+  ASSERT_TRUE(found->has_value());
+  EXPECT_EQ((*found)->bytes, stored->bytes);
+  const auto missing = store_->FindPart("0123456789abcdef");
+  ASSERT_TRUE(missing);
+  EXPECT_FALSE(missing->has_value());
 }
 
 }  // namespace
