@@ -186,6 +186,8 @@ TEST_F(RoutesTest, SubmitChecksFilePartsBeforeStoringAny) {
   ExpectRefused(job("/dev/zero"), 400, "unreadable_part", "/dev/zero: not a regular file");
   ExpectRefused(job(dir_.File("missing.stl")), 400, "unreadable_part", "No such file");
   ExpectRefused(job("relative/part.stl"), 400, "bad_request", "not an absolute path");
+  ExpectRefused(job(""), 400, "bad_request", "parts[1].path: 0 bytes; a path on the server");
+  ExpectRefused(job("/" + std::string(5000, 'a')), 400, "bad_request", "5001 bytes");
   ExpectRefused(job(big), 413, "payload_too_large", "over the limit");
   // Two files that fit alone but not together.
   const std::string half = dir_.File("half.stl");

@@ -14,6 +14,9 @@ namespace {
 
 using jobstore::JobState;
 
+// PATH_MAX: a longer path cannot be opened.
+constexpr size_t kMaxPathBytes = 4096;
+
 // A part of a submission: stored already (hash) or a file on the server (path).
 struct PartRequest {
   std::string name;
@@ -60,6 +63,11 @@ Result<PartRequest> ParsePart(const json& value, const std::string& path) {
     }
   } else {
     FDM_ASSIGN_OR_RETURN(part.path, AsString(*file, MemberPath(path, "path")));
+    if (part.path.empty() || part.path.size() > kMaxPathBytes) {
+      return Status::InvalidArgument(fmt::format("{}: {} bytes; a path on the server has 1 to {}",
+                                                 MemberPath(path, "path"), part.path.size(),
+                                                 kMaxPathBytes));
+    }
   }
   if (const json* corner = Find(value, "corner_mm")) {
     const std::string where = MemberPath(path, "corner_mm");
