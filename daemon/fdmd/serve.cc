@@ -135,7 +135,10 @@ int Serve(const daemon::Config& config_at_start) {
     TheLog().Error(daemon.error().message());
     return kExitUnavailable;
   }
-  Result<jobstore::JobStore> store = jobstore::JobStore::Open(config.state_directory);
+  jobstore::JobStoreOptions store_options;
+  store_options.max_parts_bytes = config.queue.max_parts_bytes;
+  Result<jobstore::JobStore> store =
+      jobstore::JobStore::Open(config.state_directory, store_options);
   if (!store) {
     TheLog().Error(store.error().message());
     return kExitUnavailable;
@@ -155,6 +158,9 @@ int Serve(const daemon::Config& config_at_start) {
   }
   api::ServerOptions so;
   so.unix_socket.path = config.api.socket;
+  // An upload may be as large as the queue policy allows all of a job's parts to be.
+  so.limits.max_body_bytes =
+      std::max<uint64_t>(so.limits.max_body_bytes, config.queue.max_parts_bytes);
   if (config.api.tcp_port) {
     Result<std::string> token = ReadToken(config.api.token_file);
     if (!token) {
