@@ -55,6 +55,9 @@ class BenchControl : public routes::DaemonControl {
   Status Pause(routes::JobId, std::string_view) override { return Refused(); }
   Status Resume(routes::JobId, std::string_view) override { return Refused(); }
   Status Cancel(routes::JobId, std::string_view) override { return Refused(); }
+  Result<routes::DriveResult> Drive(const std::string&, const routes::DriveRequest&) override {
+    return Refused();
+  }
   std::vector<routes::MachineState> Machines() override {
     std::vector<routes::MachineState> out;
     for (int m = 0; m < kMachines; ++m) {
