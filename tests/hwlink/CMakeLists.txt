@@ -1,6 +1,8 @@
 # The machine link: byte-level tests of the codec and both state machines, the recorder, the
-# virtual wire, the serial transport over real ptys, USB discovery on a fake sysfs tree, and the
+# virtual wire, the serial transport over real ptys (on its own thread and on a shared
+# io_context, several links on one thread), USB discovery on a fake sysfs tree, and the
 # 100,000-command integration run over a pty with injected noise, drops and disconnects.
+find_package(Boost 1.74 REQUIRED)
 add_executable(hwlink_test
   crc32_test.cc
   frame_codec_test.cc
@@ -11,10 +13,11 @@ add_executable(hwlink_test
   recorder_test.cc
   virtual_wire_test.cc
   serial_transport_test.cc
+  serial_transport_shared_test.cc
   usb_discovery_test.cc
   pty_integration_test.cc)
 target_link_libraries(hwlink_test PRIVATE fdm_hwlink fdm_warnings GTest::gtest_main
-                      Threads::Threads util)
+                      Boost::headers Threads::Threads util)
 gtest_discover_tests(hwlink_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 
 # fdmctl machines / fdmctl link, once fdmctl is built with them.

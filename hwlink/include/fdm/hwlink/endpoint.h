@@ -1,7 +1,8 @@
 // LinkEndpoint: what a transport drives. Both sessions (host and machine) implement it, so one
 // transport, a test harness or a virtual wire can carry either side. An endpoint has no clock,
 // no locks and no I/O: it is fed bytes and the time, and hands out bytes and deadlines.
-// Not thread-safe: call it from one thread (the transport's I/O thread).
+// Not thread-safe: call it from one thread at a time (the transport's callbacks, serialised on
+// its strand).
 #pragma once
 
 #include <cstdint>

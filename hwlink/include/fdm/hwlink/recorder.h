@@ -8,8 +8,8 @@
 // A recorder killed mid-write leaves a file cut inside its last record; everything before the
 // cut is intact and RecordingParser hands it on before it reports the cut.
 //
-// Thread-safety: a Recorder is used from one thread (the transport's); a RecordingParser too;
-// ParseRecording is pure.
+// Thread-safety: a Recorder is used by one thread at a time (the transport's callbacks); a
+// RecordingParser too; ParseRecording is pure.
 #pragma once
 
 #include <cstdint>

@@ -1,14 +1,35 @@
 // SerialTransport: carries a LinkEndpoint (host or machine session) over a serial device with
-// Boost.Asio, on its own I/O thread. The port is opened exclusively (TIOCEXCL), in raw mode,
-// 8N1 without flow control, at any baud rate (termios2), with stale input flushed. Reads feed
-// OnBytes, a timer armed at NextDeadline() calls OnTimer, and writes drain TakeOutbox one frame
-// at a time. When the device vanishes (a USB adapter unplugged, a pty closed) the endpoint is
-// told, and the device is reopened with exponential back-off until it returns.
+// Boost.Asio, either on an I/O thread of its own or on an io_context its caller runs. The port
+// is opened exclusively (TIOCEXCL), in raw mode, 8N1 without flow control, at any baud rate
+// (termios2), with stale input flushed. Reads feed OnBytes, a timer armed at NextDeadline()
+// calls OnTimer, and writes drain TakeOutbox one frame at a time. When the device vanishes (a
+// USB adapter unplugged, a pty closed) the endpoint is told, and the device is reopened with
+// exponential back-off until it returns. Both modes share every line of this behaviour.
 //
-// Thread-safety: Post(), status() and Stop() may be called from any thread, Stop() from several
-// at once, except from the I/O thread's own callbacks (Stop from there would wait for itself). The
-// endpoint is touched only on the I/O thread: reach it through Post(). The rest of the daemon never
-// blocks on serial I/O.
+// Thread model. The transport's callbacks are the endpoint's methods, the hook, the functions
+// given to Post(), `SerialOptions::open` after the first open, and the recorder. They run one
+// at a time, on a strand of the transport's own:
+//   - own-thread mode (`SerialOptions::io` null): on the transport's I/O thread;
+//   - shared mode (`SerialOptions::io` set): on whichever threads run that io_context, never
+//     two at once, so N transports (and anything else, an HTTP server) share one context and
+//     as many threads as its owner gives it. No thread is started.
+// The endpoint is touched only by those callbacks (and, in own-thread mode, by Start's first
+// OnTransportUp): reach it through Post(). The rest of the daemon never blocks on serial I/O.
+//
+// Thread-safety: Post(), Disconnect(), status() and Stop() may be called from any thread,
+// Stop() from several at once. Stop() never waits for the context to run (it closes the
+// transport itself, not through a posted handler), so it works on a stopped context too:
+//   - from a thread outside this transport's callbacks (another thread, a handler of the
+//     shared context, a callback of another transport), it waits only for a callback of this
+//     transport that is running on another thread at that moment to return;
+//   - from inside one of its own callbacks, it closes at once, and the running callback is the
+//     last: nothing of the transport runs after it returns.
+// Either way, once Stop() has returned (once that callback has returned) no callback of the
+// transport runs again, so the endpoint, the hook's captures and the recorder may go. In
+// own-thread mode Stop() from outside also joins the I/O thread; from its own callbacks it
+// leaves the join to the destructor.
+// REQUIRES: callbacks of two transports do not Stop each other at the same time (each would
+// wait for the other's callback to return).
 #pragma once
 
 #include <chrono>
@@ -20,6 +41,10 @@
 #include "fdm/common/result.h"
 #include "fdm/hwlink/endpoint.h"
 #include "fdm/hwlink/recorder.h"
+
+namespace boost::asio {
+class io_context;  // <boost/asio.hpp> stays in serial_transport.cc
+}  // namespace boost::asio
 
 namespace fdm::hwlink {
 
@@ -33,15 +58,21 @@ struct SerialOptions {
   // The first retry after a loss; doubles up to reconnect_max.
   Duration reconnect_min = std::chrono::milliseconds(100);
   Duration reconnect_max = std::chrono::seconds(5);
-  // Optional: every byte read and written, with its time. Used on the I/O thread only; must
-  // outlive the transport.
+  // Optional: every byte read and written, with its time. Used by the transport's callbacks
+  // only; must outlive the transport.
   Recorder* recorder = nullptr;
   bool host_side = true;  // the direction recorded for bytes written
   // Optional: opens the device itself, instead of opening `device`, and returns an open file
   // descriptor that the transport then owns and closes (a pty master its caller created; the
-  // simulator serves its link so). Called at the first open and at every reconnect; a failure
-  // counts as a failed open. `device` then only names the line in status and messages.
+  // simulator serves its link so). Called at the first open (on the thread calling Start) and
+  // at every reconnect (as a callback); a failure counts as a failed open. `device` then only
+  // names the line in status and messages.
   std::function<Result<int>()> open;
+  // Optional: run on this io_context (shared mode) instead of an I/O thread of the transport's
+  // own. Whoever owns it runs it, on one thread or more. REQUIRES: it outlives the transport.
+  // Handlers of a stopped transport still queued on it hold only the transport's own state and
+  // release it when they run (they return at once) or when the context is destroyed.
+  boost::asio::io_context* io = nullptr;
 };
 
 // What the transport has been through (a snapshot).
@@ -56,23 +87,32 @@ struct TransportStatus {
 
 class SerialTransport {
  public:
-  // Runs on the I/O thread after every burst of work (bytes read, timer, write done, Post).
+  // Runs as a callback after every burst of work (bytes read, timer, write done, Post).
   using Hook = std::function<void(TimePoint now)>;
 
-  // Opens the device once (its failure is returned: NotFound, Unavailable when busy, IoError),
-  // then starts the I/O thread. `endpoint` must outlive the transport.
+  // Opens the device once, on the calling thread (its failure is returned: NotFound,
+  // Unavailable when busy, IoError; InvalidArgument for a zero baud rate or back-off), then
+  // starts the I/O thread, or in shared mode posts its first read to `options.io`. In
+  // own-thread mode the endpoint's first OnTransportUp happens inside Start; in shared mode
+  // it is the first callback on the context. REQUIRES: `endpoint` outlives the transport, or
+  // at least its Stop().
   static Result<std::unique_ptr<SerialTransport>> Start(const SerialOptions& options,
                                                         LinkEndpoint& endpoint, Hook hook = {});
-  ~SerialTransport();  // Stop()
+  // Stop(). Shared mode: safe from any thread, inside the transport's own callbacks too.
+  // Own-thread mode: REQUIRES not called from the transport's own callbacks (it joins their
+  // thread).
+  ~SerialTransport();
   SerialTransport(const SerialTransport&) = delete;
   SerialTransport& operator=(const SerialTransport&) = delete;
 
-  // Runs `fn` on the I/O thread, then sends what it produced and re-arms the timer.
+  // Runs `fn` as a callback, then sends what it produced and re-arms the timer. Functions
+  // still queued when the transport stops are dropped without running.
   void Post(std::function<void()> fn);
   // Closes the device as if it had vanished (a cable pulled): the endpoint is told, and the
   // device is reopened with back-off as after any loss. `why` becomes status().last_error.
   void Disconnect(std::string why);
-  // Closes the device and joins the I/O thread. Idempotent.
+  // Closes the device and ends the transport's callbacks for good (see the thread model
+  // above); in own-thread mode, from outside its callbacks, joins the I/O thread. Idempotent.
   void Stop();
   TransportStatus status() const;
 
