@@ -447,8 +447,12 @@ void SerialTransport::Disconnect(std::string why) {
 void SerialTransport::Stop() {
   Core& core = *impl_->core;
   if (core.strand.running_in_this_thread()) return core.StopFromCallback();
-  core.StopFromOutside();
-  if (impl_->own) impl_->own->Join();
+  if (impl_->own) {
+    // Its own thread always runs: it closes there, after the functions posted before, and ends.
+    asio::post(core.OnStrand(std::bind_front(&Core::Close, &core)));
+    impl_->own->Join();
+  }
+  core.StopFromOutside();  // own thread: closed already; releases what is left
 }
 
 TransportStatus SerialTransport::status() const {

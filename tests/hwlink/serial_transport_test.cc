@@ -401,5 +401,22 @@ TEST_P(SerialTransportTest, StopFromAnotherThreadWaitsForTheRunningCallback) {
   ExpectNothingRunsAfterStop(line);
 }
 
+// Own-thread mode keeps its Stop: on the I/O thread, after what was posted before it.
+TEST(SerialTransportOwnThread, StopRunsTheFunctionsPostedBeforeIt) {
+  Pty pty;
+  ASSERT_GE(pty.master, 0);
+  RecordingEndpoint ep;
+  auto t = SerialTransport::Start(Options(pty.slave_path), ep);
+  ASSERT_TRUE(t) << t.error().ToString();
+  std::atomic<int> ran{0};
+  (*t)->Post([&ran] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ++ran;
+  });
+  (*t)->Post([&ran] { ++ran; });
+  (*t)->Stop();
+  EXPECT_EQ(ran.load(), 2);
+}
+
 }  // namespace
 }  // namespace fdm::hwlink

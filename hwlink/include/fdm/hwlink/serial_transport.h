@@ -17,17 +17,18 @@
 // OnTransportUp): reach it through Post(). The rest of the daemon never blocks on serial I/O.
 //
 // Thread-safety: Post(), Disconnect(), status() and Stop() may be called from any thread,
-// Stop() from several at once. Stop() never waits for the context to run (it closes the
-// transport itself, not through a posted handler), so it works on a stopped context too:
-//   - from a thread outside this transport's callbacks (another thread, a handler of the
-//     shared context, a callback of another transport), it waits only for a callback of this
-//     transport that is running on another thread at that moment to return;
-//   - from inside one of its own callbacks, it closes at once, and the running callback is the
-//     last: nothing of the transport runs after it returns.
-// Either way, once Stop() has returned (once that callback has returned) no callback of the
-// transport runs again, so the endpoint, the hook's captures and the recorder may go. In
-// own-thread mode Stop() from outside also joins the I/O thread; from its own callbacks it
-// leaves the join to the destructor.
+// Stop() from several at once.
+//   - Shared mode, from outside the transport's callbacks (another thread, a handler of the
+//     context, a callback of another transport): Stop() closes the transport itself, under its
+//     run mutex, and posts nothing, so it never waits for the context to run (a stopped context
+//     will do); it waits only for a callback of this transport running on another thread at
+//     that moment to return. Functions posted and not yet run are dropped.
+//   - Own-thread mode, from outside its callbacks: as always, it closes on the I/O thread after
+//     the functions posted before it, and joins the thread.
+//   - Either mode, from inside one of its own callbacks: it closes at once, and the running
+//     callback is the last; in own-thread mode the destructor joins the thread later.
+// Once Stop() has returned (or that callback has) no callback of the transport runs again, so
+// the endpoint, what the hook captured and the recorder may go.
 // REQUIRES: callbacks of two transports do not Stop each other at the same time (each would
 // wait for the other's callback to return).
 #pragma once
@@ -106,13 +107,13 @@ class SerialTransport {
   SerialTransport& operator=(const SerialTransport&) = delete;
 
   // Runs `fn` as a callback, then sends what it produced and re-arms the timer. Functions
-  // still queued when the transport stops are dropped without running.
+  // still queued once the transport has stopped are dropped without running.
   void Post(std::function<void()> fn);
   // Closes the device as if it had vanished (a cable pulled): the endpoint is told, and the
   // device is reopened with back-off as after any loss. `why` becomes status().last_error.
   void Disconnect(std::string why);
-  // Closes the device and ends the transport's callbacks for good (see the thread model
-  // above); in own-thread mode, from outside its callbacks, joins the I/O thread. Idempotent.
+  // Closes the device and ends the transport's callbacks for good (see Thread-safety above);
+  // in own-thread mode, from outside its callbacks, joins the I/O thread. Idempotent.
   void Stop();
   TransportStatus status() const;
 
