@@ -2,6 +2,9 @@
 
 #include <thread>
 
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+
 #include <fmt/format.h>
 
 #include "fdm/calibdb/database.h"
@@ -10,6 +13,18 @@
 namespace fdm::fdmd {
 
 using jobstore::JobState;
+
+struct Daemon::LinkLoop {
+  boost::asio::io_context io;
+  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> work =
+      boost::asio::make_work_guard(io);
+  std::thread thread{[this] { io.run(); }};
+  ~LinkLoop() {
+    work.reset();
+    io.stop();
+    thread.join();
+  }
+};
 
 Result<pipeline::CalibratedProfile> LoadProfile(const std::string& calibration_db,
                                                 const std::string& name) {
@@ -66,8 +81,10 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const daemon::Config& config,
   so.on_ready = [raw](jobstore::JobId) {
     for (auto& [name, r] : raw->runners_) r->Wake();
   };
+  d->links_ = std::make_unique<LinkLoop>();
   for (const daemon::MachineConfig& m : d->config_.machines) {
     RunnerOptions ro;
+    ro.io = &d->links_->io;
     ro.machine = &m;
     ro.state_directory = d->config_.state_directory;
     ro.require_plate_clear = d->config_.queue.require_plate_clear;
@@ -85,6 +102,8 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const daemon::Config& config,
 Daemon::~Daemon() {
   if (worker_) worker_->Stop();
   for (auto& [name, r] : runners_) r->Stop();
+  runners_.clear();
+  links_.reset();  // after the runners: their transports are on it
 }
 
 void Daemon::Wake() {

@@ -3,6 +3,9 @@
 // the worker while it is sliced, its machine's runner once it is ready or on the machine, the job
 // store otherwise. Every change is an event on the API's event topic.
 //
+// Every machine's link runs on one I/O context of the daemon's, on one thread, however many
+// machines there are.
+//
 // Starting recovers the store first (a job that was slicing is queued again, one that was
 // printing becomes interrupted) and then starts the runners, which ask their machines where
 // they are.
@@ -71,6 +74,8 @@ class Daemon final : public routes::DaemonControl {
   std::map<std::string, pipeline::CalibratedProfile, std::less<>> profiles_;
   std::mutex store_mu_;
   std::optional<jobstore::JobStore> store_;  // for the operations on jobs no one holds
+  struct LinkLoop;  // the I/O context of every machine's link and its one thread
+  std::unique_ptr<LinkLoop> links_;
   std::unique_ptr<SlicingWorker> worker_;
   std::map<std::string, std::unique_ptr<MachineRunner>, std::less<>> runners_;
 };

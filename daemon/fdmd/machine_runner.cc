@@ -166,6 +166,7 @@ struct MachineRunner::Impl {
     so.device = machine.device;
     so.baud = machine.baud;
     so.reconnect_max = machine.link.reconnect_max;
+    so.io = options.io;
     slot = std::make_unique<SessionSlot>(FirstSession());
     Result<std::unique_ptr<hwlink::SerialTransport>> t =
         hwlink::SerialTransport::Start(so, *slot, [this](TimePoint now) { OnHook(now); });

@@ -16,8 +16,9 @@
 //   from the machine's own account if the machine still holds its program, and stays
 //   interrupted otherwise.
 //
-// The runner's work runs on its transport's I/O thread; while the device is absent (fdmd started
-// without it), a retry thread opens it with back-off and the runner answers from the store.
+// The runner's work runs on its transport's strand of the daemon's one I/O context for links;
+// while the device is absent (fdmd started without it), a retry thread opens it with back-off
+// and the runner answers from the store.
 //
 // Thread-safety: every public member may be called from any thread.
 #pragma once
@@ -31,6 +32,10 @@
 #include "fdm/routes/daemon_control.h"
 #include "job_events.h"
 
+namespace boost::asio {
+class io_context;
+}  // namespace boost::asio
+
 namespace fdm::fdmd {
 
 struct RunnerOptions {
@@ -39,6 +44,9 @@ struct RunnerOptions {
   bool require_plate_clear = true;
   JobEvents* events = nullptr;  // REQUIRES: not null, outlives the runner
   jobstore::JobStoreOptions store;
+  // The daemon's I/O context that carries every machine's link (the runner's loop runs on it).
+  // REQUIRES: not null, outlives the runner.
+  boost::asio::io_context* io = nullptr;
   // The head speed the machine's flow tables assume (its profile's), for drive's test roads.
   double head_speed_mm_s = 20.32;
 };

@@ -506,5 +506,29 @@ TEST_F(DaemonTest, DriveRunsARangeOfAProgramsZSteps) {
   EXPECT_FALSE(daemon_->Drive("m0", run));
 }
 
+size_t ThreadsOfThisProcess() {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator("/proc/self/task")) ++n;
+  return n;
+}
+
+TEST_F(DaemonTest, EveryMachinesLinkRunsOnTheDaemonsOneLinkThread) {
+  AddMachine("a");
+  AddMachine("b");
+  AddMachine("c");
+  const size_t before = ThreadsOfThisProcess();
+  StartDaemon();
+  for (int i = 0; i < 200; ++i) {
+    bool all = true;
+    for (const auto& m : daemon_->Machines()) all = all && m.link == "connected";
+    if (all) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  for (const auto& m : daemon_->Machines()) ASSERT_EQ(m.link, "connected") << m.name;
+  std::this_thread::sleep_for(100ms);  // the threads that opened the devices have ended
+  // The slicing worker and the one thread of the links, however many machines.
+  EXPECT_EQ(ThreadsOfThisProcess() - before, 2u);
+}
+
 }  // namespace
 }  // namespace fdm::fdmd
