@@ -9,6 +9,8 @@
 
 #include "fdm/calibdb/database.h"
 #include "fdm/calibdb/defaults.h"
+#include "fdm/hwlink/program_file.h"
+#include "state_paths.h"
 
 namespace fdm::fdmd {
 
@@ -190,6 +192,20 @@ bool Daemon::Responsive() {
     if (!r->Responsive()) return false;
   }
   return true;
+}
+
+std::optional<double> Daemon::EstimatedBuildSeconds(routes::JobId id) {
+  {
+    std::lock_guard lock(estimates_mu_);
+    if (auto it = estimates_.find(id); it != estimates_.end()) return it->second;
+  }
+  Result<hwlink::ProgramFile> program =
+      hwlink::ReadProgramFile(ProgramPath(config_.state_directory, id));
+  if (!program) return std::nullopt;
+  const double s = program->header.totals.estimated_ms / 1000.0;
+  std::lock_guard lock(estimates_mu_);
+  estimates_[id] = s;
+  return s;
 }
 
 bool Daemon::Shutdown(std::chrono::milliseconds timeout) {

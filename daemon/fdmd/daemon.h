@@ -52,6 +52,7 @@ class Daemon final : public routes::DaemonControl {
                                     const routes::DriveRequest& request) override;
   std::vector<routes::MachineState> Machines() override;
   std::optional<routes::JobProgress> Progress(routes::JobId id) override;
+  std::optional<double> EstimatedBuildSeconds(routes::JobId id) override;
 
   // SIGTERM: pauses every printing build at its next safe point, waiting at most `timeout` in
   // all; then stops the worker and the runners. True when every build reached its safe point.
@@ -77,6 +78,8 @@ class Daemon final : public routes::DaemonControl {
   struct LinkLoop;  // the I/O context of every machine's link and its one thread
   std::unique_ptr<LinkLoop> links_;
   std::unique_ptr<SlicingWorker> worker_;
+  std::mutex estimates_mu_;
+  std::map<routes::JobId, double> estimates_;  // read once from each program's header
   std::map<std::string, std::unique_ptr<MachineRunner>, std::less<>> runners_;
 };
 

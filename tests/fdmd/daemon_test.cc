@@ -169,6 +169,7 @@ TEST_F(DaemonTest, AJobGoesFromSubmissionToDoneAndTheMachineExecutedItsProgramEx
   const JobId id = Submit("m0", {12, 12, 3});
   ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
   ExpectExecutedOnceInOrder(sim.log.Get(), ProgramOf(id));
+  EXPECT_GT(daemon_->EstimatedBuildSeconds(id).value_or(0.0), 60.0);  // heating alone
   const jobstore::JobDetail detail = ValueOrFail(store_->Show(id), "show");
   ASSERT_TRUE(detail.job.checkpoint);
   EXPECT_EQ(detail.job.checkpoint->command_index, ProgramOf(id).size());

@@ -80,6 +80,21 @@ json ProgressJson(const JobProgress& p) {
   return out;
 }
 
+json EstimateJson(const jobstore::JobRecord& job, std::optional<double> build_s,
+                  const std::optional<JobProgress>& progress, int64_t now_unix_ms) {
+  if (!build_s) return nullptr;
+  json out = {{"build_s", *build_s}};
+  std::optional<int64_t> finish;
+  if (progress) {
+    finish = progress->finish_by_unix_ms;
+  } else if (job.state == jobstore::JobState::kReady) {
+    const int64_t start = std::max(now_unix_ms, job.not_before_unix_ms.value_or(now_unix_ms));
+    finish = start + static_cast<int64_t>(*build_s * 1000.0);
+  }
+  PutTime(out, "finish_by", finish);
+  return out;
+}
+
 json MachineJson(const daemon::MachineConfig& machine, const MachineState* state,
                  bool plate_clear) {
   json out = {{"name", machine.name},

@@ -24,6 +24,11 @@ json JobJson(const jobstore::JobRecord& job);
 // JobJson with "parts", "events", "steps" and "progress" (null when it is not on a machine).
 json JobDetailJson(const jobstore::JobDetail& detail, const std::optional<JobProgress>& progress);
 json ProgressJson(const JobProgress& progress);
+// {"build_s", "finish_by", "finish_by_unix_ms"}: the program's build-time estimate and when the
+// job would be done: for a printing job from its progress, for a ready one from its start time
+// (not before `now`); finish_by is null for the other states. Null without an estimate.
+json EstimateJson(const jobstore::JobRecord& job, std::optional<double> build_s,
+                  const std::optional<JobProgress>& progress, int64_t now_unix_ms);
 // The configured machine, what its runner says of it (null: the runner has not reported it),
 // and the store's plate state.
 json MachineJson(const daemon::MachineConfig& machine, const MachineState* state, bool plate_clear);

@@ -143,7 +143,11 @@ std::string MachineList(const daemon::Config& config) {
 // The job's detail with its progress, as GET /v1/jobs/{id} answers.
 Result<json> Detail(const Context& c, jobstore::JobId id) {
   FDM_ASSIGN_OR_RETURN(const jobstore::JobDetail detail, c.store().Show(id));
-  return JobDetailJson(detail, c.control().Progress(id));
+  const std::optional<JobProgress> progress = c.control().Progress(id);
+  json out = JobDetailJson(detail, progress);
+  out["estimate"] =
+      EstimateJson(detail.job, c.control().EstimatedBuildSeconds(id), progress, c.Now());
+  return out;
 }
 
 Reply PostJob(const Context& c, const api::Request& request) {

@@ -110,6 +110,8 @@ class DaemonControl {
   virtual std::vector<MachineState> Machines() = 0;
   // The progress of a job on a machine now; none when it is not on one.
   virtual std::optional<JobProgress> Progress(JobId id) = 0;
+  // The build-time estimate of a sliced job's program, in seconds; none before it is sliced.
+  virtual std::optional<double> EstimatedBuildSeconds(JobId /*id*/) { return std::nullopt; }
 };
 
 }  // namespace fdm::routes
