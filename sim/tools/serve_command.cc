@@ -34,6 +34,7 @@ std::vector<FlagSpec> Flags() {
       {"control", true, "a Unix socket PATH taking JSON control requests, one per line", "PATH"},
       {"report", true, "write the build report (JSON) to FILE on exit, whole or not at all",
        "FILE"},
+      {"report-text", false, "on exit, also print the build report as text on stdout", ""},
       {"machine-id", true, "the id HELLO_REPLY reports " + DefaultsNote(d.machine.machine_id),
        "ID"},
       {"baud", true,
@@ -233,9 +234,10 @@ int RunServe(const std::vector<std::string>& argv) {
   if (args.Has("report")) {
     Status written = WriteFileAtomically(*args.Get("report"), json);
     if (!written.ok()) return Fail(written);
-  } else {
+  } else if (!args.Has("report-text")) {
     fmt::print("{}\n", json);
   }
+  if (args.Has("report-text")) fmt::print("{}", BuildReportText(report));
   return cli::kExitOk;
 }
 
