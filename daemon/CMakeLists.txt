@@ -36,6 +36,16 @@ endif()
 target_sources(fdmctl PRIVATE fdmctl/machines_command.cc fdmctl/link_command.cc)
 target_link_libraries(fdmctl PRIVATE fdm_hwlink)
 
+# fdmctl as fdmd's client: the connection, its errors and exit codes, start times, progress and
+# following a job's events (a library of its own so tests/cli links it), and the job commands.
+add_library(fdmctl_client STATIC fdmctl/daemon_client.cc fdmctl/start_time.cc
+            fdmctl/progress_bar.cc fdmctl/job_text.cc fdmctl/job_follow.cc)
+target_include_directories(fdmctl_client PUBLIC fdmctl)
+target_link_libraries(fdmctl_client PUBLIC fdmctl_core fdm_api PRIVATE Threads::Threads
+                      fdm_warnings)
+target_sources(fdmctl PRIVATE fdmctl/job_commands.cc fdmctl/status_command.cc)
+target_link_libraries(fdmctl PRIVATE fdmctl_client)
+
 # fdmd: its configuration, its durable job store, and the daemon itself.
 add_subdirectory(config)    # fdm_daemon_config
 add_subdirectory(jobstore)  # fdm_jobstore

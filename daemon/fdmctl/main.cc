@@ -22,6 +22,20 @@ constexpr const char* kUsage =
     "  plan PART.stl...     plan a build: roads, machine programs, G-code, build-time estimate\n"
     "  machines --scan      list the USB serial adapters machines attach through\n"
     "  link decode FILE     decode a recorded machine-link session\n"
+    "  submit PART.stl...   submit a job to fdmd: upload its parts, then follow it if asked\n"
+    "  jobs                 list fdmd's jobs: state, machine, start time, progress\n"
+    "  show JOB             a job's parts, state changes and checkpoints\n"
+    "  status [JOB]         fdmd and its machines, or a job; --follow shows progress live\n"
+    "  pause JOB            pause a printing job at the end of its z step\n"
+    "  resume JOB           continue a paused job, or rebuild an interrupted one\n"
+    "  cancel JOB           cancel a job; a build in progress is aborted on the machine\n"
+    "  delete JOB           delete a done, failed or cancelled job\n"
+    "  plate-clear MACHINE  confirm a machine's build plate is clear for the next job\n"
+    "\n"
+    "Commands that talk to fdmd take --socket PATH (else $FDMD_SOCKET, else\n"
+    "/run/fdmd/api.sock) and --json, and also exit 69 when fdmd is not running or is\n"
+    "unavailable, 77 when the socket may not be opened, 130 when following is stopped by\n"
+    "Ctrl-C (docs/FDMCTL.md).\n"
     "\n"
     "Run 'fdmctl COMMAND --help' for a command's options.\n"
     "Exit codes: 0 success, 1 failure, 64 wrong usage (a flag or its value), 65 malformed or\n"
@@ -53,6 +67,15 @@ int main(int argc, char** argv) {
   if (command == "plan") return fdm::cli::RunPlan(args);
   if (command == "machines") return fdm::cli::RunMachines(args);
   if (command == "link") return fdm::cli::RunLink(args);
+  if (command == "submit") return fdm::cli::RunSubmit(args);
+  if (command == "jobs") return fdm::cli::RunJobs(args);
+  if (command == "show") return fdm::cli::RunShow(args);
+  if (command == "status") return fdm::cli::RunStatus(args);
+  if (command == "pause") return fdm::cli::RunPause(args);
+  if (command == "resume") return fdm::cli::RunResume(args);
+  if (command == "cancel") return fdm::cli::RunCancel(args);
+  if (command == "delete") return fdm::cli::RunDelete(args);
+  if (command == "plate-clear") return fdm::cli::RunPlateClear(args);
   fmt::print(stderr, "fdmctl: unknown command '{}'\n\n{}", command, kUsage);
   return fdm::cli::kExitUsage;
 }

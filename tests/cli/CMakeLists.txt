@@ -11,3 +11,15 @@ add_executable(fdmctl_core_test args_test.cc output_folder_test.cc)
 target_include_directories(fdmctl_core_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_link_libraries(fdmctl_core_test PRIVATE fdmctl_core fdm_warnings GTest::gtest_main)
 gtest_discover_tests(fdmctl_core_test)
+
+# fdmctl as fdmd's client without a daemon: start times, progress lines, what a job waits for,
+# the API's answers as exit codes.
+add_executable(fdmctl_client_test fdmctl_client_test.cc)
+target_link_libraries(fdmctl_client_test PRIVATE fdmctl_client fdm_warnings GTest::gtest_main)
+gtest_discover_tests(fdmctl_client_test)
+# fdmctl against a real fdmd serving a real fdm-sim on a pty: submit, follow, list, show, pause,
+# resume, cancel, the plate, fdmd restarted under a follower, and the errors and exit codes.
+add_test(NAME fdmctl_daemon
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_daemon_test.sh $<TARGET_FILE:fdmctl>
+                 $<TARGET_FILE:fdmd> $<TARGET_FILE:fdm-sim>)
+set_tests_properties(fdmctl_daemon PROPERTIES TIMEOUT 180)
