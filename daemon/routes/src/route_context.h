@@ -48,5 +48,7 @@ Status Add(api::Router& router, std::string_view method, std::string_view patter
 Status AddJobRoutes(api::Router& router, const std::shared_ptr<const Context>& context);
 Status AddPartRoutes(api::Router& router, const std::shared_ptr<const Context>& context);
 Status AddMachineRoutes(api::Router& router, const std::shared_ptr<const Context>& context);
+// The calibration database's profiles and runs, read-only (calibration_routes.cc).
+Status AddCalibrationRoutes(api::Router& router, const std::shared_ptr<const Context>& context);
 
 }  // namespace fdm::routes::internal

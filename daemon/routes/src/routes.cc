@@ -78,6 +78,7 @@ Status AddRoutes(api::Router& router, RoutesContext context) {
   FDM_RETURN_IF_ERROR(internal::Add(router, "GET", "/v1/events", c, internal::GetEvents));
   FDM_RETURN_IF_ERROR(internal::AddPartRoutes(router, c));
   FDM_RETURN_IF_ERROR(internal::AddJobRoutes(router, c));
+  FDM_RETURN_IF_ERROR(internal::AddCalibrationRoutes(router, c));
   return internal::AddMachineRoutes(router, c);
 }
 
