@@ -33,3 +33,13 @@ endif()
 find_package(Boost 1.74 REQUIRED)
 fdm_fuzz_target(api_request_fuzz api_request_fuzz.cc fdm_api Boost::headers)
 target_include_directories(api_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/daemon/api/src)
+# fdmd's endpoints behind the router on a real job store: the JSON bodies, ids, names and query
+# parameters of every route. The fuzz build adds the libraries it needs here.
+if(TARGET fdm_calibdb)
+  foreach(dir config jobstore routes)
+    if(NOT TARGET fdm_${dir} AND NOT (dir STREQUAL "config" AND TARGET fdm_daemon_config))
+      add_subdirectory(${PROJECT_SOURCE_DIR}/daemon/${dir} ${CMAKE_BINARY_DIR}/daemon/${dir})
+    endif()
+  endforeach()
+  fdm_fuzz_target(routes_fuzz routes_fuzz.cc fdm_routes fdm_jobstore)
+endif()
