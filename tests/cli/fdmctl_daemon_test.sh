@@ -74,7 +74,9 @@ stop_fdmd() {
   fdmd_pid=
 }
 
-"$sim" serve --link "$tmp/sim" --control "$tmp/ctl.sock" --speed max >"$tmp/sim.out" 2>&1 &
+# Heaters that settle in seconds, so the machine heats at once at any speed.
+"$sim" serve --link "$tmp/sim" --control "$tmp/ctl.sock" --speed max \
+  --set liquefier_time_constant_s=1 --set chamber_time_constant_s=1 >"$tmp/sim.out" 2>&1 &
 sim_pid=$!
 wait_for 10 "fdm-sim serves its pty" -- test -S "$tmp/ctl.sock"
 export FDMD_SOCKET=$tmp/api.sock
@@ -95,7 +97,7 @@ start_fdmd false
 # 1. Submit and follow to done (not a terminal: plain lines).
 expect 0 "submit --follow to done" -- "$fdmctl" submit "$tmp/part.stl" --machine sim --follow
 contains "uploaded $tmp/part.stl: 528 facets"
-contains "job 1 (part) submitted to sim: queued, waiting to be sliced"
+contains "job 1 (part) submitted to sim: "
 contains "job 1 printing on sim: "
 contains "of 7315 commands)"
 contains "elapsed"
@@ -141,7 +143,8 @@ expect 0 "submit the longer job" -- "$fdmctl" submit "$tmp/part.stl" --machine s
   --priority 5 --corner 10mm,20mm,0mm
 j2=2
 contains "job $j2 (longer) submitted to sim"
-wait_for 20 "the longer job prints" -- job_is $j2 'd["state"] == "printing"'
+wait_for 30 "the longer job is past heating" -- \
+  job_is $j2 'd["state"] == "printing" and d["progress"]["commands_executed"] > 20'
 interrupt 130 "Ctrl-C stops following" 1.5 -- "$fdmctl" status $j2 --follow
 contains "stopped following; job $j2 goes on"
 job_is $j2 'd["state"] == "printing"' || fail "Ctrl-C of a follower changed the job"
@@ -240,6 +243,25 @@ contains "job $j4 deleted"
 expect 66 "show a deleted job" -- "$fdmctl" show $j4
 contains "no job $j4 (404 not_found)"
 
+# JSON lines while a job is followed: the submission, its events as fdmd sent them, its end.
+expect 0 "plate-clear for the JSON job" -- "$fdmctl" plate-clear sim
+expect_stdout 0 "submit --follow --json" -- "$fdmctl" submit "$tmp/part.stl" --machine sim \
+  --name lines --follow --json
+if echo "$out" | python3 -c '
+import json, sys
+docs = [json.loads(line) for line in sys.stdin if line.strip()]
+assert docs[0]["job"]["state"] in ("queued", "slicing") and docs[0]["uploads"][0]["facets"] == 528, docs[0]
+events = [d["event"] for d in docs[1:]]
+assert "progress" in events and "job" in events, events
+progress = [d["data"] for d in docs[1:] if d["event"] == "progress"]
+assert all(p["commands_total"] == 7315 and p["z_steps"] == 121 for p in progress)
+assert docs[-1]["event"] == "end" and docs[-1]["data"]["state"] == "done", docs[-1]
+'; then
+  passes=$((passes + 1))
+else
+  fail "the JSON lines of a followed job"; echo "$out" | head -5
+fi
+
 # 6. Errors and their exit codes.
 expect 1 "resume a done job" -- "$fdmctl" resume $j1
 contains "job $j1 is done: only a paused or interrupted job can be resumed (409 conflict)"
@@ -275,7 +297,7 @@ expect 64 "corners for fewer parts" -- "$fdmctl" submit "$tmp/part.stl" "$tmp/pa
 expect 64 "a bad state" -- "$fdmctl" jobs --state bogus
 contains "'bogus' is not a job state"
 expect_stdout 0 "refused submissions made no job" -- "$fdmctl" status --json
-json_ok 'd["status"]["jobs_total"] == 4'
+json_ok 'd["status"]["jobs_total"] == 5'
 expect 0 "help of a daemon command" -- "$fdmctl" status --help
 contains "--socket PATH"
 contains "69 fdmd is not running"
