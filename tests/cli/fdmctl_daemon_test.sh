@@ -205,6 +205,7 @@ if command -v script >/dev/null; then
   # On a terminal the line is redrawn in place.
   expect 0 "follow on a terminal" -- env TERM=xterm script -qec "'$fdmctl' status $j3 --follow" /dev/null
   contains $'\r\033[K'
+  contains "ETA"
   contains "job $j3 done"
 else
   expect 0 "follow the plate job" -- "$fdmctl" status $j3 --follow
