@@ -11,8 +11,12 @@ add_library(fdm_routes STATIC
   src/routes.cc
   src/part_routes.cc
   src/job_routes.cc
+  src/program_routes.cc
+  src/drive_routes.cc
   src/machine_routes.cc)
 target_include_directories(fdm_routes PUBLIC include PRIVATE src)
 target_link_libraries(fdm_routes
   PUBLIC fdm_api fdm_jobstore fdm_daemon_config fdm_common
   PRIVATE fdm_mesh nlohmann_json::nlohmann_json fdm_warnings)
+# The program uploads (program_routes.cc) are validated as machine program files.
+target_link_libraries(fdm_routes PRIVATE fdm_hwlink_protocol)

@@ -66,6 +66,22 @@ void TestControl::SetProgress(JobProgress progress) {
   progress_[progress.job] = std::move(progress);
 }
 
+Result<DriveResult> TestControl::Drive(const std::string& machine, const DriveRequest& request) {
+  std::lock_guard lock(mu_);
+  drives_.emplace_back(machine, request);
+  return drive_answer_;
+}
+
+void TestControl::SetDrive(Result<DriveResult> answer) {
+  std::lock_guard lock(mu_);
+  drive_answer_ = std::move(answer);
+}
+
+std::vector<std::pair<std::string, DriveRequest>> TestControl::drives() const {
+  std::lock_guard lock(mu_);
+  return drives_;
+}
+
 RoutesTest::RoutesTest() {
   config_.file = dir_.File("fdmd.conf");
   config_.state_directory = state_dir();
@@ -115,6 +131,7 @@ void RoutesTest::Start() {
   ASSERT_TRUE(added.ok()) << added.ToString();
   api::ServerOptions server;
   server.unix_socket.path = socket();
+  server.limits = limits_;
   server_ = ValueOrFail(api::testing::RunningServer::Start(std::move(router), server), "start");
   client_.emplace(api::ApiClient::Unix(socket()));
 }

@@ -39,9 +39,8 @@ class TestControl : public DaemonControl {
   Status Pause(JobId id, std::string_view actor) override;
   Status Resume(JobId id, std::string_view actor) override;
   Status Cancel(JobId id, std::string_view actor) override;
-  Result<DriveResult> Drive(const std::string&, const DriveRequest&) override {
-    return Status::Unavailable("these tests have no machine to drive");
-  }
+  // Records the request and answers as SetDrive says (Unavailable until it is called).
+  Result<DriveResult> Drive(const std::string& machine, const DriveRequest& request) override;
   std::vector<MachineState> Machines() override;
   std::optional<JobProgress> Progress(JobId id) override;
 
@@ -49,6 +48,9 @@ class TestControl : public DaemonControl {
   std::vector<std::string> calls() const;
   void SetMachines(std::vector<MachineState> machines);
   void SetProgress(JobProgress progress);
+  void SetDrive(Result<DriveResult> answer);
+  // The machine and request of every Drive call, in order.
+  std::vector<std::pair<std::string, DriveRequest>> drives() const;
 
   std::atomic<int> wakes{0};
 
@@ -60,6 +62,8 @@ class TestControl : public DaemonControl {
   std::vector<std::string> calls_;
   std::vector<MachineState> machines_;
   std::map<JobId, JobProgress> progress_;
+  Result<DriveResult> drive_answer_ = Status::Unavailable("these tests have no machine to drive");
+  std::vector<std::pair<std::string, DriveRequest>> drives_;
 };
 
 // Everything a request could change: the jobs (id, state, update time), the event rows, the
@@ -124,6 +128,7 @@ class RoutesTest : public ::testing::Test {
 
   fdm::testing::TempDir dir_;
   daemon::Config config_;
+  api::ServerLimits limits_;                        // the server's, as Start starts it
   std::atomic<int64_t> now_ms_{1'767'225'600'000};  // 2026-01-01T00:00:00Z
   std::unique_ptr<jobstore::JobStore> store_;       // the routes' connection
   std::unique_ptr<jobstore::JobStore> checker_;     // the test's own connection

@@ -95,6 +95,7 @@ json MachineJson(const daemon::MachineConfig& machine, const MachineState* state
     out["job"] = nullptr;
     out["last_error"] = "";
     out["link_stats"] = json::object();
+    out["exec_next"] = nullptr;
     return out;
   }
   out["link"] = state->link;
@@ -105,6 +106,7 @@ json MachineJson(const daemon::MachineConfig& machine, const MachineState* state
   json stats = json::object();
   for (const auto& [name, value] : state->link_stats) stats[name] = value;
   out["link_stats"] = std::move(stats);
+  out["exec_next"] = state->exec_next;
   return out;
 }
 

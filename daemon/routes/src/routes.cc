@@ -5,6 +5,7 @@
 #include "fdm/api/event_topic.h"
 #include "fdm/routes/iso_time.h"
 #include "json_input.h"
+#include "program_uploads.h"
 #include "route_context.h"
 
 namespace fdm::routes {
@@ -78,6 +79,8 @@ Status AddRoutes(api::Router& router, RoutesContext context) {
   FDM_RETURN_IF_ERROR(internal::Add(router, "GET", "/v1/events", c, internal::GetEvents));
   FDM_RETURN_IF_ERROR(internal::AddPartRoutes(router, c));
   FDM_RETURN_IF_ERROR(internal::AddJobRoutes(router, c));
+  FDM_RETURN_IF_ERROR(internal::AddProgramRoutes(router, c));
+  FDM_RETURN_IF_ERROR(internal::AddDriveRoutes(router, c));
   return internal::AddMachineRoutes(router, c);
 }
 
