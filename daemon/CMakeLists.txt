@@ -32,6 +32,13 @@ else()
   target_sources(fdmctl PRIVATE fdmctl/calib_unavailable.cc)
 endif()
 
+# fdmctl drive (and calib build): a machine driven through fdmd's API.
+target_sources(fdmctl PRIVATE fdmctl/drive_client.cc fdmctl/drive_command.cc fdmctl/quantities.cc)
+target_link_libraries(fdmctl PRIVATE fdm_api)
+if(TARGET fdm_calibdb)
+  target_sources(fdmctl PRIVATE fdmctl/calib_build.cc)
+endif()
+
 # fdmctl machines and fdmctl link: USB discovery and recorded-session decoding.
 target_sources(fdmctl PRIVATE fdmctl/machines_command.cc fdmctl/link_command.cc)
 target_link_libraries(fdmctl PRIVATE fdm_hwlink)

@@ -21,9 +21,11 @@ extern char** environ;
 #include <fmt/format.h>
 
 #include "args.h"
+#include "calib_build.h"
 #include "calib_output.h"
 #include "calib_program.h"
 #include "commands.h"
+#include "drive_client.h"
 #include "fdm/calibdb/calibration_block.h"
 #include "fdm/calibdb/database.h"
 #include "fdm/calibdb/defaults.h"
@@ -36,6 +38,7 @@ extern char** environ;
 #include "fdm/common/input_file.h"
 #include "fdm/common/json_writer.h"
 #include "fdm/pipeline/calibdb_profile.h"
+#include "quantities.h"
 
 namespace fdm::cli {
 namespace {
@@ -67,6 +70,7 @@ constexpr const char* kUsage =
     "  measure              add a measured road width (or a sheet: --file) to a run\n"
     "  sheet RUN            print a blank measurement sheet for a run's block\n"
     "  program RUN          write a run's block as a machine program (--out FILE)\n"
+    "  build RUN            build a run's block on a machine through fdmd (--machine NAME)\n"
     "  withdraw             withdraw a wrong measurement (kept, left out of later fits)\n"
     "  fit                  fit flow curves to a profile's measurements (stored, not active)\n"
     "  activate             make a fit the one its profile uses\n"
@@ -151,30 +155,6 @@ Result<double> ParseFlow(std::string_view text) {
   }
   return Status::InvalidArgument("flow rate '" + std::string(text) + "': unknown unit '" +
                                  std::string(unit) + "' (use mm3/s or in3/s)");
-}
-
-// "0.8in/s", "20.32mm/s".
-Result<double> ParseSpeed(std::string_view text) {
-  if (text.size() < 3 || text.substr(text.size() - 2) != "/s") {
-    return Status::InvalidArgument("speed '" + std::string(text) +
-                                   "' needs a unit per second, e.g. 0.8in/s or 20.32mm/s");
-  }
-  Result<Length> l = ParseLength(text.substr(0, text.size() - 2));
-  if (!l) return l.error().WithContext("speed");
-  return l->mm();
-}
-
-// A temperature in degrees Celsius, with or without a trailing 'C'.
-Result<double> ParseTemperature(std::string_view text) {
-  std::string_view s = text;
-  if (!s.empty() && (s.back() == 'C' || s.back() == 'c')) s.remove_suffix(1);
-  double value = 0.0;
-  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-  if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(value)) {
-    return Status::InvalidArgument("'" + std::string(text) +
-                                   "' is not a temperature in degrees Celsius (e.g. 290 or 290C)");
-  }
-  return value;
 }
 
 Result<int64_t> ParseId(const Args& args, const std::string& flag) {
@@ -758,30 +738,54 @@ Status Sheet(Context& ctx) {
   return Status::Ok();
 }
 
-// program RUN --out FILE: the run's block as a machine program, laid at the run's temperatures.
-Status Program(Context& ctx) {
+// The run's block as a machine program, laid at the run's temperatures: what `program` writes
+// and `build` runs.
+struct BlockProgram {
+  RunBlock block;
+  hwlink::ProgramFile program;
+};
+
+// The block program of the run the command line names.
+Result<BlockProgram> RunBlockProgram(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(const int64_t id, RunArgument(ctx.args));
-  FDM_ASSIGN_OR_RETURN(std::string out, Required(ctx.args, "out"));
   FDM_ASSIGN_OR_RETURN(CalibrationDb db, OpenDb(ctx, kRead));
-  FDM_ASSIGN_OR_RETURN(const RunBlock block, LoadRunBlock(db, id));
-  const calibdb::CalibrationRun& run = block.run;
-  const calibdb::CalibrationBlockPlan& plan = block.plan;
-  const std::vector<calibdb::PlannedRoad>& roads = block.roads;
+  BlockProgram b;
+  FDM_ASSIGN_OR_RETURN(b.block, LoadRunBlock(db, id));
   FDM_ASSIGN_OR_RETURN(pipeline::CalibratedProfile build,
-                       pipeline::LoadCalibratedProfile(db, run.profile));
-  build.profile.liquefier_c = run.parameters.liquefier_c;
-  build.profile.chamber_c = run.parameters.chamber_c;
-  FDM_ASSIGN_OR_RETURN(const hwlink::ProgramFile program,
-                       CalibrationBlockProgram(plan, roads, build.profile,
-                                               block.profile.head_speed_mm_per_s, run.uid));
-  FDM_RETURN_IF_ERROR(hwlink::WriteProgramFile(out, program));
-  std::fprintf(stderr,
-               "wrote the block of run %lld (%zu layers, %zu planned roads, %.0f/%.0f C) to %s; "
-               "flows from %s\n",
-               static_cast<long long>(id), plan.layers.size(), roads.size(),
-               run.parameters.liquefier_c, run.parameters.chamber_c, out.c_str(),
-               block.source.c_str());
+                       pipeline::LoadCalibratedProfile(db, b.block.run.profile));
+  build.profile.liquefier_c = b.block.run.parameters.liquefier_c;
+  build.profile.chamber_c = b.block.run.parameters.chamber_c;
+  FDM_ASSIGN_OR_RETURN(
+      b.program, CalibrationBlockProgram(b.block.plan, b.block.roads, build.profile,
+                                         b.block.profile.head_speed_mm_per_s, b.block.run.uid));
+  return b;
+}
+
+// "the block of run 3 (90 layers, 270 planned roads, 270/70 C)".
+std::string BlockSummary(const RunBlock& block) {
+  return fmt::format("the block of run {} ({} layers, {} planned roads, {:.0f}/{:.0f} C)",
+                     block.run.id, block.plan.layers.size(), block.roads.size(),
+                     block.run.parameters.liquefier_c, block.run.parameters.chamber_c);
+}
+
+// program RUN --out FILE: the run's block as a machine program.
+Status Program(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(std::string out, Required(ctx.args, "out"));
+  FDM_ASSIGN_OR_RETURN(const BlockProgram b, RunBlockProgram(ctx));
+  FDM_RETURN_IF_ERROR(hwlink::WriteProgramFile(out, b.program));
+  std::fprintf(stderr, "wrote %s to %s; flows from %s\n", BlockSummary(b.block).c_str(),
+               out.c_str(), b.block.source.c_str());
   return Status::Ok();
+}
+
+// build RUN --machine NAME: the run's block built on a machine through fdmd.
+Status Build(Context& ctx) {
+  FDM_ASSIGN_OR_RETURN(std::string machine, Required(ctx.args, "machine"));
+  FDM_ASSIGN_OR_RETURN(const BlockProgram b, RunBlockProgram(ctx));
+  std::fprintf(stderr, "building %s on %s; flows from %s\n", BlockSummary(b.block).c_str(),
+               machine.c_str(), b.block.source.c_str());
+  return BuildCalibrationBlock(b.program, {b.block.run.id, ctx.db_path, machine,
+                                           *ctx.args.Get("socket"), !ctx.args.Has("no-wait")});
 }
 
 // Whether `program` is an executable file in a directory of $PATH.
@@ -1174,6 +1178,17 @@ const std::map<std::string, Subcommand>& Subcommands() {
         "temperatures and wait, then every layer bottom to top with its band's roads, one\n"
         "straight 1.0 in road per planned width at the plan's flow, 0.25 in apart; then END.\n"
         "Replay it with 'fdm-sim replay --measurements' or send it to the machine.\n"}},
+      {"build",
+       {Build,
+        {{"run", true, "the run whose block is built (or name it as RUN)", "ID"},
+         {"machine", true, "the machine fdmd builds it on (required)", "NAME"},
+         SocketFlag(),
+         {"no-wait", false, "return once the block is queued, without following it", ""}},
+        "Usage: fdmctl calib build RUN --machine NAME [--socket PATH]\n\n"
+        "Builds the run's calibration block on a machine through fdmd: the program 'calib\n"
+        "program' writes, uploaded, run by 'fdmctl drive's program operation and followed to its\n"
+        "end. Then measure the block's roads and record them with 'fdmctl calib measure RUN\n"
+        "--file SHEET.csv' ('fdmctl calib sheet RUN' writes the blank sheet).\n"}},
       {"measure",
        {Measure,
         {{"run", true, "the run measured (or name it as RUN)", "ID"},
@@ -1293,7 +1308,7 @@ int RunCalib(const std::vector<std::string>& argv) {
     return kExitOk;
   }
   ctx.args = std::move(*args);
-  if (sub != "import" && sub != "measure" && sub != "sheet" && sub != "program" &&
+  if (sub != "import" && sub != "measure" && sub != "sheet" && sub != "program" && sub != "build" &&
       !ctx.args.positional().empty()) {
     return Usage(ctx, "unexpected argument '" + ctx.args.positional().front() + "'");
   }

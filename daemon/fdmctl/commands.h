@@ -14,5 +14,6 @@ int RunSlice(const std::vector<std::string>& argv);
 int RunPlan(const std::vector<std::string>& argv);
 int RunMachines(const std::vector<std::string>& argv);
 int RunLink(const std::vector<std::string>& argv);
+int RunDrive(const std::vector<std::string>& argv);
 
 }  // namespace fdm::cli

@@ -22,6 +22,7 @@ constexpr const char* kUsage =
     "  plan PART.stl...     plan a build: roads, machine programs, G-code, build-time estimate\n"
     "  machines --scan      list the USB serial adapters machines attach through\n"
     "  link decode FILE     decode a recorded machine-link session\n"
+    "  drive MACHINE OP     drive a machine through fdmd: home, jog, temp, extrude, program, stop\n"
     "\n"
     "Run 'fdmctl COMMAND --help' for a command's options.\n"
     "Exit codes: 0 success, 1 failure, 64 wrong usage (a flag or its value), 65 malformed or\n"
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
   if (command == "plan") return fdm::cli::RunPlan(args);
   if (command == "machines") return fdm::cli::RunMachines(args);
   if (command == "link") return fdm::cli::RunLink(args);
+  if (command == "drive") return fdm::cli::RunDrive(args);
   fmt::print(stderr, "fdmctl: unknown command '{}'\n\n{}", command, kUsage);
   return fdm::cli::kExitUsage;
 }

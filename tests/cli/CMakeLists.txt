@@ -11,3 +11,11 @@ add_executable(fdmctl_core_test args_test.cc output_folder_test.cc)
 target_include_directories(fdmctl_core_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_link_libraries(fdmctl_core_test PRIVATE fdmctl_core fdm_warnings GTest::gtest_main)
 gtest_discover_tests(fdmctl_core_test)
+
+# fdmctl drive and fdmctl calib build against a real fdmd serving a simulated machine.
+if(TARGET fdm-sim AND TARGET fdmd AND TARGET fdm_calibdb)
+  add_test(NAME fdmctl_drive
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_drive_test.sh $<TARGET_FILE:fdmctl>
+                   $<TARGET_FILE:fdmd> $<TARGET_FILE:fdm-sim>)
+  set_tests_properties(fdmctl_drive PROPERTIES TIMEOUT 120)
+endif()

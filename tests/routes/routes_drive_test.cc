@@ -166,7 +166,12 @@ TEST_F(DriveRoutesTest, EachOperationReachesTheDaemonAsItsRequest) {
   EXPECT_EQ(road.thickness_mm, 0.3);
 
   const std::string hash = UploadProgram(ProgramBytes(5));
-  const DriveRequest whole = Drive({{"op", "program"}, {"program", hash}});
+  // The daemon names the program by its file, the answer by its hash.
+  control_->SetDrive(DriveResult{5, 14, uploads() + "/" + hash + ": the whole program"});
+  const api::ClientResponse ran =
+      Post("/v1/machines/sim/drive", {{"op", "program"}, {"program", hash}});
+  EXPECT_EQ(Body(ran)["message"], "program " + hash + ": the whole program") << ran.body;
+  const DriveRequest whole = control_->drives().back().second;
   EXPECT_EQ(whole.op, Op::kProgram);
   EXPECT_EQ(whole.program_path, uploads() + "/" + hash);
   EXPECT_FALSE(whole.from_step);

@@ -159,7 +159,12 @@ Reply PostDrive(const Context& c, const api::Request& request) {
     return api::Response::Error(404, kUnknownProgram, q.error().message());
   }
   FDM_RETURN_IF_ERROR(q);
-  FDM_ASSIGN_OR_RETURN(const DriveResult done, c.control().Drive(std::string(name), *q));
+  FDM_ASSIGN_OR_RETURN(DriveResult done, c.control().Drive(std::string(name), *q));
+  // The daemon names a program by its file; the API names it by its hash.
+  if (q->op == Op::kProgram && done.message.rfind(q->program_path, 0) == 0) {
+    done.message.replace(0, q->program_path.size(),
+                         "program " + std::string(Find(body, "program")->get<std::string>()));
+  }
   return api::Response::Json({{"first_index", done.first_index},
                               {"end_index", done.end_index},
                               {"message", done.message}});
