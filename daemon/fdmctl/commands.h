@@ -24,5 +24,6 @@ int RunResume(const std::vector<std::string>& argv);
 int RunCancel(const std::vector<std::string>& argv);
 int RunDelete(const std::vector<std::string>& argv);
 int RunPlateClear(const std::vector<std::string>& argv);
+int RunDrive(const std::vector<std::string>& argv);
 
 }  // namespace fdm::cli

@@ -36,6 +36,7 @@ constexpr const char* kUsage =
     "/run/fdmd/api.sock) and --json; besides the exit codes below, they exit 69 when fdmd is\n"
     "not running or is unavailable, 77 when the socket may not be opened, 130 when following\n"
     "is stopped by Ctrl-C (docs/FDMCTL.md).\n"
+    "  drive MACHINE OP     drive a machine through fdmd: home, jog, temp, extrude, program, stop\n"
     "\n"
     "Run 'fdmctl COMMAND --help' for a command's options.\n"
     "Exit codes: 0 success, 1 failure, 64 wrong usage (a flag or its value), 65 malformed or\n"
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
   if (command == "cancel") return fdm::cli::RunCancel(args);
   if (command == "delete") return fdm::cli::RunDelete(args);
   if (command == "plate-clear") return fdm::cli::RunPlateClear(args);
+  if (command == "drive") return fdm::cli::RunDrive(args);
   fmt::print(stderr, "fdmctl: unknown command '{}'\n\n{}", command, kUsage);
   return fdm::cli::kExitUsage;
 }

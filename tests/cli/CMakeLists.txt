@@ -23,3 +23,10 @@ add_test(NAME fdmctl_daemon
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_daemon_test.sh $<TARGET_FILE:fdmctl>
                  $<TARGET_FILE:fdmd> $<TARGET_FILE:fdm-sim>)
 set_tests_properties(fdmctl_daemon PROPERTIES TIMEOUT 180)
+# fdmctl drive and fdmctl calib build against a real fdmd serving a simulated machine.
+if(TARGET fdm-sim AND TARGET fdmd AND TARGET fdm_calibdb)
+  add_test(NAME fdmctl_drive
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_drive_test.sh $<TARGET_FILE:fdmctl>
+                   $<TARGET_FILE:fdmd> $<TARGET_FILE:fdm-sim>)
+  set_tests_properties(fdmctl_drive PROPERTIES TIMEOUT 120)
+endif()
