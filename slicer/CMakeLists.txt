@@ -28,6 +28,7 @@ add_library(fdm_slicer
   src/slicer/contour_union.cc
   src/slicer/slab_decomposition.cc
   src/slicer/build_plan.cc
+  src/slicer/split_layers.cc
   src/slicer/build_layout.cc
   src/slicer/plan_writers.cc)
 target_include_directories(fdm_slicer PUBLIC include)

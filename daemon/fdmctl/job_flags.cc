@@ -17,7 +17,7 @@ std::vector<FlagSpec> BuildJobFlags(const FlagSpec& out) {
   std::string thicknesses;
   for (Length t : p.thicknesses) thicknesses += (thicknesses.empty() ? "" : ",") + Inches(t);
   return {
-      {"method", true, "local, conventional, uniform or all", "METHOD", "all"},
+      {"method", true, "local, local-split, conventional, uniform or all", "METHOD", "all"},
       out,
       {"units", true, "unit of the numbers in the STL files: mm, cm, m or in", "UNIT", "mm"},
       {"scale", true, "multiply every coordinate by FACTOR after the unit", "FACTOR", "1"},
@@ -33,6 +33,8 @@ std::vector<FlagSpec> BuildJobFlags(const FlagSpec& out) {
        Inches(p.virtual_tolerance)},
       {"uniform-thickness", true, "layer thickness of the uniform method", "LENGTH",
        Inches(p.uniform_thickness)},
+      {"split-band", true, "local-split: width of the exterior band laid at the region's thickness",
+       "LENGTH", Inches(p.split_band)},
       {"section-y", true, "y of the side view's section plane (default: middle of the build)",
        "LENGTH"},
       {"repair", false, "close simple holes in the parts before slicing", ""},
@@ -66,6 +68,7 @@ Result<slicer::SlicingParameters> ParametersFrom(const Args& args) {
   FDM_RETURN_IF_ERROR(LengthFlag(args, "proximity", p.proximity));
   FDM_RETURN_IF_ERROR(LengthFlag(args, "virtual-tolerance", p.virtual_tolerance));
   FDM_RETURN_IF_ERROR(LengthFlag(args, "uniform-thickness", p.uniform_thickness));
+  FDM_RETURN_IF_ERROR(LengthFlag(args, "split-band", p.split_band));
   if (auto list = args.Get("thicknesses")) {
     p.thicknesses.clear();
     for (const std::string& item : SplitCommas(*list)) {
@@ -81,9 +84,9 @@ Result<slicer::SlicingParameters> ParametersFrom(const Args& args) {
 Result<std::vector<slicer::SlicingMethod>> MethodsFrom(const Args& args) {
   const std::string name = args.Get("method").value_or("all");
   if (name == "all") {
-    return std::vector<slicer::SlicingMethod>{slicer::SlicingMethod::kUniform,
-                                              slicer::SlicingMethod::kConventional,
-                                              slicer::SlicingMethod::kLocal};
+    return std::vector<slicer::SlicingMethod>{
+        slicer::SlicingMethod::kUniform, slicer::SlicingMethod::kConventional,
+        slicer::SlicingMethod::kLocal, slicer::SlicingMethod::kLocalSplit};
   }
   Result<slicer::SlicingMethod> m = slicer::ParseSlicingMethod(name);
   if (!m) return m.error().WithContext("--method");

@@ -211,6 +211,14 @@ Status Plan(const Args& args) {
         "local saves %.1f points of fabrication time and %.1f points of area-passes over "
         "conventional\n",
         c->time_points, c->area_points);
+    if (c->split) {
+      std::printf(
+          "local-split: fabrication time %.1f, area-passes %.1f percent of uniform; saves %.1f "
+          "points of time and %.1f of area-passes over conventional, %.1f and %.1f over local\n",
+          c->split->time_pct, c->split->area_pct, c->split->time_points_conventional,
+          c->split->area_points_conventional, c->split->time_points_local,
+          c->split->area_points_local);
+    }
   }
   std::printf("files written to %s\n", out->c_str());
   return Status::Ok();

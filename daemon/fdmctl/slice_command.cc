@@ -1,4 +1,5 @@
-// fdmctl slice: slices a build of STL parts by uniform, conventional or local adaptive slicing
+// fdmctl slice: slices a build of STL parts by uniform, conventional, local adaptive or
+// local-split slicing
 // (the pipeline's job, stopped after slicing), writes SSL, CLI, SVG layers and a side view, and
 // prints what each method costs.
 #include <fmt/format.h>

@@ -60,6 +60,15 @@ std::optional<MethodComparison> CompareMethods(const JobResult& result) {
   }
   c.time_points = c.time_pct[1] - c.time_pct[2];
   c.area_points = c.area_pct[1] - c.area_pct[2];
+  if (const MethodResult* s = Find(result, slicer::SlicingMethod::kLocalSplit)) {
+    MethodComparison::Split& sp = c.split.emplace();
+    sp.time_pct = 100.0 * s->report.fabrication_s / m[0]->report.fabrication_s;
+    sp.area_pct = 100.0 * s->report.area_passes_mm2 / m[0]->report.area_passes_mm2;
+    sp.time_points_conventional = c.time_pct[1] - sp.time_pct;
+    sp.area_points_conventional = c.area_pct[1] - sp.area_pct;
+    sp.time_points_local = c.time_pct[2] - sp.time_pct;
+    sp.area_points_local = c.area_pct[2] - sp.area_pct;
+  }
   return c;
 }
 
@@ -130,7 +139,17 @@ void WriteReportJson(JsonWriter& json, const JobResult& result) {
     for (double v : c->area_pct) json.Number(v);
     json.EndArray();
     json.Member("local_saves_time_points", c->time_points);
-    json.Member("local_saves_area_points", c->area_points).EndObject();
+    json.Member("local_saves_area_points", c->area_points);
+    if (c->split) {
+      json.Key("local_split").BeginObject();
+      json.Member("time_pct_of_uniform", c->split->time_pct);
+      json.Member("area_passes_pct_of_uniform", c->split->area_pct);
+      json.Member("saves_time_points_over_conventional", c->split->time_points_conventional);
+      json.Member("saves_area_points_over_conventional", c->split->area_points_conventional);
+      json.Member("saves_time_points_over_local", c->split->time_points_local);
+      json.Member("saves_area_points_over_local", c->split->area_points_local).EndObject();
+    }
+    json.EndObject();
   }
   json.EndObject();
 }

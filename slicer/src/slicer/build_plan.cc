@@ -2,6 +2,7 @@
 
 #include "fdm/slicer/contour_union.h"
 #include "fdm/slicer/height_grid.h"
+#include "fdm/slicer/split_layers.h"
 
 #include <algorithm>
 #include <cmath>
@@ -32,6 +33,7 @@ std::vector<std::vector<int64_t>> ChooseThickest(const SlabDecomposition& d, Sli
           thickest[s].push_back(tps / slab_alpha);
           break;
         case SlicingMethod::kLocal:
+        case SlicingMethod::kLocalSplit:
           thickest[s].push_back(tps / sub.alpha);
           break;
       }
@@ -237,6 +239,9 @@ Result<BuildPlan> PlanLayers(const mesh::PreparedMesh& part, const SlabDecomposi
         r.layers.push_back(std::move(layer));
       }
       if (r.layers.empty()) AddThinFeatureLayer(slicer, sub, slab, stack, plan, unite, r);
+      if (method == SlicingMethod::kLocalSplit) {
+        SplitRegionInterior(r, slab.tick_lo, d.params, plan.z0_mm, plan.tick_mm);
+      }
       plan.regions.push_back(std::move(r));
     }
   }

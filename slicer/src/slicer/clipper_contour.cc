@@ -31,4 +31,24 @@ ClipperLib::Paths ToClipperPaths(std::span<const Contour> contours, double units
   return paths;
 }
 
+std::vector<Contour> FromClipperPaths(const ClipperLib::Paths& paths, double units_per_mm,
+                                      uint32_t shell, double max_abs_nz) {
+  std::vector<Contour> out;
+  for (const ClipperLib::Path& path : paths) {
+    if (path.size() < 3) continue;
+    Contour c;
+    c.shell = shell;
+    c.max_abs_nz = max_abs_nz;
+    c.points.reserve(path.size());
+    for (const ClipperLib::IntPoint& p : path) {
+      c.points.push_back(
+          {static_cast<double>(p.X) / units_per_mm, static_cast<double>(p.Y) / units_per_mm});
+    }
+    c.area_mm2 = SignedArea(c.points);
+    c.bounds = BoundsOf(c.points);
+    if (c.area_mm2 != 0.0) out.push_back(std::move(c));
+  }
+  return out;
+}
+
 }  // namespace fdm::slicer::internal

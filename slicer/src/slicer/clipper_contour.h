@@ -7,6 +7,7 @@
 #include <clipper.hpp>
 
 #include <span>
+#include <vector>
 
 #include "fdm/slicer/plane_slicer.h"
 
@@ -23,5 +24,10 @@ ClipperLib::Path ToClipperPath(const Contour& contour, double units_per_mm);
 // dropped; open contours are skipped and counted in `open_skipped` when it is not null.
 ClipperLib::Paths ToClipperPaths(std::span<const Contour> contours, double units_per_mm,
                                  uint32_t* open_skipped = nullptr);
+
+// Closed paths on the grid of `units_per_mm` as contours (counter-clockwise outers, clockwise
+// holes), with `shell` and `max_abs_nz`; paths of fewer than three points or no area dropped.
+std::vector<Contour> FromClipperPaths(const ClipperLib::Paths& paths, double units_per_mm,
+                                      uint32_t shell, double max_abs_nz);
 
 }  // namespace fdm::slicer::internal

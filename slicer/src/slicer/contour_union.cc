@@ -32,19 +32,9 @@ std::vector<Contour> UniteContours(const std::vector<Contour>& contours) {
   clipper.AddPaths(paths, ClipperLib::ptSubject, true);
   ClipperLib::Paths united;
   clipper.Execute(ClipperLib::ctUnion, united, ClipperLib::pftPositive, ClipperLib::pftPositive);
-  for (const ClipperLib::Path& path : united) {
-    if (path.size() < 3) continue;
-    Contour c;
-    c.shell = shell;
-    c.max_abs_nz = max_abs_nz;
-    c.points.reserve(path.size());
-    for (const ClipperLib::IntPoint& p : path) {
-      c.points.push_back({static_cast<double>(p.X) / kScale, static_cast<double>(p.Y) / kScale});
-    }
-    c.area_mm2 = SignedArea(c.points);
-    c.bounds = BoundsOf(c.points);
-    if (c.area_mm2 != 0.0) out.push_back(std::move(c));
-  }
+  std::vector<Contour> closed = internal::FromClipperPaths(united, kScale, shell, max_abs_nz);
+  out.insert(out.end(), std::make_move_iterator(closed.begin()),
+             std::make_move_iterator(closed.end()));
   return out;
 }
 

@@ -34,6 +34,8 @@ std::string_view SlicingMethodName(SlicingMethod method) {
       return "conventional";
     case SlicingMethod::kLocal:
       return "local";
+    case SlicingMethod::kLocalSplit:
+      return "local-split";
   }
   return "unknown";
 }
@@ -42,8 +44,9 @@ Result<SlicingMethod> ParseSlicingMethod(std::string_view text) {
   if (text == "uniform") return SlicingMethod::kUniform;
   if (text == "conventional") return SlicingMethod::kConventional;
   if (text == "local") return SlicingMethod::kLocal;
+  if (text == "local-split") return SlicingMethod::kLocalSplit;
   return Status::InvalidArgument("unknown slicing method '" + std::string(text) +
-                                 "' (uniform, conventional or local)");
+                                 "' (uniform, conventional, local or local-split)");
 }
 
 int LayersPerSlab(const SlicingParameters& params, Length thickness) {
@@ -59,6 +62,7 @@ Status Validate(const SlicingParameters& p) {
   FDM_RETURN_IF_ERROR(positive(p.l_min, "L_min"));
   FDM_RETURN_IF_ERROR(positive(p.c_max, "C_max"));
   FDM_RETURN_IF_ERROR(positive(p.uniform_thickness, "the uniform thickness"));
+  FDM_RETURN_IF_ERROR(positive(p.split_band, "the split band"));
   if (p.l_min > p.l_max) {
     return Status::InvalidArgument("L_min " + In(p.l_min) + " is more than L_max " + In(p.l_max));
   }

@@ -26,6 +26,14 @@
 
 namespace fdm::slicer {
 
+// What part of its region's section a layer holds (local-split, split_layers.h).
+enum class LayerRole : uint8_t {
+  kWhole,     // the whole section (every method but local-split; local-split where no
+              // interior stacks)
+  kBand,      // the section minus the interior of the thick layer that spans it
+  kInterior,  // a thick interior layer: what every thin layer it spans holds inside its band
+};
+
 struct Layer {
   int index = 0;     // 1 .. alpha, from the slab's lower plane up
   int64_t tick = 0;  // the layer top in plan ticks
@@ -34,6 +42,7 @@ struct Layer {
   std::vector<Contour> contours;
   double area_mm2 = 0.0;  // net area: outer contours minus holes
   double perimeter_mm = 0.0;
+  LayerRole role = LayerRole::kWhole;
 };
 
 struct Region {
@@ -49,8 +58,10 @@ struct Region {
   SubSlabKind kind = SubSlabKind::kThrough;
   SliceDirection direction = SliceDirection::kUp;
   bool probable = false;
-  std::vector<MatchTest> formed_by;      // the tests that connected its contour pairs
-  std::vector<Layer> layers;             // only the layers that hold material
+  std::vector<MatchTest> formed_by;  // the tests that connected its contour pairs
+  // Only the layers that hold material, by top; a thick interior layer follows the thin layer
+  // whose top it shares.
+  std::vector<Layer> layers;
   double worst_cusp_mm = 0.0;            // max thickness * |n_z| over its sloped surface
   double worst_cusp_reachable_mm = 0.0;  // the same where |n_z| <= C_max / L_min
 };

@@ -18,9 +18,12 @@ enum class SlicingMethod {
   kUniform,       // one thickness for the whole build
   kConventional,  // one thickness per slab for the whole build: the thinnest any sub-slab needs
   kLocal,         // each sub-slab its own thickness
+  kLocalSplit,    // local, with each region's interior in the thickest layers that stack
+                  // (a thin exterior band, a thick interior: docs/METHOD.md, section 9)
 };
 
-std::string_view SlicingMethodName(SlicingMethod method);  // "uniform", "conventional", "local"
+std::string_view SlicingMethodName(
+    SlicingMethod method);  // "uniform", "conventional", "local", "local-split"
 Result<SlicingMethod> ParseSlicingMethod(std::string_view text);
 
 struct SlicingParameters {
@@ -32,6 +35,9 @@ struct SlicingParameters {
   Length proximity = Length::In(1.0);            // contour matching: farther apart is not connected
   Length virtual_tolerance = Length::In(0.0);    // xy projections this close count as overlapping
   Length uniform_thickness = Length::In(0.005);  // the layer of the uniform method
+  // local-split: the width of the exterior band laid at the region's own thickness; the rest
+  // of the section is the interior (at least one road width: the band holds the perimeters).
+  Length split_band = Length::In(0.040);
 };
 
 // Checks that the parameters describe a possible slicing; InvalidArgument names the parameter,

@@ -18,14 +18,25 @@ namespace fdm::pipeline {
 // The table, with a line of units under the heading.
 std::string ReportTable(const JobResult& result);
 
-// The thesis' comparison; present when the job ran all three methods. Time is the fabrication
-// time (MethodReport::fabrication_s: the estimate without warming up and homing, which all
-// methods share).
+// The thesis' comparison; present when the job ran uniform, conventional and local. Time is the
+// fabrication time (MethodReport::fabrication_s: the estimate without warming up and homing, which
+// all methods share).
 struct MethodComparison {
   double time_pct[3] = {};  // uniform, conventional, local, as a percentage of uniform
   double area_pct[3] = {};
   double time_points = 0.0;  // conventional minus local, in points of uniform
   double area_points = 0.0;
+  // local-split, when the job ran it too: its percentages of uniform and the points it saves
+  // over conventional and over local.
+  struct Split {
+    double time_pct = 0.0;
+    double area_pct = 0.0;
+    double time_points_conventional = 0.0;
+    double area_points_conventional = 0.0;
+    double time_points_local = 0.0;
+    double area_points_local = 0.0;
+  };
+  std::optional<Split> split;
 };
 std::optional<MethodComparison> CompareMethods(const JobResult& result);
 
