@@ -196,14 +196,27 @@ void PrintSummary(const pipeline::JobResult& result) {
                plan.regions.size(), In2(s.area_passes_mm2), In(s.perimeter_mm), In(s.worst_cusp_mm),
                In(s.worst_cusp_reachable_mm));
   }
-  if (result.methods.size() == 3) {
-    const double u = result.methods[0].plan.summary.area_passes_mm2,
-                 c = result.methods[1].plan.summary.area_passes_mm2,
-                 l = result.methods[2].plan.summary.area_passes_mm2;
+  auto area_of = [&](slicer::SlicingMethod method) -> std::optional<double> {
+    for (const pipeline::MethodResult& m : result.methods) {
+      if (m.plan.method == method) return m.plan.summary.area_passes_mm2;
+    }
+    return std::nullopt;
+  };
+  const std::optional<double> u = area_of(slicer::SlicingMethod::kUniform),
+                              c = area_of(slicer::SlicingMethod::kConventional),
+                              l = area_of(slicer::SlicingMethod::kLocal),
+                              ls = area_of(slicer::SlicingMethod::kLocalSplit);
+  if (u && c && l) {
     fmt::print(
         "local adaptive deposits {:.1f}% less area than conventional and {:.1f}% less than "
         "uniform\n",
-        100.0 * (c - l) / c, 100.0 * (u - l) / u);
+        100.0 * (*c - *l) / *c, 100.0 * (*u - *l) / *u);
+    if (ls) {
+      fmt::print(
+          "local-split deposits {:.1f}% less area than conventional, {:.1f}% less than uniform "
+          "and {:.1f}% less than local\n",
+          100.0 * (*c - *ls) / *c, 100.0 * (*u - *ls) / *u, 100.0 * (*l - *ls) / *l);
+    }
   }
   PrintParts(result);
   if (slabs.open_contours > 0) {

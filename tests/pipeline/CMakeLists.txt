@@ -8,7 +8,7 @@ gtest_discover_tests(program_file_test TEST_PREFIX "pipeline.")
 if(NOT TARGET fdm_calibdb)
   return()  # the pipeline tests take their flow model from the calibration database
 endif()
-add_executable(pipeline_test program_test.cc job_test.cc demo_builds_test.cc)
+add_executable(pipeline_test program_test.cc job_test.cc demo_builds_test.cc local_split_test.cc)
 target_link_libraries(pipeline_test PRIVATE fdm_pipeline fdm_calibdb fdm_meshgen fdm_warnings
                       GTest::gtest_main)
 target_compile_definitions(pipeline_test PRIVATE FDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,5 @@
 // The thesis' demonstration builds (Table 3.1): parts A and B as single closed shells, and builds
-// 1 (A), 2 (B) and 3 (A and B side by side) by all three methods through the pipeline, checked on
+// 1 (A), 2 (B) and 3 (A and B side by side) by all four methods through the pipeline, checked on
 // every layer: roads inside their region and covering it, perimeters not overlapping, every
 // road's flow the model's answer for its region; the material laid within 2 % of the parts'
 // volume; the G-code's E the program's volume.
@@ -47,7 +47,7 @@ Job DemoBuild(int build, const slicer::FlowModel& model) {
   if (build != 2) job.parts.push_back({"A", "", mesh::MakeDemoPartA(64), std::nullopt});
   if (build != 1) job.parts.push_back({"B", "", mesh::MakeDemoPartB(64), std::nullopt});
   job.methods = {slicer::SlicingMethod::kUniform, slicer::SlicingMethod::kConventional,
-                 slicer::SlicingMethod::kLocal};
+                 slicer::SlicingMethod::kLocal, slicer::SlicingMethod::kLocalSplit};
   job.profile = testing::DefaultProfile();
   job.flow = &model;
   job.gcode = true;
@@ -117,6 +117,9 @@ TEST(DemoBuilds, EveryLayerOfEveryBuildAndMethodHoldsAndTheVolumeIsWithinTwoPerc
     EXPECT_LE(cmp->time_pct[2], cmp->time_pct[1]);
     EXPECT_LE(cmp->time_pct[1], 100.0);
     EXPECT_LE(cmp->area_pct[2], cmp->area_pct[1]);
+    // The thick interior only ever replaces thin passes.
+    ASSERT_TRUE(cmp->split);
+    EXPECT_LE(cmp->split->area_pct, cmp->area_pct[2]);
   }
 }
 

@@ -41,7 +41,8 @@ expect 0 "plan two parts, all methods, G-code" -- "$fdmctl" plan s.stl b.stl --o
 contains "built-in defaults"
 contains "local saves"
 contains "est. time"
-for m in uniform conventional local; do
+contains "local-split: fabrication time"
+for m in uniform conventional local local-split; do
   for f in "$m.fdmprog" "$m.gcode" "$m.side.svg" "$m.steps.csv" "$m.roads/00000.svg"; do
     [[ -s "o/$f" ]] && passes=$((passes + 1)) || { echo "FAIL: o/$f missing"; failures=$((failures + 1)); }
   done
@@ -63,7 +64,7 @@ grep -q '^;LAYER:0' o/local.gcode && passes=$((passes + 1)) || { echo "FAIL: no 
 
 expect 0 "the same plan again, into another folder" -- "$fdmctl" plan s.stl b.stl --out o2 --quiet \
   --no-layer-svgs
-for m in uniform conventional local; do
+for m in uniform conventional local local-split; do
   cmp -s "o/$m.fdmprog" "o2/$m.fdmprog" && passes=$((passes + 1)) ||
     { echo "FAIL: $m.fdmprog differs between two runs"; failures=$((failures + 1)); }
 done
