@@ -18,3 +18,11 @@ if(TARGET fdmctl)
   add_test(NAME fdmctl_plan
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_plan_test.sh $<TARGET_FILE:fdmctl>)
 endif()
+
+# Local-split against local slicing on the simulator (the simulator does not link the pipeline).
+if(TARGET fdm_sim)
+  add_executable(pipeline_sim_test local_split_sim_test.cc)
+  target_link_libraries(pipeline_sim_test PRIVATE fdm_pipeline fdm_calibdb fdm_sim fdm_meshgen
+                        fdm_warnings GTest::gtest_main)
+  gtest_discover_tests(pipeline_sim_test TEST_PREFIX "pipeline." DISCOVERY_TIMEOUT 60)
+endif()

@@ -55,18 +55,6 @@ Job DemoBuild(int build, const slicer::FlowModel& model) {
   return job;
 }
 
-// One layer's roads as laid, gathered back for the checks.
-roads::LayerRoads LayerOf(const RoadGroup& g, size_t layer) {
-  roads::LayerRoads l;
-  l.thickness_mm = g.thickness_mm;
-  l.sliver_area_mm2 = g.sliver_area_mm2.at(layer);
-  l.islands.emplace_back();
-  for (const roads::LaidRoad& r : g.ordered.roads) {
-    if (r.layer == layer) l.islands.back().roads.push_back(r.road);
-  }
-  return l;
-}
-
 TEST(DemoBuilds, EveryLayerOfEveryBuildAndMethodHoldsAndTheVolumeIsWithinTwoPercent) {
   auto model = testing::DefaultModel();
   ASSERT_TRUE(model);
@@ -76,33 +64,7 @@ TEST(DemoBuilds, EveryLayerOfEveryBuildAndMethodHoldsAndTheVolumeIsWithinTwoPerc
     for (const MethodResult& m : r->methods) {
       const std::string method(slicer::SlicingMethodName(m.report.method));
       SCOPED_TRACE("build " + std::to_string(build) + ", " + method);
-      size_t layers = 0;
-      for (const StepRoads& step : m.steps) {
-        for (const RoadGroup& g : step.groups) {
-          for (size_t i = 0; i < g.layers.size(); ++i) {
-            const slicer::Layer& layer =
-                m.plan.regions[g.layers[i].region].layers[g.layers[i].layer];
-            const roads::LayerRoads l = LayerOf(g, i);
-            const roads::RoadCheck c = roads::CheckLayerRoads(layer.contours, l);
-            SCOPED_TRACE(::testing::Message()
-                         << "z " << step.z_mm << " mm, region " << g.layers[i].region
-                         << ": uncovered " << c.uncovered_mm2 << " of " << c.area_mm2);
-            EXPECT_LE(c.outside_mm2, 1e-3 * c.boundary_mm);
-            EXPECT_LE(c.uncovered_mm2, roads::CoverageBoundMm2(l, c));
-            EXPECT_LE(c.perimeter_overlap_mm2, 1e-3 * c.boundary_mm);
-            EXPECT_LE(c.overlap_mm2, roads::OverlapBoundMm2(l, c));
-            for (const roads::Island& island : l.islands) {
-              for (const roads::Road& road : island.roads) {
-                Result<double> q =
-                    model->FlowRate(Length::Mm(g.thickness_mm), Length::Mm(road.width_mm));
-                ASSERT_TRUE(q);
-                EXPECT_DOUBLE_EQ(road.flow_mm3_per_s, *q);
-              }
-            }
-            ++layers;
-          }
-        }
-      }
+      const size_t layers = testing::ExpectEveryLayersRoadsHold(m, *model);
       EXPECT_EQ(layers, m.plan.summary.layers);
       EXPECT_NEAR(m.report.volume_mm3, r->parts_volume_mm3, 0.02 * r->parts_volume_mm3);
       const testing::ParsedGcode gcode = testing::ParseGcode(m.gcode);

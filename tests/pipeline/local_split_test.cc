@@ -120,6 +120,7 @@ TEST(LocalSplit, SphereAndBlockSplitHoldsOnEveryLayerAndSavesThirtyEightPointsOf
   ASSERT_TRUE(local && split);
   ExpectSplitHolds(local->plan, split->plan);
   ExpectGroupsAtTheirLayersThickness(*split);
+  EXPECT_EQ(testing::ExpectEveryLayersRoadsHold(*split, *model), split->plan.summary.layers);
   EXPECT_NEAR(split->report.volume_mm3, r->parts_volume_mm3, 0.02 * r->parts_volume_mm3);
   for (const slicer::PartSummary& p : split->plan.summary.parts) {
     EXPECT_NEAR(p.deposited_volume_mm3, p.mesh_volume_mm3, 0.02 * p.mesh_volume_mm3);

@@ -13,8 +13,10 @@
 #include "../roads/roads_test_util.h"
 #include "fdm/calibdb/defaults.h"
 #include "fdm/pipeline/build_profile.h"
+#include "fdm/pipeline/pipeline.h"
 #include "fdm/pipeline/step_roads.h"
 #include "fdm/roads/layer_roads.h"
+#include "fdm/roads/road_checks.h"
 #include "fdm/roads/road_order.h"
 
 namespace fdm::pipeline::testing {
@@ -42,6 +44,54 @@ inline RoadGroup Group(const std::vector<slicer::Contour>& contours, double thic
   const roads::LayerRoads* layers[] = {&*l};
   g.ordered = roads::OrderRoads(layers, start);
   return g;
+}
+
+// One layer's roads as laid, gathered back for the checks.
+inline roads::LayerRoads LayerOf(const RoadGroup& g, size_t layer) {
+  roads::LayerRoads l;
+  l.thickness_mm = g.thickness_mm;
+  l.sliver_area_mm2 = g.sliver_area_mm2.at(layer);
+  l.islands.emplace_back();
+  for (const roads::LaidRoad& r : g.ordered.roads) {
+    if (r.layer == layer) l.islands.back().roads.push_back(r.road);
+  }
+  return l;
+}
+
+// Checks every layer's roads of `m` as road_checks.h states them (inside the region, covering it,
+// perimeters not overlapping) and that every road's flow is the model's answer for its group's
+// thickness; returns the number of layers checked.
+inline size_t ExpectEveryLayersRoadsHold(const MethodResult& m, const slicer::FlowModel& model) {
+  size_t layers = 0;
+  for (const StepRoads& step : m.steps) {
+    for (const RoadGroup& g : step.groups) {
+      for (size_t i = 0; i < g.layers.size(); ++i) {
+        const slicer::Layer& layer = m.plan.regions[g.layers[i].region].layers[g.layers[i].layer];
+        const roads::LayerRoads l = LayerOf(g, i);
+        const roads::RoadCheck c = roads::CheckLayerRoads(layer.contours, l);
+        SCOPED_TRACE(::testing::Message()
+                     << "z " << step.z_mm << " mm, region " << g.layers[i].region << ": uncovered "
+                     << c.uncovered_mm2 << " of " << c.area_mm2);
+        EXPECT_LE(c.outside_mm2, 1e-3 * c.boundary_mm);
+        EXPECT_LE(c.uncovered_mm2, roads::CoverageBoundMm2(l, c));
+        EXPECT_LE(c.perimeter_overlap_mm2, 1e-3 * c.boundary_mm);
+        EXPECT_LE(c.overlap_mm2, roads::OverlapBoundMm2(l, c));
+        for (const roads::Island& island : l.islands) {
+          for (const roads::Road& road : island.roads) {
+            Result<double> q =
+                model.FlowRate(Length::Mm(g.thickness_mm), Length::Mm(road.width_mm));
+            if (!q) {
+              ADD_FAILURE() << q.error().ToString();
+              continue;
+            }
+            EXPECT_DOUBLE_EQ(road.flow_mm3_per_s, *q);
+          }
+        }
+        ++layers;
+      }
+    }
+  }
+  return layers;
 }
 
 // What a G-code file says, as a simple reader sees it.
