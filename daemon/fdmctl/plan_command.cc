@@ -26,7 +26,7 @@ namespace {
 
 constexpr const char* kHelp =
     "Usage: fdmctl plan PART.stl [PART.stl ...] --out DIR [--method "
-    "local|conventional|uniform|all]\n"
+    "local|local-split|conventional|uniform|all]\n"
     "                   [--profile P] [--db FILE] [--gcode] [--json] [OPTIONS]\n"
     "\n"
     "Plans the build of the parts for a machine: slices them by each method (as fdmctl slice\n"
@@ -36,7 +36,9 @@ constexpr const char* kHelp =
     "(<method>.fdmprog, docs/PROGRAM.md), with --gcode Marlin G-code (<method>.gcode), pictures\n"
     "(<method>.roads/NNNNN.svg per z step, <method>.side.svg) and the build-time estimate per z\n"
     "step (<method>.steps.csv); report.txt and report.json hold the table it prints: z steps,\n"
-    "roads, deposition and travel length, material volume, estimated build time, area-passes.\n"
+    "roads, deposition and travel length, material volume, estimated build time, area-passes;\n"
+    "with every method, each as a percentage of uniform and the points local and local-split\n"
+    "save (a local-split interior is laid at the z step where its thick layer ends).\n"
     "The output folder is written whole or not at all, and must be new, empty, or one that an\n"
     "earlier run wrote.\n"
     "\n"

@@ -63,7 +63,9 @@ Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& lo
 }
 
 // One layer to lay: which step and region layer, and the number that picks its raster direction
-// and seam (its part's count of z steps below it).
+// and seam (its part's count of z steps below it; for a local-split thick interior, its part's
+// count of z steps with thick interiors below it, so stacked interiors alternate whatever the
+// number of thin layers they span).
 struct LayerTask {
   uint32_t step = 0;
   slicer::LayerRef ref;
@@ -72,15 +74,19 @@ struct LayerTask {
 
 std::vector<LayerTask> Tasks(const slicer::BuildPlan& plan) {
   std::vector<LayerTask> tasks;
-  std::map<uint32_t, int> part_steps;
+  std::map<uint32_t, int> part_steps, part_interior_steps;
   for (uint32_t s = 0; s < plan.steps.size(); ++s) {
-    std::map<uint32_t, int> here;
+    std::map<uint32_t, int> here, here_interior;
     for (const slicer::LayerRef& ref : plan.steps[s].layers) {
       const uint32_t part = plan.regions[ref.region].part;
-      here.emplace(part, part_steps[part]);
-      tasks.push_back({s, ref, here[part]});
+      const bool interior =
+          plan.regions[ref.region].layers[ref.layer].role == slicer::LayerRole::kInterior;
+      std::map<uint32_t, int>& counts = interior ? here_interior : here;
+      counts.emplace(part, (interior ? part_interior_steps : part_steps)[part]);
+      tasks.push_back({s, ref, counts[part]});
     }
     for (const auto& [part, n] : here) part_steps[part] = n + 1;
+    for (const auto& [part, n] : here_interior) part_interior_steps[part] = n + 1;
   }
   return tasks;
 }
