@@ -22,6 +22,8 @@ contains "--road-width"
 expect 64 "perimeters out of range" -- "$fdmctl" plan s.stl --out o --perimeters 0
 expect 64 "split band of zero" -- "$fdmctl" plan s.stl --out o --method local-split --split-band 0in
 contains "split band"
+expect 64 "split band of one road width" -- "$fdmctl" plan s.stl --out o --method local-split --split-band 0.020in
+contains "narrower than two road widths"
 expect 66 "missing part" -- "$fdmctl" plan none.stl --out o
 contains "none.stl"
 printf 'solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\nendsolid x\n' > bad.stl

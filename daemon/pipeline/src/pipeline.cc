@@ -91,6 +91,23 @@ std::vector<LayerTask> Tasks(const slicer::BuildPlan& plan) {
   return tasks;
 }
 
+// A local-split band is a ring: its loops are offset from both its edges, so it must hold two
+// road widths or its roads leave it uncovered.
+Status CheckSplitBand(const slicer::SlicingParameters& params, const roads::RoadOptions& roads) {
+  for (Length t : params.thicknesses) {
+    const Length w = roads::RoadWidthFor(roads, t);
+    if (params.split_band.mm() < 2.0 * w.mm() - 1e-9) {
+      return Status::InvalidArgument(fmt::format(
+          "the split band {} is narrower than two road widths ({} at the {} layer): its roads "
+          "would leave it uncovered",
+          FormatLength(params.split_band, LengthUnit::kInch),
+          FormatLength(Length::Mm(2.0 * w.mm()), LengthUnit::kInch),
+          FormatLength(t, LengthUnit::kInch)));
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<PlanRoads> LayPlanRoads(const slicer::BuildPlan& plan, const slicer::FlowModel& flow,
@@ -184,6 +201,10 @@ Result<JobResult> RunJob(const Job& job, const RunControl& control) {
   if (job.roads) {
     if (!job.flow) return Status::InvalidArgument("the job has no flow model");
     FDM_RETURN_IF_ERROR(Validate(job.profile));
+    if (std::find(job.methods.begin(), job.methods.end(), slicer::SlicingMethod::kLocalSplit) !=
+        job.methods.end()) {
+      FDM_RETURN_IF_ERROR(CheckSplitBand(job.params, job.profile.roads));
+    }
   }
 
   JobResult result;

@@ -77,7 +77,8 @@ struct JobResult {
 // Runs `job`. Errors: those of loading (NotFound, DataError naming the file), layout (DataError
 // for a part outside the envelope or without facets), slicing (DataError for parts placed into
 // each other, unless `job.allow_overlap`), roads (NotFound for a thickness the
-// profile has no curve for, OutOfRange for a road width outside a curve), Cancelled when
+// profile has no curve for, OutOfRange for a road width outside a curve), InvalidArgument for a
+// local-split band narrower than two road widths of a calibrated thickness, Cancelled when
 // `control` says so.
 Result<JobResult> RunJob(const Job& job, const RunControl& control = {});
 
