@@ -1,4 +1,5 @@
-// fdmctl slice: slices a build of STL parts by uniform, conventional or local adaptive slicing
+// fdmctl slice: slices a build of STL parts by uniform, conventional, local adaptive or
+// local-split slicing
 // (the pipeline's job, stopped after slicing), writes SSL, CLI, SVG layers and a side view, and
 // prints what each method costs.
 #include <fmt/format.h>
@@ -44,6 +45,9 @@ constexpr const char* kHelp =
     "thickness (local adaptive slicing); a slab cut short by a flat face gets the stack of\n"
     "calibrated layers that ends on it, or nearest it. Conventional adaptive uses, per slab, the\n"
     "thinnest layer any of its sub-slabs needs; uniform uses one thickness everywhere.\n"
+    "Local-split lays each region as local does but only an exterior band (--split-band) at its\n"
+    "thickness: the interior every thin layer of a thicker calibrated layer shares is laid once\n"
+    "at that thickness (docs/METHOD.md, section 9).\n"
     "The shells of one file are one solid (overlapping shells are laid once); parts placed into\n"
     "each other are refused unless --allow-overlap, and a part placed above the platform is\n"
     "refused.\n"
@@ -195,14 +199,27 @@ void PrintSummary(const pipeline::JobResult& result) {
                plan.regions.size(), In2(s.area_passes_mm2), In(s.perimeter_mm), In(s.worst_cusp_mm),
                In(s.worst_cusp_reachable_mm));
   }
-  if (result.methods.size() == 3) {
-    const double u = result.methods[0].plan.summary.area_passes_mm2,
-                 c = result.methods[1].plan.summary.area_passes_mm2,
-                 l = result.methods[2].plan.summary.area_passes_mm2;
+  auto area_of = [&](slicer::SlicingMethod method) -> std::optional<double> {
+    for (const pipeline::MethodResult& m : result.methods) {
+      if (m.plan.method == method) return m.plan.summary.area_passes_mm2;
+    }
+    return std::nullopt;
+  };
+  const std::optional<double> u = area_of(slicer::SlicingMethod::kUniform),
+                              c = area_of(slicer::SlicingMethod::kConventional),
+                              l = area_of(slicer::SlicingMethod::kLocal),
+                              ls = area_of(slicer::SlicingMethod::kLocalSplit);
+  if (u && c && l) {
     fmt::print(
         "local adaptive deposits {:.1f}% less area than conventional and {:.1f}% less than "
         "uniform\n",
-        100.0 * (c - l) / c, 100.0 * (u - l) / u);
+        100.0 * (*c - *l) / *c, 100.0 * (*u - *l) / *u);
+    if (ls) {
+      fmt::print(
+          "local-split deposits {:.1f}% less area than conventional, {:.1f}% less than uniform "
+          "and {:.1f}% less than local\n",
+          100.0 * (*c - *ls) / *c, 100.0 * (*u - *ls) / *u, 100.0 * (*l - *ls) / *l);
+    }
   }
   PrintParts(result);
   if (slabs.open_contours > 0) {

@@ -20,6 +20,10 @@ expect 64 "bad method" -- "$fdmctl" plan s.stl --out o --method sideways
 expect 64 "length without unit" -- "$fdmctl" plan s.stl --out o --road-width 0.5
 contains "--road-width"
 expect 64 "perimeters out of range" -- "$fdmctl" plan s.stl --out o --perimeters 0
+expect 64 "split band of zero" -- "$fdmctl" plan s.stl --out o --method local-split --split-band 0in
+contains "split band"
+expect 64 "split band of one road width" -- "$fdmctl" plan s.stl --out o --method local-split --split-band 0.020in
+contains "narrower than two road widths"
 expect 66 "missing part" -- "$fdmctl" plan none.stl --out o
 contains "none.stl"
 printf 'solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\nendsolid x\n' > bad.stl
@@ -41,7 +45,8 @@ expect 0 "plan two parts, all methods, G-code" -- "$fdmctl" plan s.stl b.stl --o
 contains "built-in defaults"
 contains "local saves"
 contains "est. time"
-for m in uniform conventional local; do
+contains "local-split: fabrication time"
+for m in uniform conventional local local-split; do
   for f in "$m.fdmprog" "$m.gcode" "$m.side.svg" "$m.steps.csv" "$m.roads/00000.svg"; do
     [[ -s "o/$f" ]] && passes=$((passes + 1)) || { echo "FAIL: o/$f missing"; failures=$((failures + 1)); }
   done
@@ -63,7 +68,7 @@ grep -q '^;LAYER:0' o/local.gcode && passes=$((passes + 1)) || { echo "FAIL: no 
 
 expect 0 "the same plan again, into another folder" -- "$fdmctl" plan s.stl b.stl --out o2 --quiet \
   --no-layer-svgs
-for m in uniform conventional local; do
+for m in uniform conventional local local-split; do
   cmp -s "o/$m.fdmprog" "o2/$m.fdmprog" && passes=$((passes + 1)) ||
     { echo "FAIL: $m.fdmprog differs between two runs"; failures=$((failures + 1)); }
 done

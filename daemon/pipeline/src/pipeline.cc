@@ -63,7 +63,9 @@ Result<LoadedPart> LoadPart(const JobPart& part, const mesh::MeshLoadOptions& lo
 }
 
 // One layer to lay: which step and region layer, and the number that picks its raster direction
-// and seam (its part's count of z steps below it).
+// and seam (its part's count of z steps below it; for a local-split thick interior, its part's
+// count of z steps with thick interiors below it, so stacked interiors alternate whatever the
+// number of thin layers they span).
 struct LayerTask {
   uint32_t step = 0;
   slicer::LayerRef ref;
@@ -72,17 +74,38 @@ struct LayerTask {
 
 std::vector<LayerTask> Tasks(const slicer::BuildPlan& plan) {
   std::vector<LayerTask> tasks;
-  std::map<uint32_t, int> part_steps;
+  std::map<uint32_t, int> part_steps, part_interior_steps;
   for (uint32_t s = 0; s < plan.steps.size(); ++s) {
-    std::map<uint32_t, int> here;
+    std::map<uint32_t, int> here, here_interior;
     for (const slicer::LayerRef& ref : plan.steps[s].layers) {
       const uint32_t part = plan.regions[ref.region].part;
-      here.emplace(part, part_steps[part]);
-      tasks.push_back({s, ref, here[part]});
+      const bool interior =
+          plan.regions[ref.region].layers[ref.layer].role == slicer::LayerRole::kInterior;
+      std::map<uint32_t, int>& counts = interior ? here_interior : here;
+      counts.emplace(part, (interior ? part_interior_steps : part_steps)[part]);
+      tasks.push_back({s, ref, counts[part]});
     }
     for (const auto& [part, n] : here) part_steps[part] = n + 1;
+    for (const auto& [part, n] : here_interior) part_interior_steps[part] = n + 1;
   }
   return tasks;
+}
+
+// A local-split band is a ring: its loops are offset from both its edges, so it must hold two
+// road widths or its roads leave it uncovered.
+Status CheckSplitBand(const slicer::SlicingParameters& params, const roads::RoadOptions& roads) {
+  for (Length t : params.thicknesses) {
+    const Length w = roads::RoadWidthFor(roads, t);
+    if (params.split_band.mm() < 2.0 * w.mm() - 1e-9) {
+      return Status::InvalidArgument(fmt::format(
+          "the split band {} is narrower than two road widths ({} at the {} layer): its roads "
+          "would leave it uncovered",
+          FormatLength(params.split_band, LengthUnit::kInch),
+          FormatLength(Length::Mm(2.0 * w.mm()), LengthUnit::kInch),
+          FormatLength(t, LengthUnit::kInch)));
+    }
+  }
+  return Status::Ok();
 }
 
 }  // namespace
@@ -178,6 +201,10 @@ Result<JobResult> RunJob(const Job& job, const RunControl& control) {
   if (job.roads) {
     if (!job.flow) return Status::InvalidArgument("the job has no flow model");
     FDM_RETURN_IF_ERROR(Validate(job.profile));
+    if (std::find(job.methods.begin(), job.methods.end(), slicer::SlicingMethod::kLocalSplit) !=
+        job.methods.end()) {
+      FDM_RETURN_IF_ERROR(CheckSplitBand(job.params, job.profile.roads));
+    }
   }
 
   JobResult result;
