@@ -61,7 +61,17 @@ interrupt() {
   "$@" >"$log" 2>&1 &
   local pid=$!
   sleep "$after"
-  kill -INT "$pid" 2>/dev/null
+  # A command started with & by a shell without job control begins with SIGINT ignored, until
+  # it installs its own handler; on a slow machine (sanitizers) that may be later than `after`.
+  # So SIGINT is sent every half second until the command ends (at most a minute).
+  local tries=0 state
+  while [ "$tries" -lt 120 ]; do
+    state=$(sed -E 's/.*\) (.).*/\1/' "/proc/$pid/stat" 2>/dev/null) || break
+    [ -z "$state" ] || [ "$state" = Z ] && break  # gone, or ended and not yet waited for
+    kill -INT "$pid" 2>/dev/null || break
+    sleep 0.5
+    tries=$((tries + 1))
+  done
   wait "$pid"
   local got=$?
   out=$(cat "$log"); rm -f "$log"

@@ -223,7 +223,7 @@ contains "emergency stop sent"
 # fault): the wait stops, the command stays queued, and the emergency stop discards it.
 sim_ctl '{"op": "fault", "kind": "stall", "lasts_ms": 60000}' >/dev/null
 n0=$(executed)
-interrupt 130 "Ctrl-C while waiting" 3 -- "$fdmctl" drive sim home
+interrupt 130 "Ctrl-C while waiting" 5 -- "$fdmctl" drive sim home
 contains "sim: homing: 0 of 1 commands executed after 2 s"
 contains "stopped waiting: the commands are still queued on sim; 'fdmctl drive sim stop' stops them"
 equals 1 "$(sim_ctl '{"op": "status"}' status.queued_commands)" "commands queued after Ctrl-C"
