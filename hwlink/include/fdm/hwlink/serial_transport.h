@@ -44,7 +44,7 @@
 #include "fdm/hwlink/recorder.h"
 
 namespace boost::asio {
-class io_context;  // <boost/asio.hpp> stays in serial_transport.cc
+class io_context;  // Asio itself is included by serial_transport.cc only
 }  // namespace boost::asio
 
 namespace fdm::hwlink {
