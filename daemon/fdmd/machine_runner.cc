@@ -317,6 +317,13 @@ struct MachineRunner::Impl {
     const uint32_t step = ZStepOf(b.program, index);
     const auto now = Clock::now();
     if (force || step != b.recorded_step || now - b.recorded_at >= kCheckpointInterval) {
+      // A report may pass whole z steps at once: each one passed is built to its end, and is
+      // recorded so, so that every z step has its checkpoint.
+      const uint32_t first = b.recorded_step == UINT32_MAX ? 0 : b.recorded_step + 1;
+      for (uint32_t s = first; s < step; ++s) {
+        if (b.plan.PositionOf(b.program.layers[s].command) >= b.plan.size()) continue;
+        (void)store.RecordCheckpoint(b.id, b.program.layers[s + 1].command, s);
+      }
       if (store.RecordCheckpoint(b.id, index + 1, step).ok()) {
         b.recorded_step = step;
         b.recorded_at = now;
