@@ -120,6 +120,19 @@ class FdmdCrashTest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
+  // Submits a block of `size_mm` to m0 through the job store, as the API would.
+  jobstore::JobId SubmitBlock(mesh::Vec3 size_mm) {
+    jobstore::JobStore store = OpenStore();
+    const jobstore::StoredPart part =
+        ValueOrFail(store.StorePart(mesh::StlBytes(mesh::MakeBlock({0, 0, 0}, size_mm))), "part");
+    jobstore::NewJob job;
+    job.name = "block";
+    job.parts.push_back({"block.stl", part.hash, 0, std::nullopt});
+    job.profile = calibdb::kDefaultProfileName;
+    job.machine = "m0";
+    return ValueOrFail(store.Submit(job, "test"), "submit");
+  }
+
   jobstore::JobStore OpenStore() {
     return ValueOrFail(jobstore::JobStore::Open((dir_ / "state").string()), "opening the store");
   }
@@ -132,18 +145,7 @@ class FdmdCrashTest : public ::testing::Test {
 
 TEST_F(FdmdCrashTest, KilledAtTenRandomPointsOfABuildItFinishesWithEveryCommandExecutedOnce) {
   const std::string log = (dir_ / "fdmd.log").string();
-  jobstore::JobId id = 0;
-  {
-    jobstore::JobStore store = OpenStore();
-    const jobstore::StoredPart part = ValueOrFail(
-        store.StorePart(mesh::StlBytes(mesh::MakeBlock({0, 0, 0}, {50, 50, 6}))), "part");
-    jobstore::NewJob job;
-    job.name = "block";
-    job.parts.push_back({"block.stl", part.hash, 0, std::nullopt});
-    job.profile = calibdb::kDefaultProfileName;
-    job.machine = "m0";
-    id = ValueOrFail(store.Submit(job, "test"), "submit");
-  }
+  const jobstore::JobId id = SubmitBlock({50, 50, 6});
   std::mt19937 random(20261216);
   std::uniform_int_distribution<int> delay_ms(0, 900);
   int kills = 0;
@@ -194,18 +196,7 @@ TEST_F(FdmdCrashTest, KilledAtTenRandomPointsOfABuildItFinishesWithEveryCommandE
 
 TEST_F(FdmdCrashTest, SigtermPausesTheBuildAtASafePointAndExitsCleanly) {
   const std::string log = (dir_ / "fdmd.log").string();
-  jobstore::JobId id = 0;
-  {
-    jobstore::JobStore store = OpenStore();
-    const jobstore::StoredPart part = ValueOrFail(
-        store.StorePart(mesh::StlBytes(mesh::MakeBlock({0, 0, 0}, {30, 30, 3}))), "part");
-    jobstore::NewJob job;
-    job.name = "block";
-    job.parts.push_back({"block.stl", part.hash, 0, std::nullopt});
-    job.profile = calibdb::kDefaultProfileName;
-    job.machine = "m0";
-    id = ValueOrFail(store.Submit(job, "test"), "submit");
-  }
+  const jobstore::JobId id = SubmitBlock({30, 30, 3});
   FdmdProcess fdmd(config_, log);
   ASSERT_TRUE(fdmd.ok());
   for (int i = 0; i < 1000; ++i) {
@@ -254,15 +245,8 @@ TEST_F(FdmdCrashTest, SighupAppliesTheQueuePolicyAndKeepsTheRunningOneWhenTheFil
   ::kill(fdmd.pid(), SIGHUP);
   ASSERT_TRUE(wait_for_log("the configuration was not reloaded (the running one stays)"));
   // The gate reloaded is the one in force: a job waits for the plate.
+  const jobstore::JobId id = SubmitBlock({8, 8, 2});
   jobstore::JobStore store = OpenStore();
-  const jobstore::StoredPart part =
-      ValueOrFail(store.StorePart(mesh::StlBytes(mesh::MakeBlock({0, 0, 0}, {8, 8, 2}))), "part");
-  jobstore::NewJob job;
-  job.name = "block";
-  job.parts.push_back({"block.stl", part.hash, 0, std::nullopt});
-  job.profile = calibdb::kDefaultProfileName;
-  job.machine = "m0";
-  const jobstore::JobId id = ValueOrFail(store.Submit(job, "test"), "submit");
   for (int i = 0; i < 500; ++i) {
     if (ValueOrFail(store.Show(id), "show").job.state == JobState::kReady) break;
     std::this_thread::sleep_for(20ms);

@@ -112,6 +112,13 @@ class DaemonTest : public ::testing::Test {
     return id;
   }
 
+  // Submits a 40 x 40 x 4 mm block, long enough to act on while it prints, and waits until it
+  // prints; 0 (and a failed test) when it does not.
+  JobId PrintingBlock(const std::string& machine) {
+    const JobId id = Submit(machine, {40, 40, 4});
+    return WaitFor(id, JobState::kPrinting) ? id : 0;
+  }
+
   JobState StateOf(JobId id) { return ValueOrFail(store_->Show(id), "show").job.state; }
 
   // Waits until job `id` is in `state`; fails the test with the job's events otherwise.
@@ -186,8 +193,8 @@ TEST_F(DaemonTest, AJobGoesFromSubmissionToDoneAndTheMachineExecutedItsProgramEx
 TEST_F(DaemonTest, PauseStopsAtAZStepAndResumeFinishesTheBuildExactlyOnce) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   std::this_thread::sleep_for(300ms);
   ASSERT_TRUE(daemon_->Pause(id, "test").ok());
   ASSERT_TRUE(WaitFor(id, JobState::kPaused)) << Reasons(id);
@@ -208,8 +215,8 @@ TEST_F(DaemonTest, PauseStopsAtAZStepAndResumeFinishesTheBuildExactlyOnce) {
 TEST_F(DaemonTest, CancelAbortsTheBuildOnTheMachine) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   std::this_thread::sleep_for(300ms);
   ASSERT_TRUE(daemon_->Cancel(id, "test").ok());
   ASSERT_TRUE(WaitFor(id, JobState::kCancelled)) << Reasons(id);
@@ -275,8 +282,8 @@ TEST_F(DaemonTest, AScheduledJobWaitsForItsStartTime) {
 TEST_F(DaemonTest, PowerLossInterruptsTheJobAndResumeRebuildsFromTheFirstIncompleteStep) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   std::this_thread::sleep_for(500ms);
   ASSERT_EQ(sim.Control({{"op", "fault"}, {"kind", "power-loss"}, {"lasts_ms", 200}})["ok"], true);
   ASSERT_TRUE(WaitFor(id, JobState::kInterrupted)) << Reasons(id);
@@ -310,8 +317,8 @@ TEST_F(DaemonTest, PowerLossInterruptsTheJobAndResumeRebuildsFromTheFirstIncompl
 TEST_F(DaemonTest, ShutdownPausesTheBuildAndTheNextDaemonResumesItWhereItPaused) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   std::this_thread::sleep_for(300ms);
   EXPECT_TRUE(daemon_->Shutdown(10s));
   daemon_.reset();
@@ -332,8 +339,8 @@ TEST_F(DaemonTest, ShutdownPausesTheBuildAndTheNextDaemonResumesItWhereItPaused)
 TEST_F(DaemonTest, ADaemonThatEndsMidBuildIsFollowedByOneThatResumesFromTheMachinesAccount) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   std::this_thread::sleep_for(400ms);
   daemon_.reset();  // no pause: the store still says printing, the machine holds commands
   const std::vector<Command> program = ProgramOf(id);
@@ -352,8 +359,8 @@ TEST_F(DaemonTest, ADaemonThatEndsMidBuildIsFollowedByOneThatResumesFromTheMachi
 TEST_F(DaemonTest, ADisconnectAndLineNoiseDuringABuildLoseNothingAndRepeatNothing) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   ASSERT_EQ(
       sim.Control(
           {{"op", "noise"}, {"bit_error_rate_per_bit", 2e-5}, {"drop_rate_per_byte", 1e-4}})["ok"],
@@ -380,8 +387,8 @@ TEST_F(DaemonTest, ADisconnectAndLineNoiseDuringABuildLoseNothingAndRepeatNothin
 TEST_F(DaemonTest, AFilamentOutPausesTheJobAndResumeCarriesOn) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   std::this_thread::sleep_for(200ms);
   ASSERT_EQ(sim.Control({{"op", "fault"}, {"kind", "filament-out"}, {"after_mm3", 0}})["ok"], true);
   ASSERT_TRUE(WaitFor(id, JobState::kPaused)) << Reasons(id);
@@ -460,8 +467,8 @@ TEST_F(DaemonTest, DriveHomesJogsHeatsAndLaysATestRoad) {
 TEST_F(DaemonTest, DriveIsRefusedDuringAJobAndTheEmergencyStopInterruptsIt) {
   SimMachine& sim = AddMachine("m0");
   StartDaemon();
-  const JobId id = Submit("m0", {40, 40, 4});
-  ASSERT_TRUE(WaitFor(id, JobState::kPrinting));
+  const JobId id = PrintingBlock("m0");
+  ASSERT_NE(id, 0);
   routes::DriveRequest home;
   home.op = routes::DriveRequest::Op::kHome;
   Result<routes::DriveResult> busy = daemon_->Drive("m0", home);
