@@ -136,6 +136,9 @@ void HostSession::HandleFrame(const FrameView& f, TimePoint now) {
       break;
     case FrameType::kFault:
       return HandleFault(f);
+    case FrameType::kReport:
+      if (connected && report_next_) return HandleReport(f);
+      break;
     default:
       break;
   }
@@ -205,6 +208,14 @@ void HostSession::ApplyHandshake(const HelloReply& reply, TimePoint now) {
   payload_cap_ = std::clamp<size_t>(reply.max_payload, cfg_.min_payload, cfg_.max_payload);
   UpdatePayloadLimit();
   ResumeUrgent(reply.urgent_next);
+  // Reports are read from the machine's next number at the first handshake on; a machine whose
+  // numbers went back (it restarted) is read from its new next number.
+  if (cfg_.minor >= 2 && reply.reports_end &&
+      (!report_next_ || *report_next_ > *reply.reports_end)) {
+    report_next_ = *reply.reports_end;
+    reports_end_ = *reply.reports_end;
+    reports_end_exec_ = exec;
+  }
   next_ping_ = now + cfg_.heartbeat_interval;
   HostEvent e{HostEvent::Kind::kConnected, exec, recv, reply.machine_id, {}, {}};
   events_.push_back(std::move(e));
@@ -351,7 +362,8 @@ void HostSession::AdvanceExec(uint64_t exec) {
 
 void HostSession::HandlePong(const FrameView& f, TimePoint now) {
   CreditReport report;
-  if (!DecodePongPayload(f.payload, report)) {
+  std::optional<PongStatus> status;
+  if (!DecodePongPayload(f.payload, report, cfg_.minor >= 2 ? &status : nullptr)) {
     diag_.stats.unknown_frames += 1;
     return;
   }
@@ -375,6 +387,41 @@ void HostSession::HandlePong(const FrameView& f, TimePoint now) {
     }
   }
   if (answers_ping) ping_mark_ = 0;
+  if (status) HandlePongStatus(*status, exec_known_);
+}
+
+void HostSession::HandlePongStatus(const PongStatus& status, uint64_t exec) {
+  if (!plate_reported_ || status.plate != plate_) {
+    plate_reported_ = true;
+    plate_ = status.plate;
+    HostEvent e{HostEvent::Kind::kPlate, exec_known_, acked_, {}, {}, {}};
+    e.plate = plate_;
+    events_.push_back(std::move(e));
+  }
+  if (!report_next_) return;  // a status before any 1.2 handshake: nothing to read from
+  if (*report_next_ < status.reports_begin) {
+    Emit(HostEvent::Kind::kReportsLost,
+         "the machine dropped reports " + std::to_string(*report_next_) + " to " +
+             std::to_string(status.reports_begin - 1) + " before this host read them");
+    report_next_ = status.reports_begin;
+  }
+  reports_end_ = status.reports_end;
+  reports_end_exec_ = exec;
+}
+
+void HostSession::HandleReport(const FrameView& f) {
+  MachineReport report;
+  if (!DecodePayload(f.payload, report)) {
+    diag_.stats.unknown_frames += 1;
+    return;
+  }
+  // In number order only: one after a lost one comes again with the next PONG.
+  if (report.number != *report_next_) return;
+  ++*report_next_;
+  reports_end_ = std::max(reports_end_, *report_next_);
+  HostEvent e{HostEvent::Kind::kReport, exec_known_, acked_, {}, {}, {}};
+  e.report = report;
+  events_.push_back(std::move(e));
 }
 
 void HostSession::ArmProbe(TimePoint now) {
@@ -641,7 +688,9 @@ void HostSession::AppendHello(TimePoint now, std::vector<uint8_t>& out) {
 
 void HostSession::AppendPing(TimePoint now, std::vector<uint8_t>& out) {
   ++ping_token_;
-  Send(now, out, FrameType::kPing, ping_token_, {});
+  PingRequest req;
+  if (machine_.minor >= 2 && cfg_.minor >= 2) req.report_next = report_next_;
+  Send(now, out, FrameType::kPing, ping_token_, EncodePayload(req));
   ping_sent_ = now;
   ping_mark_ = sent_next_;
   ping_xmit_ = ++xmit_count_;

@@ -60,6 +60,9 @@ void MachineSession::HandleFrame(const FrameView& f, TimePoint now) {
       if (linked_) {
         pong_due_ = f.seq;
         if (fault_) fault_due_ = true;  // repeated until the host clears it
+        PingRequest req;
+        DecodePayload(f.payload, req);
+        if (cfg_.minor >= 2) reports_due_from_ = req.report_next;
         return;
       }
       break;
@@ -321,10 +324,11 @@ TimePoint MachineSession::NextDeadline() const {
 void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
   if (!transport_up_) return;
   if (hello_reply_due_) {
-    HelloReply r{cfg_.major,      cfg_.minor,       *hello_reply_due_, host_nonce_,
-                 cfg_.capacity,   cfg_.max_payload, kUnitsMicrometres, cfg_.resolution_nm,
-                 exec_next_,      recv_next_,       state(),           cfg_.machine_id,
-                 urgent_expected_};
+    HelloReply r{cfg_.major,       cfg_.minor,       *hello_reply_due_, host_nonce_,
+                 cfg_.capacity,    cfg_.max_payload, kUnitsMicrometres, cfg_.resolution_nm,
+                 exec_next_,       recv_next_,       state(),           cfg_.machine_id,
+                 urgent_expected_, std::nullopt};
+    if (cfg_.minor >= 2) r.reports_end = reports_end();
     Send(now, out, FrameType::kHelloReply, 0, EncodePayload(r));
     reported_limit_ = exec_next_ + cfg_.capacity;
     credit_deadline_ = kNever;
@@ -347,11 +351,36 @@ void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
     AppendCredit(now, out, FrameType::kAck, WireIndex(recv_next_));
   }
   if (pong_due_) {
-    Send(now, out, FrameType::kPong, *pong_due_, EncodePongPayload(MakeCreditReport()));
+    std::optional<PongStatus> status;
+    if (cfg_.minor >= 2) status = PongStatus{plate_, reports_begin_, reports_end()};
+    Send(now, out, FrameType::kPong, *pong_due_, EncodePongPayload(MakeCreditReport(), status));
     reported_limit_ = exec_next_ + cfg_.capacity;
     credit_deadline_ = kNever;
     pong_due_.reset();
+    // The reports the PING asked for, in number order, after the PONG that numbers them.
+    if (reports_due_from_) {
+      const uint32_t end = reports_end();
+      uint32_t n = std::max(*reports_due_from_, reports_begin_);
+      for (uint16_t sent = 0; n < end && sent < cfg_.reports_per_pong; ++n, ++sent) {
+        const MachineReport& r = reports_[n - reports_begin_];
+        Send(now, out, FrameType::kReport, static_cast<uint16_t>(r.number), EncodePayload(r));
+      }
+      reports_due_from_.reset();
+    }
   }
+}
+
+uint32_t MachineSession::AddMeasuredRoad(const MeasuredRoad& road) {
+  MachineReport r;
+  r.number = reports_end();
+  r.kind = static_cast<uint8_t>(ReportKind::kRoadMeasured);
+  r.road = road;
+  reports_.push_back(r);
+  while (reports_.size() > std::max<uint32_t>(cfg_.report_capacity, 1)) {
+    reports_.pop_front();
+    ++reports_begin_;
+  }
+  return r.number;
 }
 
 CreditReport MachineSession::MakeCreditReport() const {
@@ -404,6 +433,9 @@ Status MachineSession::CheckInvariants() const {
   if (fault_ && state() != MachineState::kFault) return bad("fault not reported as state");
   if (fault_.has_value() != (fault_repeat_at_ != kNever)) {
     return bad("fault report repeat armed exactly while a fault is active");
+  }
+  if (reports_.size() > std::max<uint32_t>(cfg_.report_capacity, 1)) {
+    return bad("more reports held than report_capacity");
   }
   if (!kept_.empty() &&
       (kept_.begin()->first <= recv_next_ || kept_.rbegin()->first >= exec_next_ + cfg_.capacity)) {

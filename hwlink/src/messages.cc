@@ -48,6 +48,7 @@ std::vector<uint8_t> EncodePayload(const HelloReply& m) {
   out.push_back(static_cast<uint8_t>(n));
   out.insert(out.end(), m.machine_id.begin(), m.machine_id.begin() + static_cast<long>(n));
   PutLe(out, m.urgent_next, 2);
+  if (m.reports_end) PutLe(out, *m.reports_end, 4);
   return out;
 }
 
@@ -96,11 +97,39 @@ std::vector<uint8_t> EncodeAckPayload(const CreditReport& m) {
   return out;
 }
 
-std::vector<uint8_t> EncodePongPayload(const CreditReport& m) {
+std::vector<uint8_t> EncodePongPayload(const CreditReport& m,
+                                       const std::optional<PongStatus>& status) {
   std::vector<uint8_t> out;
   PutLe(out, m.recv_lo, 2);
   std::vector<uint8_t> rest = EncodeAckPayload(m);
   out.insert(out.end(), rest.begin(), rest.end());
+  if (status) {
+    if (m.sack.empty()) out.push_back(0);  // the run count, so that the status can follow
+    out.push_back(static_cast<uint8_t>(status->plate));
+    PutLe(out, status->reports_begin, 4);
+    PutLe(out, status->reports_end, 4);
+  }
+  return out;
+}
+
+std::vector<uint8_t> EncodePayload(const PingRequest& m) {
+  std::vector<uint8_t> out;
+  if (m.report_next) PutLe(out, *m.report_next, 4);
+  return out;
+}
+
+std::vector<uint8_t> EncodePayload(const MachineReport& m) {
+  std::vector<uint8_t> out;
+  PutLe(out, m.number, 4);
+  out.push_back(m.kind);
+  if (m.kind == static_cast<uint8_t>(ReportKind::kRoadMeasured)) {
+    PutLe(out, m.road.index, 8);
+    PutLe(out, m.road.z_um, 4);
+    PutLe(out, m.road.thickness_um, 2);
+    PutLe(out, m.road.commanded_width_um, 2);
+    PutLe(out, m.road.flow_nl_s, 2);
+    PutLe(out, m.road.measured_width_um, 2);
+  }
   return out;
 }
 
@@ -137,6 +166,8 @@ bool DecodePayload(std::span<const uint8_t> p, HelloReply& m) {
   m.accepted = accepted == 1;
   m.state = static_cast<MachineState>(state);
   m.machine_id.assign(id);
+  m.reports_end.reset();
+  if (uint32_t end = 0; r.U32(end)) m.reports_end = end;  // 1.2
   return true;
 }
 
@@ -175,16 +206,21 @@ bool DecodePayload(std::span<const uint8_t> p, FaultReport& m) {
   return true;
 }
 
-bool DecodeAckPayload(std::span<const uint8_t> p, uint16_t seq, CreditReport& m) {
-  ByteReader r(p);
+namespace {
+
+// The ACK fields after recv_lo, then the selective acknowledgement; `runs_counted` tells whether
+// a run count was there (a 1.2 PONG's status follows it).
+bool ReadCredit(ByteReader& r, uint16_t seq, CreditReport& m, bool& runs_counted) {
   uint8_t state = 0;
   if (!r.U16(m.exec_lo) || !r.U16(m.free) || !r.U8(state) || !ValidState(state)) return false;
   m.recv_lo = seq;
   m.state = static_cast<MachineState>(state);
   m.sack.clear();
+  runs_counted = false;
   uint8_t n = 0;
   if (r.remaining() == 0) return true;  // protocol 1.0, or nothing held beyond recv
   if (!r.U8(n) || n > kMaxSackRanges) return false;
+  runs_counted = true;
   for (uint8_t k = 0; k < n; ++k) {
     SackRange range;
     if (!r.U16(range.begin_lo) || !r.U16(range.end_lo)) return false;
@@ -193,10 +229,48 @@ bool DecodeAckPayload(std::span<const uint8_t> p, uint16_t seq, CreditReport& m)
   return true;
 }
 
-bool DecodePongPayload(std::span<const uint8_t> p, CreditReport& m) {
-  if (p.size() < 2) return false;
-  const uint16_t recv_lo = static_cast<uint16_t>(p[0] | (p[1] << 8));
-  return DecodeAckPayload(p.subspan(2), recv_lo, m);
+}  // namespace
+
+bool DecodeAckPayload(std::span<const uint8_t> p, uint16_t seq, CreditReport& m) {
+  ByteReader r(p);
+  bool runs_counted = false;
+  return ReadCredit(r, seq, m, runs_counted);
+}
+
+bool DecodePongPayload(std::span<const uint8_t> p, CreditReport& m,
+                       std::optional<PongStatus>* status) {
+  if (status) status->reset();
+  ByteReader r(p);
+  uint16_t recv_lo = 0;
+  bool runs_counted = false;
+  if (!r.U16(recv_lo) || !ReadCredit(r, recv_lo, m, runs_counted)) return false;
+  if (!status || !runs_counted || r.remaining() < 9) return true;
+  uint8_t plate = 0;
+  PongStatus s;
+  if (!r.U8(plate) || plate > static_cast<uint8_t>(PlateState::kOccupied) ||
+      !r.U32(s.reports_begin) || !r.U32(s.reports_end) || s.reports_begin > s.reports_end) {
+    return false;
+  }
+  s.plate = static_cast<PlateState>(plate);
+  *status = s;
+  return true;
+}
+
+bool DecodePayload(std::span<const uint8_t> p, PingRequest& m) {
+  ByteReader r(p);
+  m.report_next.reset();
+  if (uint32_t next = 0; r.U32(next)) m.report_next = next;
+  return true;
+}
+
+bool DecodePayload(std::span<const uint8_t> p, MachineReport& m) {
+  ByteReader r(p);
+  if (!r.U32(m.number) || !r.U8(m.kind)) return false;
+  m.road = {};
+  if (m.kind != static_cast<uint8_t>(ReportKind::kRoadMeasured)) return true;
+  return r.U64(m.road.index) && r.U32(m.road.z_um) && r.U16(m.road.thickness_um) &&
+         r.U16(m.road.commanded_width_um) && r.U16(m.road.flow_nl_s) &&
+         r.U16(m.road.measured_width_um);
 }
 
 }  // namespace fdm::hwlink

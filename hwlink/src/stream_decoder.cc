@@ -39,12 +39,14 @@ std::string DescribeHelloReply(std::span<const uint8_t> p, uint64_t& index_ref) 
   HelloReply m;
   if (!DecodePayload(p, m)) return Undecodable("HELLO_REPLY", p);
   index_ref = m.recv_next;
-  return fmt::format(
+  std::string out = fmt::format(
       "HELLO_REPLY v{} {} nonce=0x{:08x} id=\"{}\" capacity={} max_payload={} resolution={}nm "
       "executed<#{} received<#{} state={}",
       Version(m.major, m.minor), m.accepted ? "accepted" : "REFUSED", m.nonce, m.machine_id,
       m.capacity, m.max_payload, m.resolution_nm, m.exec_next, m.recv_next,
       MachineStateName(m.state));
+  if (m.reports_end) out += fmt::format(" reports-next={}", *m.reports_end);
+  return out;
 }
 
 void DescribeData(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref,
@@ -91,6 +93,20 @@ std::string DescribeUrgentAck(std::span<const uint8_t> p, uint16_t seq) {
       Decidegrees(m.chamber_decidegrees));
 }
 
+std::string DescribeReport(std::span<const uint8_t> p) {
+  MachineReport m;
+  if (!DecodePayload(p, m)) return "REPORT malformed";
+  if (m.kind != static_cast<uint8_t>(ReportKind::kRoadMeasured)) {
+    return fmt::format("REPORT number={} kind={} (unknown)", m.number, m.kind);
+  }
+  const MeasuredRoad& r = m.road;
+  return fmt::format(
+      "REPORT number={} road #{} measured width={:.3f}mm (commanded {:.3f}mm) thickness={:.3f}mm "
+      "z={:.3f}mm flow={:.3f}mm3/s",
+      m.number, r.index, r.measured_width_um * 1e-3, r.commanded_width_um * 1e-3,
+      r.thickness_um * 1e-3, r.z_um * 1e-3, r.flow_nl_s * 1e-3);
+}
+
 // Fills the summary (and commands) of one frame.
 void Describe(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref, uint64_t& total) {
   CreditReport credit;
@@ -107,9 +123,14 @@ void Describe(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref, 
     case FrameType::kData:
       DescribeData(f, p, index_ref, total);
       return;
-    case FrameType::kPing:
-      f.summary = fmt::format("PING token={}", f.seq);
+    case FrameType::kPing: {
+      PingRequest ping;
+      DecodePayload(p, ping);
+      f.summary = ping.report_next
+                      ? fmt::format("PING token={} reports-from={}", f.seq, *ping.report_next)
+                      : fmt::format("PING token={}", f.seq);
       return;
+    }
     case FrameType::kAck:
     case FrameType::kNak:
       if (DecodeAckPayload(p, f.seq, credit)) {
@@ -119,8 +140,12 @@ void Describe(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref, 
       }
       return;
     case FrameType::kPong:
-      if (DecodePongPayload(p, credit)) {
+      if (std::optional<PongStatus> status; DecodePongPayload(p, credit, &status)) {
         DescribeCredit(f, "PONG", credit, index_ref, fmt::format(" token={}", f.seq));
+        if (status) {
+          fmt::format_to(std::back_inserter(f.summary), " plate={} reports={}..{}",
+                         PlateStateName(status->plate), status->reports_begin, status->reports_end);
+        }
       } else {
         f.summary = "PONG malformed";
       }
@@ -138,6 +163,9 @@ void Describe(DecodedFrame& f, std::span<const uint8_t> p, uint64_t& index_ref, 
                       ? fmt::format("FAULT number={} {} at command #{}: {}", f.seq,
                                     FaultCodeName(fault.code), fault.index, fault.message)
                       : "FAULT malformed";
+      return;
+    case FrameType::kReport:
+      f.summary = DescribeReport(p);
       return;
   }
   f.summary = fmt::format("UNKNOWN type=0x{:02x} seq={} len={}", f.type, f.seq, p.size());

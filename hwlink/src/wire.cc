@@ -24,6 +24,8 @@ std::string_view FrameTypeName(FrameType type) {
       return "PONG";
     case FrameType::kFault:
       return "FAULT";
+    case FrameType::kReport:
+      return "REPORT";
   }
   return "UNKNOWN";
 }
@@ -52,6 +54,18 @@ std::string_view MachineStateName(MachineState state) {
       return "paused";
     case MachineState::kFault:
       return "fault";
+  }
+  return "unknown";
+}
+
+std::string_view PlateStateName(PlateState state) {
+  switch (state) {
+    case PlateState::kUnknown:
+      return "unknown";
+    case PlateState::kClear:
+      return "clear";
+    case PlateState::kOccupied:
+      return "occupied";
   }
   return "unknown";
 }

@@ -9,6 +9,7 @@ add_executable(hwlink_test
   commands_test.cc
   protocol_vectors_test.cc
   session_test.cc
+  machine_reports_test.cc
   loss_estimate_test.cc
   recorder_test.cc
   virtual_wire_test.cc

@@ -127,6 +127,28 @@ TEST(ProtocolVectors, NakWithASelectiveAcknowledgement) {
   EXPECT_EQ(back, c);
 }
 
+// Protocol 1.2: a PING asking for the reports from 5 on, a PONG with the plate occupied and
+// reports 0 to 5 held, and report 5, a road measured.
+TEST(ProtocolVectors, PingPongAndReportOfProtocol12) {
+  ExpectVector(FrameType::kPing, 1, PingRequest{5}, "7e 04 04 01 00 05 00 00 00 17 d6 a5 e9");
+  const CreditReport c{7, 3, 60, MachineState::kRunning, {}};
+  const PongStatus status{PlateState::kOccupied, 0, 6};
+  const char* pong =
+      "7e 11 85 01 00 07 00 03 00 3c 00 01 00 02 00 00 00 00 06 00 00 00 ee ae 9c 64";
+  EXPECT_EQ(Frame(FrameType::kPong, 1, EncodePongPayload(c, status)), FromHex(pong));
+  FrameDecoder d;
+  CreditReport back;
+  std::optional<PongStatus> status_back;
+  ASSERT_TRUE(DecodePongPayload(DecodeOne(d, FromHex(pong)).payload, back, &status_back));
+  EXPECT_EQ(back, c);
+  EXPECT_EQ(status_back, std::optional<PongStatus>(status));
+  ExpectVector(FrameType::kReport, 5,
+               MachineReport{5, static_cast<uint8_t>(ReportKind::kRoadMeasured),
+                             MeasuredRoad{120, 254, 127, 500, 2400, 512}},
+               "7e 19 87 05 00 05 00 00 00 01 78 00 00 00 00 00 00 00 fe 00 00 00 7f 00 f4 01 60 "
+               "09 00 02 ba ec de b3");
+}
+
 TEST(ProtocolVectors, UrgentAndFault) {
   EXPECT_EQ(Frame(FrameType::kUrgent, 0, EncodePayload(UrgentRequest{UrgentOp::kAbort, 3})),
             FromHex(kUrgent));

@@ -158,9 +158,10 @@ TEST(Recorder, SessionDecodesToTheGoldenText) {
   Decoded text = Decode(rec.contents());
   EXPECT_TRUE(text.end.ok()) << text.end.ToString();
   const std::string golden =
-      "    0.000000 H>M HELLO v1.1 nonce=0x01020304 base=#0\n"
-      "    0.001500 M>H HELLO_REPLY v1.1 accepted nonce=0x01020304 id=\"FDM1600-sim\" "
-      "capacity=16 max_payload=240 resolution=1000nm executed<#0 received<#0 state=idle\n"
+      "    0.000000 H>M HELLO v1.2 nonce=0x01020304 base=#0\n"
+      "    0.001500 M>H HELLO_REPLY v1.2 accepted nonce=0x01020304 id=\"FDM1600-sim\" "
+      "capacity=16 max_payload=240 resolution=1000nm executed<#0 received<#0 state=idle "
+      "reports-next=0\n"
       "    0.003000 H>M DATA first=#0 (5 commands, 25 bytes)\n"
       "             #0 HOME xyz\n"
       "             #1 SET_TEMPERATURE liquefier 270.0C wait\n"

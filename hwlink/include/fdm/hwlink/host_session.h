@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -67,16 +68,19 @@ std::string_view HostStateName(HostState s);
 // What happened, for the daemon. Taken with TakeEvents().
 struct HostEvent {
   enum class Kind : uint8_t {
-    kConnected,   // handshake done; exec_next/recv_next are the machine's
-    kRefused,     // message names both versions
-    kFailed,      // message says why the session cannot go on
-    kProgress,    // exec_next advanced
-    kLinkLost,    // silence longer than the link timeout, or the device vanished
-    kFault,       // the machine reported a fault
-    kUrgentDone,  // an urgent operation was acknowledged (urgent has the status)
-    kAborted,     // abort done: every command submitted from exec_next on was discarded,
-                  // unexecuted; the indices below recv_next are retired and the next command
-                  // submitted takes recv_next (unsent indices are given out again)
+    kConnected,    // handshake done; exec_next/recv_next are the machine's
+    kRefused,      // message names both versions
+    kFailed,       // message says why the session cannot go on
+    kProgress,     // exec_next advanced
+    kLinkLost,     // silence longer than the link timeout, or the device vanished
+    kFault,        // the machine reported a fault
+    kUrgentDone,   // an urgent operation was acknowledged (urgent has the status)
+    kAborted,      // abort done: every command submitted from exec_next on was discarded,
+                   // unexecuted; the indices below recv_next are retired and the next command
+                   // submitted takes recv_next (unsent indices are given out again)
+    kPlate,        // a 1.2 machine's plate sensor changed (plate), or reported for the first time
+    kReport,       // the next report of a 1.2 machine arrived (report), in number order
+    kReportsLost,  // the machine dropped reports before this host read them (message says which)
   };
   Kind kind;
   uint64_t exec_next = 0;
@@ -84,6 +88,8 @@ struct HostEvent {
   std::string message;
   FaultReport fault;
   UrgentAck urgent;
+  PlateState plate = PlateState::kUnknown;
+  MachineReport report;
 };
 
 class HostSession final : public LinkEndpoint {
@@ -118,6 +124,20 @@ class HostSession final : public LinkEndpoint {
   size_t payload_limit() const { return cur_payload_; }
   const HelloReply& machine() const { return machine_; }
   LinkStats stats() const;
+
+  // ---- Reports of a 1.2 machine. The host reads them in number order from the machine's next
+  // number at the first handshake on, across link losses; each arrives once as a kReport event.
+  PlateState plate() const { return plate_; }
+  // The next report this host waits for (none before a 1.2 handshake).
+  std::optional<uint32_t> report_next() const { return report_next_; }
+  // From the latest PONG with a status: the machine's next report number, and the commands it
+  // had executed by then (every report of a command below it is numbered below reports_end).
+  uint32_t reports_end() const { return reports_end_; }
+  uint64_t reports_end_exec() const { return reports_end_exec_; }
+  // True when every report the machine made for commands below `index` has arrived.
+  bool ReportsInBelow(uint64_t index) const {
+    return report_next_ && reports_end_exec_ >= index && *report_next_ >= reports_end_;
+  }
 
   // Checks the invariants listed below; Internal naming the broken one.
   Status CheckInvariants() const;
@@ -154,6 +174,8 @@ class HostSession final : public LinkEndpoint {
   // recv_next; false (and the session failed) when commands are numbered below it.
   bool NumberNewProgram(const HelloReply& reply);
   void HandlePong(const FrameView& f, TimePoint now);
+  void HandlePongStatus(const PongStatus& status, uint64_t exec);
+  void HandleReport(const FrameView& f);
   // Forgets the frames in flight (counted as retransmitted): everything from acked_ on is sent
   // again; the retransmission and probe timers stop.
   void DropInFlight();
@@ -272,6 +294,13 @@ class HostSession final : public LinkEndpoint {
   uint16_t last_fault_seq_ = 0;
   uint64_t progress_reported_;
   std::vector<HostEvent> events_;
+
+  // ---- Machine reports (1.2). Invariant: report_next_ is set once a 1.2 machine connected.
+  std::optional<uint32_t> report_next_;
+  PlateState plate_ = PlateState::kUnknown;
+  bool plate_reported_ = false;
+  uint32_t reports_end_ = 0;
+  uint64_t reports_end_exec_ = 0;
 };
 
 }  // namespace fdm::hwlink

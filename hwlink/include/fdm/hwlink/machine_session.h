@@ -45,6 +45,10 @@ struct MachineConfig {
   uint64_t first_index = 0;  // exec_next and recv_next at power-up
   // An active fault is reported again this long after its last report, PINGs or not.
   Duration fault_repeat = std::chrono::milliseconds(500);
+  // 1.2: reports kept for the host to read (the oldest are dropped beyond this), and how many
+  // go out after one PONG.
+  uint32_t report_capacity = 4096;
+  uint16_t reports_per_pong = 32;
 };
 
 // What happened, for the machine's controller.
@@ -88,6 +92,12 @@ class MachineSession final : public LinkEndpoint {
   void RaiseFault(FaultCode code, std::string message, TimePoint now);
   // Temperatures reported in URGENT_ACK.
   void SetTemperatures(int16_t liquefier_decidegrees, int16_t chamber_decidegrees);
+  // 1.2: the plate sensor's state, reported in every PONG.
+  void SetPlate(PlateState plate) { plate_ = plate; }
+  // 1.2: keeps a measurement of the road just laid for the host to read; returns its report
+  // number. Make it before popping the ROAD, so a host that sees the command executed knows its
+  // report is numbered. The oldest report is dropped beyond `report_capacity`.
+  uint32_t AddMeasuredRoad(const MeasuredRoad& road);
 
   std::vector<MachineEvent> TakeEvents();
 
@@ -96,6 +106,8 @@ class MachineSession final : public LinkEndpoint {
   bool paused() const { return paused_; }
   uint64_t exec_next() const { return exec_next_; }
   uint64_t recv_next() const { return recv_next_; }
+  PlateState plate() const { return plate_; }
+  uint32_t reports_end() const { return reports_begin_ + static_cast<uint32_t>(reports_.size()); }
   size_t queued() const { return queue_.size(); }
   uint16_t free_slots() const { return static_cast<uint16_t>(cfg_.capacity - queue_.size()); }
   const MachineConfig& config() const { return cfg_; }
@@ -174,6 +186,13 @@ class MachineSession final : public LinkEndpoint {
   uint16_t last_urgent_seq_ = 0;
 
   std::vector<MachineEvent> events_;
+
+  // ---- Reports (1.2). Invariant: reports_ holds the numbers [reports_begin_, reports_end()),
+  //   at most report_capacity of them.
+  PlateState plate_ = PlateState::kUnknown;
+  uint32_t reports_begin_ = 0;
+  std::deque<MachineReport> reports_;
+  std::optional<uint32_t> reports_due_from_;  // the reports a PING asked for, sent after the PONG
 };
 
 }  // namespace fdm::hwlink

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -36,6 +37,8 @@ struct HelloReply {
   MachineState state = MachineState::kIdle;
   std::string machine_id;    // at most 64 bytes
   uint16_t urgent_next = 0;  // the urgent sequence the machine carries out next
+  // 1.2: the number the machine's next report will take (a host reads reports from here on).
+  std::optional<uint32_t> reports_end;
   friend bool operator==(const HelloReply&, const HelloReply&) = default;
 };
 
@@ -59,6 +62,43 @@ struct CreditReport {
   MachineState state = MachineState::kIdle;
   std::vector<SackRange> sack;  // at most kMaxSackRanges
   friend bool operator==(const CreditReport&, const CreditReport&) = default;
+};
+
+// What a 1.2 PONG appends after the selective acknowledgement: the plate sensor's state and the
+// numbers of the reports the machine holds, [reports_begin, reports_end).
+struct PongStatus {
+  PlateState plate = PlateState::kUnknown;
+  uint32_t reports_begin = 0;  // the oldest report still held (older ones were dropped)
+  uint32_t reports_end = 0;    // the number the next report will take
+  friend bool operator==(const PongStatus&, const PongStatus&) = default;
+};
+
+// PING payload: empty from a 1.0 or 1.1 host; a 1.2 host asks for the reports from
+// `report_next` on, which the machine sends after its PONG.
+struct PingRequest {
+  std::optional<uint32_t> report_next;
+  friend bool operator==(const PingRequest&, const PingRequest&) = default;
+};
+
+// A road the machine measured after laying it (ReportKind::kRoadMeasured). Lengths in integer
+// micrometres, the flow in 0.001 mm^3/s as commanded.
+struct MeasuredRoad {
+  uint64_t index = 0;  // the ROAD command's absolute index
+  uint32_t z_um = 0;   // the top of its layer
+  uint16_t thickness_um = 0;
+  uint16_t commanded_width_um = 0;
+  uint16_t flow_nl_s = 0;  // nanolitres (0.001 mm^3) per second
+  uint16_t measured_width_um = 0;
+  friend bool operator==(const MeasuredRoad&, const MeasuredRoad&) = default;
+};
+
+// REPORT (machine to host, 1.2): report `number` of the machine's life (numbers only grow). A
+// kind the decoder does not know keeps its number and kind, and nothing else.
+struct MachineReport {
+  uint32_t number = 0;
+  uint8_t kind = static_cast<uint8_t>(ReportKind::kRoadMeasured);
+  MeasuredRoad road;  // kRoadMeasured
+  friend bool operator==(const MachineReport&, const MachineReport&) = default;
 };
 
 // URGENT (host to machine).
@@ -99,7 +139,11 @@ std::vector<uint8_t> EncodePayload(const UrgentAck& m);
 std::vector<uint8_t> EncodePayload(const FaultReport& m);
 // ACK/NAK payload (without recv_lo, which is the SEQ) and PONG payload (with it).
 std::vector<uint8_t> EncodeAckPayload(const CreditReport& m);
-std::vector<uint8_t> EncodePongPayload(const CreditReport& m);
+// A PONG with `status` (1.2) always carries the run count, 0 included, so the status follows it.
+std::vector<uint8_t> EncodePongPayload(const CreditReport& m,
+                                       const std::optional<PongStatus>& status = std::nullopt);
+std::vector<uint8_t> EncodePayload(const PingRequest& m);
+std::vector<uint8_t> EncodePayload(const MachineReport& m);
 
 // Decoders: false when the payload is too short or a field is out of range. Extra trailing
 // bytes are allowed (a later minor version may append fields), except in FAULT, whose message
@@ -110,7 +154,11 @@ bool DecodePayload(std::span<const uint8_t> p, UrgentRequest& m);
 bool DecodePayload(std::span<const uint8_t> p, UrgentAck& m);
 bool DecodePayload(std::span<const uint8_t> p, FaultReport& m);
 bool DecodeAckPayload(std::span<const uint8_t> p, uint16_t seq, CreditReport& m);
-bool DecodePongPayload(std::span<const uint8_t> p, CreditReport& m);
+// `status` is set when the PONG carries one (1.2), reset otherwise.
+bool DecodePongPayload(std::span<const uint8_t> p, CreditReport& m,
+                       std::optional<PongStatus>* status = nullptr);
+bool DecodePayload(std::span<const uint8_t> p, PingRequest& m);
+bool DecodePayload(std::span<const uint8_t> p, MachineReport& m);
 
 // Reads only the version bytes of a HELLO or HELLO_REPLY: they never move, so a refusal can
 // name the other side's version even when the rest of its layout is unknown.

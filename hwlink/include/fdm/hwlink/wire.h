@@ -35,7 +35,9 @@ inline constexpr size_t kMaxWireFrameSize = 1 + 2 * (kMaxFrameSize - 1);
 inline constexpr uint8_t kProtocolMajor = 1;
 // 1.1: ACK, NAK and PONG carry selective acknowledgements; the machine keeps DATA frames that
 // arrive beyond a gap.
-inline constexpr uint8_t kProtocolMinor = 1;
+// 1.2: PONG carries the plate's state and the machine's report numbers, PING the next report the
+// host wants, and REPORT frames carry what the machine measured (the roads it gauged).
+inline constexpr uint8_t kProtocolMinor = 2;
 // The first four bytes of HELLO and HELLO_REPLY ("FDML"); never change with the version.
 inline constexpr uint8_t kHelloMagic[4] = {'F', 'D', 'M', 'L'};
 
@@ -51,6 +53,7 @@ enum class FrameType : uint8_t {
   kUrgentAck = 0x84,   // machine: urgent operation done; full indices and status
   kPong = 0x85,        // machine: heartbeat answer with the ACK fields
   kFault = 0x86,       // machine: a fault report; SEQ = fault number
+  kReport = 0x87,      // machine (1.2): a numbered report; SEQ = low 16 bits of its number
 };
 
 // Returns "DATA", "ACK", ... or "UNKNOWN".
@@ -76,6 +79,13 @@ enum class FaultCode : uint8_t {
   kEmergencyStop = 7,
 };
 std::string_view FaultCodeName(FaultCode code);
+
+// What the machine's plate sensor says (1.2, in PONG). A machine without one reports kUnknown.
+enum class PlateState : uint8_t { kUnknown = 0, kClear = 1, kOccupied = 2 };
+std::string_view PlateStateName(PlateState state);  // "unknown", "clear", "occupied"
+
+// What a REPORT frame carries (1.2). A host skips kinds it does not know.
+enum class ReportKind : uint8_t { kRoadMeasured = 1 };
 
 // The unit code of HELLO_REPLY: command lengths are integer micrometres.
 inline constexpr uint8_t kUnitsMicrometres = 0;
