@@ -230,6 +230,13 @@ class Members {
       return Where(key).Error(fmt::format("expected a number, found {}", v->dump()));
     return std::optional<double>(v->get<double>());
   }
+  Result<std::optional<bool>> Bool(std::string_view key) const {
+    const Json* v = Find(key);
+    if (!v) return std::optional<bool>();
+    if (!v->is_boolean())
+      return Where(key).Error(fmt::format("expected true or false, found {}", v->dump()));
+    return std::optional<bool>(v->get<bool>());
+  }
   Result<std::optional<std::string>> String(std::string_view key) const {
     const Json* v = Find(key);
     if (!v) return std::optional<std::string>();
@@ -305,10 +312,10 @@ Status ApplyLinkJson(std::string_view json, std::string_view source, LinkSetting
         fmt::format("{}: link: expected an object, found {}", source, j.type_name()));
   }
   Members m(j, "link.", source);
-  FDM_RETURN_IF_ERROR(m.CheckKnown({"machine_id", "baud_bits_per_s", "command_queue_commands",
-                                    "receive_buffer_bytes", "link_timeout_ms", "speed_factor",
-                                    "underrun_after_ms", "bit_error_rate_per_bit",
-                                    "drop_rate_per_byte", "noise_direction", "seed", "faults"}));
+  FDM_RETURN_IF_ERROR(m.CheckKnown(
+      {"machine_id", "baud_bits_per_s", "command_queue_commands", "receive_buffer_bytes",
+       "link_timeout_ms", "speed_factor", "underrun_after_ms", "bit_error_rate_per_bit",
+       "drop_rate_per_byte", "noise_direction", "seed", "faults", "plate_sensor", "road_gauge"}));
   FDM_ASSIGN_OR_RETURN(std::optional<std::string> id, m.String("machine_id"));
   if (id) {
     FDM_RETURN_IF_ERROR(CheckMachineId(m.Where("machine_id"), *id));
@@ -350,6 +357,10 @@ Status ApplyLinkJson(std::string_view json, std::string_view source, LinkSetting
   FDM_ASSIGN_OR_RETURN(std::optional<uint64_t> seed,
                        m.Count("seed", 0, std::numeric_limits<uint64_t>::max()));
   if (seed) s.seed = *seed;
+  FDM_ASSIGN_OR_RETURN(std::optional<bool> plate, m.Bool("plate_sensor"));
+  if (plate) s.plate_sensor = *plate;
+  FDM_ASSIGN_OR_RETURN(std::optional<bool> gauge, m.Bool("road_gauge"));
+  if (gauge) s.road_gauge = *gauge;
   if (const Json* faults = m.Find("faults")) {
     if (!faults->is_array()) {
       return m.Where("faults").Error(fmt::format("expected an array, found {}", faults->dump()));

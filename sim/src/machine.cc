@@ -248,7 +248,7 @@ struct Machine::Impl {
       deposit.AddSegment(pts[i - 1].x, pts[i - 1].y, pts[i].x, pts[i].y, laid, z, thickness);
     }
     if (pts.size() == 1) deposit.AddSegment(x, y, x, y, laid, z, thickness);
-    measurements.push_back({report.z_steps, thickness, w, q, v, laid, length});
+    measurements.push_back({report.z_steps, thickness, w, q, v, laid, length, z});
     const uint32_t h_um = static_cast<uint32_t>(std::lround(thickness * 1000.0));
     WidthSums& s = widths[h_um];
     ++s.roads;
@@ -331,6 +331,12 @@ void Machine::FailHeater(hwlink::Heater heater) {
   impl_->HeaterOf(heater).failed = true;
   impl_->report.faults.push_back(
       {impl_->now, "heater", fmt::format("the {} heater failed", HeaterName(heater)), 0});
+}
+
+void Machine::RepairHeaters() {
+  for (hwlink::Heater h : {hwlink::Heater::kLiquefier, hwlink::Heater::kChamber}) {
+    impl_->HeaterOf(h).failed = false;
+  }
 }
 
 double Machine::now_s() const { return impl_->now; }

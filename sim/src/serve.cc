@@ -129,7 +129,7 @@ std::string Server::Control(std::string_view line) {
   if (!request.is_object() || !request.contains("op") || !request["op"].is_string()) {
     return ControlSocket::ErrorLine(
         "a request is a JSON object with a string \"op\": status, report, fault, noise, "
-        "clear, speed");
+        "clear, speed, plate-clear");
   }
   const std::string op = request["op"];
   Status status;
@@ -181,21 +181,27 @@ std::string Server::Control(std::string_view line) {
   } else if (op == "clear") {
     const std::string kind = request.value("kind", std::string());
     if (kind != "mute" && kind != "stall" && kind != "noise" && kind != "filament" &&
-        kind != "all") {
+        kind != "heater" && kind != "all") {
       status = Status::InvalidArgument(
-          "\"clear\" needs \"kind\": mute, stall, noise, filament (a new spool) or all; a "
-          "failed heater stays failed, and a power loss or a disconnect ends by itself");
+          "\"clear\" needs \"kind\": mute, stall, noise, filament (a new spool), heater (the "
+          "failed heaters repaired) or all; a power loss or a disconnect ends by itself");
     } else {
       status = OnIoThread([&] {
         if (kind == "mute" || kind == "all") endpoint_->ClearMute();
         if (kind == "stall" || kind == "all") endpoint_->ClearStall();
         if (kind == "noise" || kind == "all") endpoint_->SetNoise(LineNoise{});
         if (kind == "filament" || kind == "all") endpoint_->Refill();
+        if (kind == "heater" || kind == "all") endpoint_->RepairHeaters();
       });
     }
+  } else if (op == "plate-clear") {
+    Status cleared;
+    status = OnIoThread([&] { cleared = endpoint_->ClearPlate(); });
+    if (status.ok()) status = cleared;
+    if (status.ok()) body["plate"] = "clear";
   } else {
-    status = Status::InvalidArgument(
-        fmt::format("unknown op \"{}\" (status, report, fault, noise, clear, speed)", op));
+    status = Status::InvalidArgument(fmt::format(
+        "unknown op \"{}\" (status, report, fault, noise, clear, speed, plate-clear)", op));
   }
   if (!status.ok()) return ControlSocket::ErrorLine(status.message());
   return OkLine(std::move(body));

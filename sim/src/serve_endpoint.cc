@@ -57,6 +57,7 @@ ServeEndpoint::ServeEndpoint(const LinkSettings& settings, const MachineModel& m
   ResetWires();
   SetNoise(settings.noise);
   ReportTemperatures();
+  ReportPlate();
 }
 
 ServeEndpoint::~ServeEndpoint() = default;
@@ -120,6 +121,13 @@ void ServeEndpoint::Step(TimePoint now) {
     rx_wire_->Deliver(now, scratch_);
     if (!scratch_.empty()) session_->OnBytes(scratch_, now);
   }
+  // An ABORT retired the command under way (a long heater wait, say): the machine stops it at
+  // once. Its simulated time was counted whole when it started.
+  if (busy_ && session_ && (session_->queued() == 0 || session_->exec_next() != busy_index_)) {
+    busy_ = false;
+    busy_until_ = now;
+    sim_wall_ = std::max(sim_wall_, now);
+  }
   if (session_ && session_->NextDeadline() <= now) session_->OnTimer(now);
   StartCommands(now);
   ReportTemperatures();
@@ -163,9 +171,52 @@ void ServeEndpoint::FinishCommand() {
   // An abort that arrived meanwhile retired the command: it is not popped.
   if (!session_ || session_->queued() == 0 || session_->exec_next() != busy_index_) return;
   if (executed_hook_) executed_hook_(busy_index_, session_->Front());
+  if (const auto* road = std::get_if<hwlink::Road>(&session_->Front())) GaugeRoad(*road);
   session_->PopExecuted(busy_until_);
   ++executed_;
   last_index_ = static_cast<int64_t>(busy_index_);
+}
+
+void ServeEndpoint::GaugeRoad(const hwlink::Road& road) {
+  plate_occupied_ = true;
+  ReportPlate();
+  if (!settings_.road_gauge || machine_->measurements().empty()) return;
+  // The report is numbered before the ROAD is popped: a host that sees it executed knows its
+  // measurement is numbered.
+  const RoadMeasurement& m = machine_->measurements().back();
+  const auto um = [](double mm) {
+    return static_cast<uint16_t>(std::clamp<long>(std::lround(mm * 1000.0), 0, 65535));
+  };
+  hwlink::MeasuredRoad r;
+  r.index = busy_index_;
+  r.z_um = static_cast<uint32_t>(std::max<long>(std::lround(m.z_mm * 1000.0), 0));
+  r.thickness_um = um(m.thickness_mm);
+  r.commanded_width_um = road.width_um;
+  r.flow_nl_s = road.flow_nl_s;
+  r.measured_width_um = um(m.laid_width_mm);
+  session_->AddMeasuredRoad(r);
+}
+
+void ServeEndpoint::ReportPlate() {
+  if (!session_) return;
+  using hwlink::PlateState;
+  session_->SetPlate(!settings_.plate_sensor ? PlateState::kUnknown
+                     : plate_occupied_       ? PlateState::kOccupied
+                                             : PlateState::kClear);
+}
+
+Status ServeEndpoint::ClearPlate() {
+  if (!settings_.plate_sensor) {
+    return Status::FailedPrecondition(
+        "this machine has no plate sensor (serve it with --plate-sensor)");
+  }
+  if (machine_->building()) {
+    return Status::FailedPrecondition(
+        "the machine is building: the part comes off the plate once its build has ended");
+  }
+  plate_occupied_ = false;
+  ReportPlate();
+  return Status::Ok();
 }
 
 void ServeEndpoint::AccountIdle(TimePoint now) {
@@ -341,6 +392,7 @@ void ServeEndpoint::PowerOn(TimePoint now) {
   if (!transport_up_) session_->OnTransportDown(now);
   sim_wall_ = std::max(sim_wall_, now);
   ReportTemperatures();
+  ReportPlate();  // the part, if any, is still on the plate
 }
 
 void ServeEndpoint::Refill() {
@@ -389,6 +441,8 @@ std::string ServeEndpoint::StatusJson(TimePoint now) {
     j["exec_next"] = session_->exec_next();
     j["recv_next"] = session_->recv_next();
     j["queued_commands"] = session_->queued();
+    j["plate"] = std::string(hwlink::PlateStateName(session_->plate()));
+    j["reports_end"] = session_->reports_end();
   }
   j["commands_executed"] = executed_;
   j["simulated_s"] = machine_->now_s();

@@ -82,6 +82,11 @@ std::vector<FlagSpec> Flags() {
        "SPEC"},
       {"seed", true, "seed of the noise's random streams " + DefaultsNote(std::to_string(d.seed)),
        "N"},
+      {"plate-sensor", false,
+       "report the plate occupied from the first road laid until the 'plate-clear' control "
+       "request (the part taken off); without it the plate is reported unknown",
+       ""},
+      {"road-gauge", false, "measure every road laid and report its width to the host", ""},
   };
 }
 
@@ -157,6 +162,8 @@ Status ApplyFlags(const cli::Args& args, LinkSettings& s) {
     FDM_ASSIGN_OR_RETURN(s.seed, ParseCountValue(where("seed"), *args.Get("seed"), 0,
                                                  std::numeric_limits<uint64_t>::max()));
   }
+  if (args.Has("plate-sensor")) s.plate_sensor = true;
+  if (args.Has("road-gauge")) s.road_gauge = true;
   const std::vector<std::string> faults = args.GetAll("fault");
   if (s.faults.size() + faults.size() > kMaxFaults) {
     return where("fault").Error(fmt::format("at most {} faults", kMaxFaults));

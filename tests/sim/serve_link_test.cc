@@ -245,6 +245,12 @@ TEST(ServeLink, HeaterFailureIsReportedAsFault2) {
   EXPECT_EQ(f->fault.index, 2u) << "the liquefier's wait notices first";
   EXPECT_NE(f->fault.message.find("liquefier"), std::string::npos) << f->fault.message;
   EXPECT_EQ(rig.host->exec_next(), 2u);
+  // Repaired, RESUME carries on to the end, each command once.
+  ASSERT_TRUE(rig.Control({{"op", "clear"}, {"kind", "heater"}})["ok"].get<bool>());
+  rig.host->Urgent(hwlink::UrgentOp::kResume);
+  ASSERT_TRUE(
+      rig.host->WaitFor([&](Host& h) { return h.exec_next_locked() == program.size(); }, 15s));
+  ExpectExactlyOnceInOrder(rig.log.Get(), program);
 }
 
 TEST(ServeLink, DisconnectClosesThePtyAndTheHostReconnectsBehindTheSymlink) {
@@ -414,6 +420,108 @@ TEST(ServeLink, ControlSocketRefusesMalformedRequestsAndKeepsServing) {
   EXPECT_FALSE(fs::exists(fs::symlink_status(o.control_path))) << "the socket is removed";
   rig.server.reset();
   EXPECT_FALSE(fs::exists(fs::symlink_status(o.link_path))) << "the symlink is removed";
+}
+
+TEST(ServeLink, APlateSensorAndARoadGaugeReportOverTheLink) {
+  ServeOptions o = FastOptions();
+  o.link.plate_sensor = true;
+  o.link.road_gauge = true;
+  Rig rig(o);
+  ASSERT_TRUE(rig.ok());
+  // An empty plate at power-up, and a part on it once a road is laid.
+  const auto plate_reported = [](Host& h, hwlink::PlateState state) {
+    for (const HostEvent& e : h.events_locked()) {
+      if (e.kind == HostEvent::Kind::kPlate && e.plate == state) return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(rig.host->WaitFor(
+      [&](Host& h) { return plate_reported(h, hwlink::PlateState::kClear); }, 5s));
+  nlohmann::json again = rig.Control({{"op", "plate-clear"}});
+  EXPECT_TRUE(again["ok"].get<bool>()) << "an empty plate can be cleared again";
+  const std::vector<Command> program = MakeProgram(3, 5);
+  ASSERT_TRUE(rig.RunToEnd(program));
+  ASSERT_TRUE(rig.host->WaitFor(
+      [&](Host& h) { return plate_reported(h, hwlink::PlateState::kOccupied); }, 5s));
+  EXPECT_EQ(rig.Control({{"op", "status"}})["status"]["plate"], "occupied");
+  // Every road laid is reported once, in order, with what was commanded and what was laid.
+  std::vector<hwlink::MachineReport> reports;
+  ASSERT_TRUE(rig.host->WaitFor(
+      [&](Host& h) {
+        reports.clear();
+        for (const HostEvent& e : h.events_locked()) {
+          if (e.kind == HostEvent::Kind::kReport) reports.push_back(e.report);
+        }
+        return reports.size() >= 15;
+      },
+      5s));
+  ASSERT_EQ(reports.size(), 15u);
+  size_t k = 0;
+  for (size_t i = 0; i < program.size(); ++i) {
+    const auto* road = std::get_if<hwlink::Road>(&program[i]);
+    if (!road) continue;
+    ASSERT_LT(k, reports.size());
+    const hwlink::MeasuredRoad& m = reports[k].road;
+    EXPECT_EQ(reports[k].number, k);
+    EXPECT_EQ(m.index, i);
+    EXPECT_EQ(m.commanded_width_um, road->width_um);
+    EXPECT_EQ(m.flow_nl_s, road->flow_nl_s);
+    EXPECT_EQ(m.thickness_um, 254);
+    EXPECT_GT(m.measured_width_um, 0);
+    ++k;
+  }
+  // The simulated operator takes the part off.
+  nlohmann::json cleared = rig.Control({{"op", "plate-clear"}});
+  ASSERT_TRUE(cleared["ok"].get<bool>()) << cleared.dump();
+  EXPECT_TRUE(rig.host->WaitFor(
+      [&](Host& h) {
+        std::optional<hwlink::PlateState> last;
+        for (const HostEvent& e : h.events_locked()) {
+          if (e.kind == HostEvent::Kind::kPlate) last = e.plate;
+        }
+        return last == hwlink::PlateState::kClear;
+      },
+      5s));
+  EXPECT_EQ(rig.Control({{"op", "status"}})["status"]["plate"], "clear");
+}
+
+TEST(ServeLink, AnAbortEndsALongHeaterWaitAtOnce) {
+  ServeOptions o = FastOptions();
+  o.link.speed = 1.0;  // the wait for 270 C takes minutes of real time
+  Rig rig(o);
+  ASSERT_TRUE(rig.ok());
+  const std::vector<Command> program = {
+      hwlink::SetTemperature{hwlink::Heater::kLiquefier, 2700, true}, hwlink::Dwell{10}};
+  rig.host->Submit(program, 0, 1);
+  ASSERT_TRUE(rig.host->WaitFor(
+      [&](Host&) {
+        return rig.Control({{"op", "status"}})["status"]["queued_commands"] == 1;
+      },
+      5s));
+  std::this_thread::sleep_for(200ms);  // the wait is under way
+  rig.host->Urgent(hwlink::UrgentOp::kAbort);
+  ASSERT_TRUE(
+      rig.host->WaitFor([](Host& h) { return h.has_event_locked(HostEvent::Kind::kAborted); }, 5s));
+  const uint64_t next = rig.host->exec_next();
+  const auto start = std::chrono::steady_clock::now();
+  rig.host->Submit(program, 1, 2);
+  ASSERT_TRUE(rig.host->WaitFor([&](Host& h) { return h.exec_next_locked() == next + 1; }, 10s))
+      << "the dwell after the abort never ran";
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  const auto log = rig.log.Get();
+  ASSERT_EQ(log.size(), 1u) << "the aborted wait is not counted as executed";
+  EXPECT_EQ(log[0].second, Command(hwlink::Dwell{10}));
+}
+
+TEST(ServeLink, WithoutASensorThePlateIsUnknownAndCannotBeCleared) {
+  Rig rig(FastOptions());
+  ASSERT_TRUE(rig.ok());
+  nlohmann::json refused = rig.Control({{"op", "plate-clear"}});
+  EXPECT_FALSE(refused["ok"].get<bool>());
+  EXPECT_EQ(refused["error"], "this machine has no plate sensor (serve it with --plate-sensor)");
+  ASSERT_TRUE(rig.RunToEnd(MakeProgram(1, 3)));
+  EXPECT_EQ(rig.Control({{"op", "status"}})["status"]["plate"], "unknown");
+  for (const HostEvent& e : rig.host->events()) EXPECT_NE(e.kind, HostEvent::Kind::kReport);
 }
 
 }  // namespace

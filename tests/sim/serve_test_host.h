@@ -119,6 +119,7 @@ class Host {
   // For WaitFor's predicates (the lock is held).
   uint64_t exec_next_locked() NO_THREAD_SAFETY_ANALYSIS { return exec_next_; }
   hwlink::HostState state_locked() NO_THREAD_SAFETY_ANALYSIS { return state_; }
+  const std::vector<HostEvent>& events_locked() NO_THREAD_SAFETY_ANALYSIS { return events_; }
   bool has_event_locked(HostEvent::Kind k) NO_THREAD_SAFETY_ANALYSIS {
     for (const HostEvent& e : events_) {
       if (e.kind == k) return true;

@@ -54,6 +54,7 @@ struct RoadMeasurement {
   double head_speed_mm_s = 0.0;  // as moved (material.h)
   double laid_width_mm = 0.0;    // the material model's answer
   double length_mm = 0.0;
+  double z_mm = 0.0;  // the top of its layer
 };
 
 struct BuildReport {

@@ -76,6 +76,11 @@ struct LinkSettings {
   LineNoise noise;
   std::vector<FaultSpec> faults;
   uint64_t seed = 1;  // of the noise's random streams
+  // Protocol 1.2 reports. A plate sensor reports the plate occupied from the first road laid
+  // until the "plate-clear" control request (the part taken off); without one the plate is
+  // reported unknown. A road gauge measures every road laid and reports its width.
+  bool plate_sensor = false;
+  bool road_gauge = false;
 
   bool max_speed() const { return speed == std::numeric_limits<double>::infinity(); }
 };

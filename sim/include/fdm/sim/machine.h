@@ -54,6 +54,7 @@ class Machine {
   void PowerLoss();                         // heaters off; head position and homing lost
   void RunOutOfFilament(double after_mm3);  // roads fault once this much more has been laid
   void FailHeater(hwlink::Heater heater);   // the heater stops heating from now on
+  void RepairHeaters();                     // every failed heater heats again
 
   double now_s() const;   // simulated seconds since power-up
   bool building() const;  // a Z_STEP or ROAD was executed since power-up and no END yet

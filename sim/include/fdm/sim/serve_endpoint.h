@@ -70,6 +70,11 @@ class ServeEndpoint final : public hwlink::LinkEndpoint {
   // A new spool: the filament no longer runs out (after a filament-out fault; the host's
   // RESUME then carries on).
   void Refill();
+  // The failed heaters repaired: they heat again (the host's RESUME then carries on).
+  void RepairHeaters() { machine_->RepairHeaters(); }
+  // The operator took the part off: a plate sensor reports the plate clear. FailedPrecondition
+  // without a plate sensor, or while the machine is building.
+  Status ClearPlate();
   // REQUIRES: speed > 0 (+infinity: as fast as possible).
   void SetSpeed(double speed, TimePoint now);
 
@@ -95,6 +100,9 @@ class ServeEndpoint final : public hwlink::LinkEndpoint {
   void PowerOn(TimePoint now);
   void NoteFault(std::string kind, std::string message, TimePoint now);
   void ReportTemperatures();
+  void ReportPlate();
+  // A ROAD laid to its end: the plate holds a part, and a road gauge reports its measurement.
+  void GaugeRoad(const hwlink::Road& road);
   hwlink::LinkStats SessionStats() const;
   void ResetWires();
   bool Noisy(LineDirection towards) const;
@@ -124,6 +132,7 @@ class ServeEndpoint final : public hwlink::LinkEndpoint {
   std::optional<TimePoint> dry_since_;  // the queue ran dry while building (--speed max)
   uint64_t executed_ = 0;
   int64_t last_index_ = -1;
+  bool plate_occupied_ = false;  // a road was laid since the plate was last cleared
 
   // ---- Faults.
   std::vector<FaultSpec> scheduled_;                   // not yet fired
