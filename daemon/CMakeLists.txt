@@ -25,7 +25,7 @@ install(TARGETS fdmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # fdmctl calib: the calibration database. Without it (FDM_CALIBDB=OFF) the command says so.
 if(TARGET fdm_calibdb)
   target_sources(fdmctl PRIVATE fdmctl/calib_command.cc fdmctl/calib_output.cc
-                 fdmctl/calib_plot.cc fdmctl/calib_program.cc)
+                 fdmctl/calib_plot.cc)
   find_package(nlohmann_json 3 REQUIRED)
   target_link_libraries(fdmctl PRIVATE fdm_calibdb nlohmann_json::nlohmann_json)
 else()

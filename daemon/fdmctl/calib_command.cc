@@ -23,7 +23,6 @@ extern char** environ;
 #include "args.h"
 #include "calib_build.h"
 #include "calib_output.h"
-#include "calib_program.h"
 #include "commands.h"
 #include "drive_client.h"
 #include "fdm/calibdb/calibration_block.h"
@@ -38,6 +37,7 @@ extern char** environ;
 #include "fdm/common/input_file.h"
 #include "fdm/common/json_writer.h"
 #include "fdm/pipeline/calibdb_profile.h"
+#include "fdm/pipeline/calibration_block_program.h"
 #include "quantities.h"
 
 namespace fdm::cli {
@@ -755,9 +755,9 @@ Result<BlockProgram> RunBlockProgram(Context& ctx) {
                        pipeline::LoadCalibratedProfile(db, b.block.run.profile));
   build.profile.liquefier_c = b.block.run.parameters.liquefier_c;
   build.profile.chamber_c = b.block.run.parameters.chamber_c;
-  FDM_ASSIGN_OR_RETURN(
-      b.program, CalibrationBlockProgram(b.block.plan, b.block.roads, build.profile,
-                                         b.block.profile.head_speed_mm_per_s, b.block.run.uid));
+  FDM_ASSIGN_OR_RETURN(b.program, pipeline::CalibrationBlockProgram(
+                                      b.block.plan, b.block.roads, build.profile,
+                                      b.block.profile.head_speed_mm_per_s, b.block.run.uid));
   return b;
 }
 
@@ -784,8 +784,9 @@ Status Build(Context& ctx) {
   FDM_ASSIGN_OR_RETURN(const BlockProgram b, RunBlockProgram(ctx));
   std::fprintf(stderr, "building %s on %s; flows from %s\n", BlockSummary(b.block).c_str(),
                machine.c_str(), b.block.source.c_str());
-  return BuildCalibrationBlock(b.program, {b.block.run.id, ctx.db_path, machine,
-                                           *ctx.args.Get("socket"), !ctx.args.Has("no-wait")});
+  return BuildCalibrationBlock(b.program,
+                               {b.block.run.id, ctx.db_path, machine, *ctx.args.Get("socket"),
+                                !ctx.args.Has("no-wait"), !ctx.args.Has("no-record")});
 }
 
 // Whether `program` is an executable file in a directory of $PATH.
@@ -1183,12 +1184,16 @@ const std::map<std::string, Subcommand>& Subcommands() {
         {{"run", true, "the run whose block is built (or name it as RUN)", "ID"},
          {"machine", true, "the machine fdmd builds it on (required)", "NAME"},
          SocketFlag(),
-         {"no-wait", false, "return once the block is queued, without following it", ""}},
-        "Usage: fdmctl calib build RUN --machine NAME [--socket PATH]\n\n"
+         {"no-wait", false, "return once the block is queued, without following it", ""},
+         {"no-record", false, "do not have fdmd record the machine's road measurements in the run",
+          ""}},
+        "Usage: fdmctl calib build RUN --machine NAME [--socket PATH] [--no-record]\n\n"
         "Builds the run's calibration block on a machine through fdmd: the program 'calib\n"
         "program' writes, uploaded, run by 'fdmctl drive's program operation and followed to its\n"
-        "end. Then measure the block's roads and record them with 'fdmctl calib measure RUN\n"
-        "--file SHEET.csv' ('fdmctl calib sheet RUN' writes the blank sheet).\n"}},
+        "end. A machine with a road gauge reports every road's width, and fdmd records them in\n"
+        "the run (its configured calibration_db must be this database). Otherwise measure the\n"
+        "block's roads and record them with 'fdmctl calib measure RUN --file SHEET.csv'\n"
+        "('fdmctl calib sheet RUN' writes the blank sheet).\n"}},
       {"measure",
        {Measure,
         {{"run", true, "the run measured (or name it as RUN)", "ID"},

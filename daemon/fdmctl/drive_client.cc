@@ -108,6 +108,23 @@ Result<MachineView> DriveClient::Machine() {
   if (m.contains("exec_next") && m["exec_next"].is_number_unsigned()) {
     v.exec_next = m["exec_next"].get<uint64_t>();
   }
+  if (const json c = m.value("calibration", json()); c.is_object()) {
+    CalibrationView r;
+    const auto id = [&c](const char* key) {
+      const json v = c.value(key, json());
+      return v.is_number_integer() ? std::optional<int64_t>(v.get<int64_t>()) : std::nullopt;
+    };
+    r.run = id("run").value_or(0);
+    r.end_index =
+        c.value("end_index", json()).is_number_unsigned() ? c["end_index"].get<uint64_t>() : 0;
+    r.state = Text(c, "state");
+    r.measurements =
+        c.value("measurements", json()).is_number_unsigned() ? c["measurements"].get<size_t>() : 0;
+    r.first_id = id("first_id");
+    r.last_id = id("last_id");
+    r.message = Text(c, "message");
+    v.calibration = std::move(r);
+  }
   return v;
 }
 
@@ -187,8 +204,8 @@ Status DriveClient::Wait(const DriveQueued& queued, const WaitOptions& options,
   }
 }
 
-Status Perform(DriveClient& client, const json& operation, bool wait, const WaitOptions& options,
-               std::string_view command) {
+Result<DriveQueued> Perform(DriveClient& client, const json& operation, bool wait,
+                            const WaitOptions& options, std::string_view command) {
   const auto start = Clock::now();
   FDM_ASSIGN_OR_RETURN(const DriveQueued q, client.Send(operation));
   if (q.end_index == q.first_index) {
@@ -202,7 +219,7 @@ Status Perform(DriveClient& client, const json& operation, bool wait, const Wait
                std::chrono::duration<double>(Clock::now() - start).count());
   }
   std::fflush(stdout);
-  return Status::Ok();
+  return q;
 }
 
 }  // namespace fdm::cli

@@ -51,12 +51,24 @@ struct UploadedProgram {
 };
 
 // A machine as GET /v1/machines/{name} shows it: what following a command needs.
+// What fdmd made of a calibration block's measurements from the machine (API.md, "calibration"
+// of a machine).
+struct CalibrationView {
+  int64_t run = 0;
+  uint64_t end_index = 0;
+  std::string state;  // building, collecting, recorded, none, failed
+  size_t measurements = 0;
+  std::optional<int64_t> first_id, last_id;
+  std::string message;
+};
+
 struct MachineView {
   std::string link;
   std::string activity;
   std::string last_error;
   std::optional<int64_t> job;
   std::optional<uint64_t> exec_next;  // none before the runner has reported the machine
+  std::optional<CalibrationView> calibration;
 };
 
 struct WaitOptions {
@@ -90,8 +102,8 @@ class DriveClient {
 
 // Sends `operation` and, when `wait`, follows it; then prints on stdout what was done ("sim:
 // homing: done in 0.4 s") or queued. `command` starts progress lines.
-Status Perform(DriveClient& client, const nlohmann::json& operation, bool wait,
-               const WaitOptions& options, std::string_view command);
+Result<DriveQueued> Perform(DriveClient& client, const nlohmann::json& operation, bool wait,
+                            const WaitOptions& options, std::string_view command);
 
 // The Status of fdmd's error answer `r` (see above).
 Status StatusOf(const api::ClientResponse& r);

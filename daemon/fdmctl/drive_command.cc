@@ -230,7 +230,7 @@ Status Execute(DriveClient& client, Action action, bool wait) {
   }
   WaitOptions options;
   options.program = !action.program_file.empty();
-  return Perform(client, action.body, wait, options, kCommand);
+  return Perform(client, action.body, wait, options, kCommand).status();
 }
 
 // Reads one line of at most kMaxConsoleLine bytes into `line`; false at the end of the input. A

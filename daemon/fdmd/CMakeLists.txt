@@ -7,6 +7,7 @@ add_library(fdmd_core STATIC
   job_events.cc
   slicing_worker.cc
   machine_runner.cc
+  calibration_recorder.cc
   daemon.cc)
 target_include_directories(fdmd_core PUBLIC .)
 target_link_libraries(fdmd_core

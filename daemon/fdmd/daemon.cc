@@ -49,7 +49,7 @@ Result<pipeline::CalibratedProfile> LoadProfile(const std::string& calibration_d
 }
 
 Daemon::Daemon(const daemon::Config& config, std::shared_ptr<api::EventTopic> topic)
-    : config_(config), events_(std::move(topic)) {}
+    : config_(config), events_(std::move(topic)), recorder_(config_.calibration_db) {}
 
 Result<std::unique_ptr<Daemon>> Daemon::Start(const daemon::Config& config,
                                               std::shared_ptr<api::EventTopic> topic,
@@ -90,6 +90,8 @@ Result<std::unique_ptr<Daemon>> Daemon::Start(const daemon::Config& config,
     ro.machine = &m;
     ro.state_directory = d->config_.state_directory;
     ro.require_plate_clear = d->config_.queue.require_plate_clear;
+    ro.plate_sensor_opens_gate = d->config_.queue.plate_sensor_confirms_clear;
+    ro.measurements = &d->recorder_;
     ro.events = &d->events_;
     ro.store = options.store;
     ro.head_speed_mm_s = d->profiles_.at(m.profile).flow->HeadSpeedMmPerS();
@@ -184,7 +186,10 @@ std::optional<routes::JobProgress> Daemon::Progress(routes::JobId id) {
 }
 
 void Daemon::SetQueuePolicy(const daemon::QueuePolicy& policy) {
-  for (auto& [name, r] : runners_) r->SetRequirePlateClear(policy.require_plate_clear);
+  for (auto& [name, r] : runners_) {
+    r->SetPlateSensorOpensGate(policy.plate_sensor_confirms_clear);
+    r->SetRequirePlateClear(policy.require_plate_clear);
+  }
 }
 
 bool Daemon::Responsive() {
@@ -195,16 +200,21 @@ bool Daemon::Responsive() {
 }
 
 std::optional<double> Daemon::EstimatedBuildSeconds(routes::JobId id) {
+  const std::string path = ProgramPath(config_.state_directory, id);
+  std::error_code ec;
+  const std::filesystem::file_time_type written = std::filesystem::last_write_time(path, ec);
+  if (ec) return std::nullopt;  // not sliced (yet, or any more)
   {
     std::lock_guard lock(estimates_mu_);
-    if (auto it = estimates_.find(id); it != estimates_.end()) return it->second;
+    if (auto it = estimates_.find(id); it != estimates_.end() && it->second.written == written) {
+      return it->second.seconds;
+    }
   }
-  Result<hwlink::ProgramFile> program =
-      hwlink::ReadProgramFile(ProgramPath(config_.state_directory, id));
+  Result<hwlink::ProgramFile> program = hwlink::ReadProgramFile(path);
   if (!program) return std::nullopt;
   const double s = program->header.totals.estimated_ms / 1000.0;
   std::lock_guard lock(estimates_mu_);
-  estimates_[id] = s;
+  estimates_[id] = {written, s};
   return s;
 }
 

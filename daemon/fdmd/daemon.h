@@ -13,12 +13,14 @@
 // Thread-safety: every public member may be called from any thread.
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
+#include "calibration_recorder.h"
 #include "fdm/daemon/config.h"
 #include "fdm/pipeline/calibdb_profile.h"
 #include "fdm/routes/daemon_control.h"
@@ -61,7 +63,7 @@ class Daemon final : public routes::DaemonControl {
   // A reloaded configuration's queue policy: the plate-clear gate applies from the next job on.
   void SetQueuePolicy(const daemon::QueuePolicy& policy);
 
-  // True when every machine's runner answers (within a few seconds): what the watchdog proves.
+  // False when a machine runner's loop has not run for 10 s: what the watchdog proves. Never waits.
   bool Responsive();
 
   const daemon::Config& config() const { return config_; }
@@ -72,6 +74,7 @@ class Daemon final : public routes::DaemonControl {
 
   const daemon::Config config_;
   JobEvents events_;
+  CalibrationRecorder recorder_;  // the machines' measurements of calibration blocks
   std::map<std::string, pipeline::CalibratedProfile, std::less<>> profiles_;
   std::mutex store_mu_;
   std::optional<jobstore::JobStore> store_;  // for the operations on jobs no one holds
@@ -79,7 +82,13 @@ class Daemon final : public routes::DaemonControl {
   std::unique_ptr<LinkLoop> links_;
   std::unique_ptr<SlicingWorker> worker_;
   std::mutex estimates_mu_;
-  std::map<routes::JobId, double> estimates_;  // read once from each program's header
+  // Each program's estimate, read once from its header and kept with the file's time, so a job
+  // sliced again (its program rewritten) is read again.
+  struct Estimate {
+    std::filesystem::file_time_type written;
+    double seconds = 0.0;
+  };
+  std::map<routes::JobId, Estimate> estimates_;
   std::map<std::string, std::unique_ptr<MachineRunner>, std::less<>> runners_;
 };
 

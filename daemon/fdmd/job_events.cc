@@ -36,6 +36,11 @@ void JobEvents::Machine(std::string_view machine, std::string_view link, std::st
                       {"message", std::string(message)}});
 }
 
+void JobEvents::PlateClear(std::string_view machine, std::string_view actor) {
+  if (topic_)
+    topic_->Publish(routes::kMachineEventType, routes::PlateEventData(machine, true, actor));
+}
+
 void JobEvents::Publish(std::string_view type, const nlohmann::json& data) {
   if (topic_)
     topic_->Publish(type, data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));

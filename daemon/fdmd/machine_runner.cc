@@ -13,7 +13,6 @@
 #include <fmt/format.h>
 
 #include "fdm/common/atomic_file.h"
-#include "fdm/common/input_file.h"
 #include "fdm/hwlink/commands.h"
 #include "fdm/hwlink/program_file.h"
 #include "fdm/hwlink/serial_transport.h"
@@ -38,6 +37,13 @@ constexpr auto kPollInterval = std::chrono::seconds(1);
 constexpr auto kCheckpointInterval = std::chrono::seconds(5);
 constexpr auto kProgressInterval = std::chrono::milliseconds(500);
 constexpr auto kControlTimeout = std::chrono::seconds(5);
+constexpr auto kLinkStatsInterval = std::chrono::milliseconds(250);
+// A runner whose loop has not run for this long is not responsive (the watchdog stops).
+constexpr auto kLoopSilence = std::chrono::seconds(10);
+// After a calibration block's last command, the longest its last measurements are waited for.
+constexpr auto kMeasurementWait = std::chrono::seconds(15);
+// At most this many measurements are kept for one calibration block.
+constexpr size_t kMaxMeasurements = 100000;
 
 hwlink::HostConfig HostConfigFor(const daemon::MachineConfig& m, uint32_t nonce) {
   hwlink::HostConfig c;
@@ -68,6 +74,11 @@ struct Build {
   Clock::time_point recorded_at{};
   Clock::time_point started = Clock::now();
   Clock::time_point progress_at{};
+  // A drive program with a calibration run: the machine's measurements of its roads.
+  std::optional<int64_t> calibration_run;
+  std::vector<GaugedRoad> measured;
+  size_t reports_lost = 0;
+  std::optional<Clock::time_point> collect_until;  // the program is done; reports come in
 };
 
 Result<Build> LoadBuild(const std::string& state, JobId id) {
@@ -89,6 +100,7 @@ struct MachineRunner::Impl {
   RunnerOptions options;
   const daemon::MachineConfig& machine;
   std::atomic<bool> require_plate_clear;
+  std::atomic<bool> plate_sensor_opens_gate;
   jobstore::JobStore store;
   uint32_t nonce = 1;
 
@@ -107,6 +119,12 @@ struct MachineRunner::Impl {
   std::string link = "connecting";
   std::string activity = "idle";
   std::string last_error;
+  hwlink::PlateState plate = hwlink::PlateState::kUnknown;
+  std::optional<routes::CalibrationRecording> calibration;
+  std::vector<std::pair<std::string, double>> link_stats;
+  Clock::time_point link_stats_at{};
+  // When the loop last ran (steady clock ticks), for Responsive().
+  std::atomic<int64_t> last_loop_ns{Clock::now().time_since_epoch().count()};
 
   // ---- What State() and Progress() read.
   mutable std::mutex snap_mu;
@@ -117,6 +135,7 @@ struct MachineRunner::Impl {
       : options(std::move(o)),
         machine(*options.machine),
         require_plate_clear(options.require_plate_clear),
+        plate_sensor_opens_gate(options.plate_sensor_opens_gate),
         store(std::move(s)) {
     nonce = static_cast<uint32_t>(Clock::now().time_since_epoch().count()) | 1u;
     snap.name = machine.name;
@@ -140,9 +159,7 @@ struct MachineRunner::Impl {
     if (!next || !next->busy_with) return config;
     Result<jobstore::JobDetail> job = store.Show(*next->busy_with);
     if (!job || job->job.state != JobState::kInterrupted) return config;
-    Result<InputFile> text = InputFile::Read(StreamPlanPath(state_dir(), job->job.id), 64 * 1024);
-    if (!text) return config;
-    Result<StreamPlan> plan = StreamPlan::Decode(text->bytes());
+    Result<StreamPlan> plan = StreamPlan::Read(state_dir(), job->job.id);
     Result<Build> b = LoadBuild(state_dir(), job->job.id);
     if (!plan || !b || plan->size() > b->commands.size()) return config;
     b->plan = *plan;
@@ -216,7 +233,12 @@ struct MachineRunner::Impl {
   // ---------------------------------------------------------------------------------------------
   // The loop, after every burst of the transport's work.
 
+  void MarkLoop() {
+    last_loop_ns.store(Clock::now().time_since_epoch().count(), std::memory_order_relaxed);
+  }
+
   void OnHook(TimePoint now) {
+    MarkLoop();
     for (HostEvent& e : session().TakeEvents()) OnEvent(e, now);
     if (build) Advance();
     if (!build && session().state() == hwlink::HostState::kConnected &&
@@ -273,7 +295,102 @@ struct MachineRunner::Impl {
         break;
       case HostEvent::Kind::kUrgentDone:
         break;
+      case HostEvent::Kind::kPlate:
+        OnPlate(e.plate);
+        break;
+      case HostEvent::Kind::kReport:
+        OnReport(e.report);
+        break;
+      case HostEvent::Kind::kReportsLost:
+        if (build && build->calibration_run) {
+          ++build->reports_lost;
+          events().Machine(machine.name, link, "calibration: " + e.message);
+        }
+        break;
     }
+  }
+
+  // The plate sensor's word: clear opens the gate when nothing is on the machine.
+  void OnPlate(hwlink::PlateState state) {
+    plate = state;
+    if (state == hwlink::PlateState::kUnknown) return;
+    events().Machine(
+        machine.name, link,
+        fmt::format("the plate sensor reports the plate {}", hwlink::PlateStateName(state)));
+    if (state != hwlink::PlateState::kClear || build ||
+        !plate_sensor_opens_gate.load(std::memory_order_relaxed)) {
+      return;
+    }
+    Result<jobstore::NextRunnable> next = store.Next(machine.name, false);
+    if (!next || next->busy_with) return;  // a paused or interrupted build holds the plate
+    Result<bool> clear = store.PlateClear(machine.name);
+    if (!clear || *clear) return;
+    const std::string actor = fmt::format("machine {} (its plate sensor)", machine.name);
+    if (store.ConfirmPlateClear(machine.name, actor).ok()) {
+      events().PlateClear(machine.name, actor);
+      poll_due = true;
+    }
+  }
+
+  void OnReport(const hwlink::MachineReport& r) {
+    if (!build || !build->calibration_run || build->awaiting_handshake) return;
+    if (r.kind != static_cast<uint8_t>(hwlink::ReportKind::kRoadMeasured)) return;
+    Build& b = *build;
+    const uint64_t index = r.road.index;
+    if (index < b.plan.base || index >= b.plan.base + b.plan.size()) return;  // another program's
+    if (b.measured.size() >= kMaxMeasurements) return;
+    const uint64_t program_index = b.plan.ProgramIndex(index - b.plan.base);
+    b.measured.push_back({r.road, ZStepOf(b.program, program_index), program_index});
+  }
+
+  // The calibration block is built: records its measurements once the last has arrived (or
+  // the wait is over). True when done.
+  bool FinishCalibration() {
+    Build& b = *build;
+    routes::CalibrationRecording& rec = *calibration;
+    const uint64_t end = b.plan.base + b.plan.size();
+    if (!b.collect_until) {
+      b.collect_until = Clock::now() + kMeasurementWait;
+      rec.state = "collecting";
+      activity = "collecting the machine's measurements";
+    }
+    const bool reporting = session().report_next().has_value();
+    if (reporting && !session().ReportsInBelow(end) && Clock::now() < *b.collect_until) {
+      return false;
+    }
+    if (b.measured.empty()) {
+      rec.state = "none";
+      rec.message = reporting ? "the machine reported no measurements of the block's roads (it "
+                                "has no road gauge?): measure the block by hand"
+                              : "the machine does not report measurements (link protocol "
+                                "below 1.2): measure the block by hand";
+    } else {
+      size_t skipped = 0;
+      const std::string actor = fmt::format("machine {} (its road gauge)", machine.name);
+      Result<std::vector<int64_t>> ids =
+          options.measurements->Record(*b.calibration_run, b.measured, actor, skipped);
+      if (!ids) {
+        rec.state = "failed";
+        rec.message = "the machine's measurements could not be recorded: " + ids.error().message();
+      } else {
+        rec.state = ids->empty() ? "none" : "recorded";
+        rec.measurements = ids->size();
+        if (!ids->empty()) {
+          rec.first_id = ids->front();
+          rec.last_id = ids->back();
+        }
+        rec.skipped = skipped;
+        rec.message = fmt::format(
+            "{} measurements of the machine's road gauge recorded in calibration run {}{}{}",
+            ids->size(), *b.calibration_run,
+            skipped ? fmt::format(" ({} not of a layer of the block, left out)", skipped) : "",
+            session().ReportsInBelow(end) && b.reports_lost == 0
+                ? ""
+                : "; some reports did not arrive, so some roads have none");
+      }
+    }
+    events().Machine(machine.name, link, "calibration: " + rec.message);
+    return true;
   }
 
   void SetLink(std::string state, const std::string& message) {
@@ -298,6 +415,7 @@ struct MachineRunner::Impl {
     events().Machine(machine.name, link, what);
     if (!build || build->paused || build->cancelling) return;
     if (build->drive) {
+      StopCalibration(what);
       EndBuild();  // the operator drives: the fault is theirs to clear
       return;
     }
@@ -391,8 +509,11 @@ struct MachineRunner::Impl {
           fmt::format("paused before z step {} of {}", step + 1, b.program.layers.size()));
     }
     if (b.executed >= b.plan.size() && b.drive) {
-      events().Machine(machine.name, link,
-                       fmt::format("drive: the program's {} commands are done", b.plan.size()));
+      if (!b.collect_until) {
+        events().Machine(machine.name, link,
+                         fmt::format("drive: the program's {} commands are done", b.plan.size()));
+      }
+      if (b.calibration_run && !FinishCalibration()) return;
       EndBuild();
       return;
     }
@@ -406,7 +527,18 @@ struct MachineRunner::Impl {
     }
   }
 
+  // A calibration block that ends before its last command records nothing.
+  void StopCalibration(const std::string& why) {
+    if (!build || !build->calibration_run || !calibration ||
+        (calibration->state != "building" && calibration->state != "collecting")) {
+      return;
+    }
+    calibration->state = "failed";
+    calibration->message = "the block was not built to its end, so nothing was recorded: " + why;
+  }
+
   void EndBuild() {
+    StopCalibration("it was stopped");
     build.reset();
     poll_due = true;
     activity = "idle";
@@ -414,6 +546,7 @@ struct MachineRunner::Impl {
 
   void Interrupt(const std::string& why) {
     if (build->drive) {
+      StopCalibration("the program stopped: " + why);
       events().Machine(machine.name, link, "drive: the program stopped: " + why);
     } else if (build->cancelling) {
       (void)events().Transition(store, build->id, JobState::kCancelled,
@@ -455,6 +588,11 @@ struct MachineRunner::Impl {
       activity = next->waiting_for_plate ? "waiting for the plate to be confirmed clear"
                  : next->wake_at_unix_ms ? "waiting for a job's start time"
                                          : "idle";
+      return;
+    }
+    if (require_plate_clear.load(std::memory_order_relaxed) &&
+        plate == hwlink::PlateState::kOccupied) {
+      activity = "waiting: the plate sensor reports a part on the plate";
       return;
     }
     const JobId id = next->job->id;
@@ -671,9 +809,17 @@ struct MachineRunner::Impl {
                                        q.length_mm, q.width_mm, q.thickness_mm, flow_mm3_s));
       }
       case Op::kProgram: {
+        if (q.calibration_run) {
+          if (options.measurements == nullptr) {
+            return Status::FailedPrecondition("calibration_run: this fdmd records no measurements");
+          }
+          FDM_RETURN_IF_ERROR(
+              options.measurements->CheckRun(*q.calibration_run).WithContext("calibration_run"));
+        }
         FDM_ASSIGN_OR_RETURN(hwlink::ProgramFile program, hwlink::ReadProgramFile(q.program_path));
         Build b;
         b.drive = true;
+        b.calibration_run = q.calibration_run;
         FDM_ASSIGN_OR_RETURN(b.commands, hwlink::DecodeCommands(program.commands));
         const size_t steps = program.layers.size();
         StreamPlan plan = StreamPlan::Whole(program);
@@ -697,6 +843,14 @@ struct MachineRunner::Impl {
         r.first_index = b.plan.base;
         r.end_index = b.plan.base + b.plan.size();
         r.message = what;
+        if (b.calibration_run) {
+          calibration = routes::CalibrationRecording{};
+          calibration->run = *b.calibration_run;
+          calibration->end_index = r.end_index;
+          calibration->message = "building the block";
+          r.message += fmt::format("; the machine's measurements go to calibration run {}",
+                                   *b.calibration_run);
+        }
         build = std::move(b);
         activity = "running a drive program";
         Advance();
@@ -769,9 +923,7 @@ struct MachineRunner::Impl {
     // A job paused before fdmd stopped: if the machine's numbering goes on where the build
     // paused, the machine kept its state, and the build goes on from there.
     if (job.job.state == JobState::kPaused) {
-      Result<InputFile> text = InputFile::Read(StreamPlanPath(state_dir(), id), 64 * 1024);
-      Result<StreamPlan> plan =
-          text ? StreamPlan::Decode(text->bytes()) : Result<StreamPlan>(text.error());
+      Result<StreamPlan> plan = StreamPlan::Read(state_dir(), id);
       if (plan && executed > 0 && plan->size() <= b.commands.size()) {
         const uint64_t at = std::min(plan->size(), plan->PositionOf(executed - 1) + 1);
         if (session().next_index() == plan->base + at) {
@@ -838,8 +990,12 @@ struct MachineRunner::Impl {
     s.last_error = last_error;
     if (build && !build->drive) s.job = build->id;
     if (slot) {
-      const hwlink::LinkStats st = session().stats();
-      s.link_stats = {{"bytes_tx", double(st.bytes_tx)},
+      // The counters change with every frame; they are gathered a few times a second.
+      const auto now = Clock::now();
+      if (link_stats.empty() || now - link_stats_at >= kLinkStatsInterval) {
+        link_stats_at = now;
+        const hwlink::LinkStats st = session().stats();
+        link_stats = {{"bytes_tx", double(st.bytes_tx)},
                       {"bytes_rx", double(st.bytes_rx)},
                       {"frames_tx", double(st.frames_tx)},
                       {"frames_rx", double(st.frames_rx)},
@@ -853,8 +1009,12 @@ struct MachineRunner::Impl {
                       {"srtt_ms", std::chrono::duration<double, std::milli>(st.srtt).count()},
                       {"exec_next", double(session().exec_next())},
                       {"credits", double(st.credits)}};
+      }
+      s.link_stats = link_stats;
       s.exec_next = session().exec_next();
     }
+    s.plate_sensor = std::string(hwlink::PlateStateName(plate));
+    s.calibration = calibration;
     std::optional<routes::JobProgress> p;
     if (build && !build->awaiting_handshake && !build->drive) p = ProgressOf(*build);
     std::lock_guard lock(snap_mu);
@@ -877,6 +1037,10 @@ MachineRunner::~MachineRunner() { Stop(); }
 void MachineRunner::SetRequirePlateClear(bool required) {
   impl_->require_plate_clear.store(required, std::memory_order_relaxed);
   Wake();
+}
+
+void MachineRunner::SetPlateSensorOpensGate(bool opens) {
+  impl_->plate_sensor_opens_gate.store(opens, std::memory_order_relaxed);
 }
 
 void MachineRunner::Wake() {
@@ -934,7 +1098,14 @@ void MachineRunner::PauseForShutdown() {
 }
 
 bool MachineRunner::Responsive() {
-  return impl_->OnLoop([] { return Status::Ok(); }).ok();
+  Impl& i = *impl_;
+  std::unique_lock lock(i.start_mu, std::try_to_lock);
+  if (!lock.owns_lock() || !i.transport) return true;  // opening the device: no loop to stall
+  // The loop marks every turn; a probe makes sure an idle one turns. Nothing here waits for it.
+  i.transport->Post([&i] { i.MarkLoop(); });
+  const int64_t last = i.last_loop_ns.load(std::memory_order_relaxed);
+  return Clock::now().time_since_epoch().count() - last <
+         std::chrono::duration_cast<Clock::duration>(kLoopSilence).count();
 }
 
 bool MachineRunner::Paused() {

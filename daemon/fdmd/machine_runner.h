@@ -12,6 +12,10 @@
 // - A lost link reconnects and resumes by itself (the session's handshake). A machine that lost
 //   its state (power) fails the session: the job becomes interrupted, and resume rebuilds it from
 //   the first z step not completed, after the program's homing and heating.
+// - A machine with a plate sensor (protocol 1.2) confirms the plate clear when it reports it
+//   clear with no build on the machine, and holds the next job while it reports a part there.
+// - A drive program with a calibration run collects the machine's road measurements of the
+//   program (protocol 1.2 reports) and records them in the run once the last has arrived.
 // - At start, an interrupted job of the machine (fdmd was killed while it printed) is resumed
 //   from the machine's own account if the machine still holds its program, and stays
 //   interrupted otherwise.
@@ -31,6 +35,7 @@
 #include "fdm/jobstore/job_store.h"
 #include "fdm/routes/daemon_control.h"
 #include "job_events.h"
+#include "measurement_sink.h"
 
 namespace boost::asio {
 class io_context;
@@ -49,6 +54,10 @@ struct RunnerOptions {
   boost::asio::io_context* io = nullptr;
   // The head speed the machine's flow tables assume (its profile's), for drive's test roads.
   double head_speed_mm_s = 20.32;
+  // A machine's plate sensor reporting the plate clear confirms it as the operator does.
+  bool plate_sensor_opens_gate = true;
+  // Where a calibration block's measurements go; null: drive refuses a calibration run.
+  MeasurementSink* measurements = nullptr;
 };
 
 class MachineRunner {
@@ -62,6 +71,7 @@ class MachineRunner {
 
   // The queue policy's plate-clear gate, changed by a reload of the configuration.
   void SetRequirePlateClear(bool required);
+  void SetPlateSensorOpensGate(bool opens);
   // Looks for a job to start now (a submission, a plate confirmed clear, a job made ready).
   void Wake();
   // As DaemonControl's. NotFound when the job is not this machine's build in progress (the
@@ -78,7 +88,8 @@ class MachineRunner {
 
   // For shutdown: asks a printing build to pause at its next safe point.
   void PauseForShutdown();
-  // True when the runner's loop answers within a few seconds.
+  // True unless the runner's loop has not run for 10 s (it turns at least once a heartbeat;
+  // a probe posted here makes an idle one turn). Never waits for the loop.
   bool Responsive();
   // True when no build of the machine is printing (none, or paused).
   bool Paused();

@@ -69,6 +69,7 @@ std::string Changes(const daemon::Config& now, const daemon::Config& file) {
   const auto& a = now.queue;
   const auto& b = file.queue;
   if (a.require_plate_clear != b.require_plate_clear ||
+      a.plate_sensor_confirms_clear != b.plate_sensor_confirms_clear ||
       a.default_not_before != b.default_not_before || a.max_parts_bytes != b.max_parts_bytes) {
     applied.emplace_back("the queue policy");
   }

@@ -5,6 +5,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "fdm/common/input_file.h"
+#include "state_paths.h"
+
 namespace fdm::fdmd {
 
 StreamPlan StreamPlan::Whole(const hwlink::ProgramFile& program) {
@@ -92,6 +95,12 @@ size_t FirstIncompleteStep(const hwlink::ProgramFile& program, uint64_t executed
     if (executed < end) return s;
   }
   return layers.size();
+}
+
+Result<StreamPlan> StreamPlan::Read(const std::string& state_directory, uint64_t job) {
+  FDM_ASSIGN_OR_RETURN(const InputFile text,
+                       InputFile::Read(StreamPlanPath(state_directory, job), 64 * 1024));
+  return Decode(text.bytes());
 }
 
 }  // namespace fdm::fdmd

@@ -43,6 +43,9 @@ struct StreamPlan {
   std::string Encode() const;  // one line of JSON
   // DataError naming what is wrong.
   static Result<StreamPlan> Decode(std::string_view text);
+  // The plan of job `job` kept in `state_directory` (programs/JOB.stream), bounded to 64 KiB.
+  // The errors of reading the file (NotFound when there is none) and of Decode.
+  static Result<StreamPlan> Read(const std::string& state_directory, uint64_t job);
   friend bool operator==(const StreamPlan&, const StreamPlan&) = default;
 };
 

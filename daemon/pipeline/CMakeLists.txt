@@ -19,7 +19,7 @@ target_link_libraries(fdm_pipeline PUBLIC fdm_roads fdm_slicer fdm_hwlink_protoc
 
 # Profiles and flow models from the calibration database, when it is built.
 if(TARGET fdm_calibdb)
-  target_sources(fdm_pipeline PRIVATE src/calibdb_profile.cc)
+  target_sources(fdm_pipeline PRIVATE src/calibdb_profile.cc src/calibration_block_program.cc)
   target_link_libraries(fdm_pipeline PUBLIC fdm_calibdb)
   target_compile_definitions(fdm_pipeline PUBLIC FDM_PIPELINE_CALIBDB=1)
 endif()

@@ -245,7 +245,12 @@ expect 66 "calib build on an unknown machine" -- "$fdmctl" calib build "$run" --
 expect 66 "calib build of a missing run" -- "$fdmctl" calib build 99 --db calib.sqlite --machine sim
 roads=$(report roads_laid)
 steps=$(report z_steps)
-expect 0 "calib build" -- "$fdmctl" calib build "$run" --db calib.sqlite --machine sim
+expect 1 "calib build recording in an fdmd without a database" -- "$fdmctl" calib build "$run" \
+  --db calib.sqlite --machine sim
+contains "fdmd has no calibration_db configured"
+contains "(--no-record builds the block without recording)"
+equals "$roads" "$(report roads_laid)" "roads laid by the refused build"
+expect 0 "calib build" -- "$fdmctl" calib build "$run" --db calib.sqlite --machine sim --no-record
 contains "the whole program, "
 contains "commands: done in"
 contains "the block of run $run is built on sim: 270 roads in 90 z steps"

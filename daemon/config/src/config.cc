@@ -215,15 +215,21 @@ std::optional<std::chrono::minutes> TimeOfDay(std::string_view s) {
 
 void CheckQueue(Checker& c, const json& v, QueuePolicy& queue) {
   const std::string path = "queue";
-  if (!c.Object(v, path, {"require_plate_clear", "default_not_before_local", "max_parts_mib"})) {
+  if (!c.Object(v, path,
+                {"require_plate_clear", "plate_sensor_confirms_clear", "default_not_before_local",
+                 "max_parts_mib"})) {
     return;
   }
-  if (const json* gate = c.Member(v, path, "require_plate_clear", false)) {
-    if (gate->is_boolean()) {
-      queue.require_plate_clear = gate->get<bool>();
-    } else {
-      c.Mistake("queue.require_plate_clear",
-                fmt::format("must be true or false, found {}", Describe(*gate)));
+  for (auto [key, out] :
+       {std::pair{"require_plate_clear", &queue.require_plate_clear},
+        std::pair{"plate_sensor_confirms_clear", &queue.plate_sensor_confirms_clear}}) {
+    if (const json* flag = c.Member(v, path, key, false)) {
+      if (flag->is_boolean()) {
+        *out = flag->get<bool>();
+      } else {
+        c.Mistake(fmt::format("queue.{}", key),
+                  fmt::format("must be true or false, found {}", Describe(*flag)));
+      }
     }
   }
   if (const json* start = c.Member(v, path, "default_not_before_local", false)) {

@@ -22,7 +22,7 @@ const OpSpec kOps[] = {
     {"jog", Op::kJog, {"op", "dx_mm", "dy_mm", "dz_mm", "speed_mm_s"}},
     {"temperature", Op::kTemperature, {"op", "heater", "target_c", "wait"}},
     {"extrude", Op::kExtrude, {"op", "length_mm", "width_mm", "thickness_mm"}},
-    {"program", Op::kProgram, {"op", "program", "from_step", "to_step"}},
+    {"program", Op::kProgram, {"op", "program", "from_step", "to_step", "calibration_run"}},
     {"stop", Op::kEmergencyStop, {"op"}},
 };
 
@@ -135,6 +135,9 @@ Result<DriveRequest> ParseDrive(const Context& c, const json& body) {
       if (q.from_step && q.to_step && *q.to_step < *q.from_step) {
         return Status::InvalidArgument(
             fmt::format("to_step: {} is before from_step {}", *q.to_step, *q.from_step));
+      }
+      if (const json* run = Find(body, "calibration_run")) {
+        FDM_ASSIGN_OR_RETURN(q.calibration_run, AsInteger(*run, "calibration_run", 1, INT64_MAX));
       }
       FDM_ASSIGN_OR_RETURN(q.program_path,
                            UploadedProgramPath(c.config().state_directory, hash, "program"));

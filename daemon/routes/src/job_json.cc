@@ -111,6 +111,8 @@ json MachineJson(const daemon::MachineConfig& machine, const MachineState* state
     out["last_error"] = "";
     out["link_stats"] = json::object();
     out["exec_next"] = nullptr;
+    out["plate_sensor"] = "unknown";
+    out["calibration"] = nullptr;
     return out;
   }
   out["link"] = state->link;
@@ -122,6 +124,17 @@ json MachineJson(const daemon::MachineConfig& machine, const MachineState* state
   for (const auto& [name, value] : state->link_stats) stats[name] = value;
   out["link_stats"] = std::move(stats);
   out["exec_next"] = state->exec_next;
+  out["plate_sensor"] = state->plate_sensor;
+  if (const std::optional<CalibrationRecording>& r = state->calibration) {
+    json rec = {{"run", r->run},         {"end_index", r->end_index},
+                {"state", r->state},     {"measurements", r->measurements},
+                {"skipped", r->skipped}, {"message", r->message}};
+    rec["first_id"] = r->measurements ? json(r->first_id) : json(nullptr);
+    rec["last_id"] = r->measurements ? json(r->last_id) : json(nullptr);
+    out["calibration"] = std::move(rec);
+  } else {
+    out["calibration"] = nullptr;
+  }
   return out;
 }
 

@@ -55,6 +55,9 @@ struct ApiConfig {
 struct QueuePolicy {
   // A job starts after another on the same machine only once the plate is confirmed clear.
   bool require_plate_clear = true;
+  // A machine whose plate sensor reports the plate clear (link protocol 1.2) confirms it as the
+  // operator's command does.
+  bool plate_sensor_confirms_clear = true;
   // A job submitted without a start time waits until this local time of day (minutes after
   // midnight); none: it may start at once.
   std::optional<std::chrono::minutes> default_not_before;

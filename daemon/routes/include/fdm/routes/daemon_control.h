@@ -34,6 +34,20 @@ struct JobProgress {
 };
 
 // A machine as its runner sees it now.
+// What became of the road measurements a machine reported while it built a calibration run's
+// block (drive's program op with `calibration_run`).
+struct CalibrationRecording {
+  int64_t run = 0;
+  uint64_t end_index = 0;  // the program's end on the machine
+  // "building", "collecting" (the program is done; its last reports are coming in),
+  // "recorded" (the measurements are in the run), "none" (the machine reported none), "failed"
+  std::string state = "building";
+  size_t measurements = 0;            // recorded in the run
+  int64_t first_id = 0, last_id = 0;  // their ids, when recorded
+  size_t skipped = 0;                 // reports not taken (not of a block layer, or lost)
+  std::string message;
+};
+
 struct MachineState {
   std::string name;
   std::string device;
@@ -47,6 +61,11 @@ struct MachineState {
   // name and value, in a fixed order.
   std::vector<std::pair<std::string, double>> link_stats;
   uint64_t exec_next = 0;  // the machine's index: every command below it was executed
+  // What the machine's plate sensor says (protocol 1.2): "clear", "occupied", or "unknown"
+  // (no sensor, or a machine that does not report it).
+  std::string plate_sensor = "unknown";
+  // The latest calibration block run through drive with a calibration run, if any.
+  std::optional<CalibrationRecording> calibration;
 };
 
 // A direct command to a machine (`fdmctl drive`). Lengths in millimetres, speeds in millimetres
@@ -72,6 +91,9 @@ struct DriveRequest {
   double length_mm = 20.0, width_mm = 0.5, thickness_mm = 0.254;
   std::string program_path;
   std::optional<uint32_t> from_step, to_step;
+  // kProgram: the machine's road measurements of the program (a calibration block) go into this
+  // calibration run.
+  std::optional<int64_t> calibration_run;
 };
 
 // What a drive command queued: the machine's indices [first_index, end_index) (the machine's

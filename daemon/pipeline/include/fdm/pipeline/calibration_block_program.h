@@ -20,7 +20,7 @@
 #include "fdm/hwlink/program_file.h"
 #include "fdm/pipeline/build_profile.h"
 
-namespace fdm::cli {
+namespace fdm::pipeline {
 
 // Where the block's corner nearest home is laid: one inch from home in x and y.
 inline constexpr double kCalibrationBlockOffsetMm = 25.4;
@@ -35,8 +35,8 @@ inline constexpr double kCalibrationRoadSpacingMm = 6.35;
 // roads.
 Result<hwlink::ProgramFile> CalibrationBlockProgram(const calibdb::CalibrationBlockPlan& plan,
                                                     const std::vector<calibdb::PlannedRoad>& roads,
-                                                    const pipeline::BuildProfile& profile,
+                                                    const BuildProfile& profile,
                                                     double head_speed_mm_s,
                                                     const std::string& run_uid);
 
-}  // namespace fdm::cli
+}  // namespace fdm::pipeline

@@ -1,4 +1,4 @@
-#include "calib_program.h"
+#include "fdm/pipeline/calibration_block_program.h"
 
 #include <fmt/format.h>
 
@@ -7,11 +7,11 @@
 #include "fdm/pipeline/program_builder.h"
 #include "fdm/pipeline/step_roads.h"
 
-namespace fdm::cli {
+namespace fdm::pipeline {
 
 Result<hwlink::ProgramFile> CalibrationBlockProgram(const calibdb::CalibrationBlockPlan& plan,
                                                     const std::vector<calibdb::PlannedRoad>& roads,
-                                                    const pipeline::BuildProfile& profile,
+                                                    const BuildProfile& profile,
                                                     double head_speed_mm_s,
                                                     const std::string& run_uid) {
   std::vector<std::vector<const calibdb::PlannedRoad*>> by_band(plan.bands.size());
@@ -32,11 +32,11 @@ Result<hwlink::ProgramFile> CalibrationBlockProgram(const calibdb::CalibrationBl
   const auto um = [](double mm) { return static_cast<int64_t>(std::llround(mm * 1000.0)); };
   const int64_t x0 = um(kCalibrationBlockOffsetMm);
   const int64_t x1 = um(kCalibrationBlockOffsetMm + plan.size_x.mm());
-  std::vector<pipeline::StepRoads> steps;
+  std::vector<StepRoads> steps;
   steps.reserve(plan.layers.size());
   for (size_t i = 0; i < plan.layers.size(); ++i) {
     const calibdb::PlannedLayer& layer = plan.layers[i];
-    pipeline::RoadGroup group;
+    RoadGroup group;
     group.thickness_mm = layer.thickness.mm();
     const std::vector<const calibdb::PlannedRoad*>& band = by_band[layer.band];
     for (size_t k = 0; k < band.size(); ++k) {
@@ -53,14 +53,14 @@ Result<hwlink::ProgramFile> CalibrationBlockProgram(const calibdb::CalibrationBl
       laid.road.points = {{back ? x1 : x0, y}, {back ? x0 : x1, y}};
       group.ordered.roads.push_back(std::move(laid));
     }
-    steps.push_back(pipeline::StepRoads{layer.z_top.mm(), {std::move(group)}});
+    steps.push_back(StepRoads{layer.z_top.mm(), {std::move(group)}});
   }
   FDM_ASSIGN_OR_RETURN(
-      pipeline::ProgramBuild build,
-      pipeline::BuildProgram(
+      ProgramBuild build,
+      BuildProgram(
           steps, profile, head_speed_mm_s,
           fmt::format("calibration block of run {}, {} layers", run_uid, plan.layers.size()), {}));
   return std::move(build.program);
 }
 
-}  // namespace fdm::cli
+}  // namespace fdm::pipeline
