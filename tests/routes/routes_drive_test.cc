@@ -92,6 +92,25 @@ TEST_F(DriveRoutesTest, ProgramUploadIsStoredByHashWithItsFigures) {
   EXPECT_EQ(fdm::testing::Names(uploads()).size(), 2u);
 }
 
+TEST_F(DriveRoutesTest, UploadsNotUploadedAgainForAWeekAreRemovedByTheNextUpload) {
+  Start();
+  namespace fs = std::filesystem;
+  const std::string old_bytes = ProgramBytes(1), recent_bytes = ProgramBytes(2);
+  const std::string old_hash = UploadProgram(old_bytes), recent = UploadProgram(recent_bytes);
+  ASSERT_EQ(fdm::testing::Names(uploads()).size(), 2u);
+  const auto now = fs::file_time_type::clock::now();
+  fs::last_write_time(uploads() + "/" + old_hash, now - std::chrono::hours(8 * 24));
+  fs::last_write_time(uploads() + "/" + recent, now - std::chrono::hours(6 * 24));
+  const std::string fresh = UploadProgram(ProgramBytes(3));
+  std::vector<std::string> want = {recent, fresh};
+  std::sort(want.begin(), want.end());
+  EXPECT_EQ(fdm::testing::Names(uploads()), want);
+  // Uploading a program again renews it.
+  fs::last_write_time(uploads() + "/" + recent, now - std::chrono::hours(8 * 24));
+  EXPECT_EQ(UploadProgram(recent_bytes), recent);
+  EXPECT_EQ(fdm::testing::Names(uploads()), want);
+}
+
 TEST_F(DriveRoutesTest, DamagedProgramIs400BadProgramAndNothingStored) {
   Start();
   const std::string good = ProgramBytes(2);
@@ -181,6 +200,9 @@ TEST_F(DriveRoutesTest, EachOperationReachesTheDaemonAsItsRequest) {
   EXPECT_EQ(range.from_step, 2u);
   EXPECT_EQ(range.to_step, 4u);
   EXPECT_EQ(Drive({{"op", "program"}, {"program", hash}, {"from_step", 3}}).from_step, 3u);
+  EXPECT_FALSE(range.calibration_run);
+  EXPECT_EQ(Drive({{"op", "program"}, {"program", hash}, {"calibration_run", 4}}).calibration_run,
+            std::optional<int64_t>(4));
 
   EXPECT_EQ(Drive({{"op", "stop"}}).op, Op::kEmergencyStop);
 }

@@ -1,5 +1,6 @@
 // POST /v1/programs: a machine program file's bytes as the body, validated whole (CRC, header,
 // layer index, every command) and stored by hash for `drive`.
+#include <algorithm>
 #include <filesystem>
 #include <span>
 
@@ -35,6 +36,29 @@ Result<std::string> UploadedProgramPath(const std::string& state_directory, std:
 
 namespace {
 
+// Removes uploaded programs not uploaded again for kUploadRetention, and the oldest beyond
+// kMaxUploads, but never `keep` (the one just uploaded, whose time is renewed).
+void PruneUploads(const std::string& directory, const std::string& keep) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_time_type now = fs::file_time_type::clock::now();
+  fs::last_write_time(fs::path(directory) / keep, now, ec);
+  std::vector<std::pair<fs::file_time_type, fs::path>> uploads;
+  for (fs::directory_iterator it(directory, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!jobstore::PartStore::IsHash(it->path().filename().string())) continue;
+    if (it->path().filename() == keep) continue;
+    const fs::file_time_type at = fs::last_write_time(it->path(), ec);
+    if (!ec) uploads.emplace_back(at, it->path());
+  }
+  std::sort(uploads.begin(), uploads.end());  // oldest first
+  size_t left = uploads.size();
+  for (const auto& [at, path] : uploads) {
+    if (now - at < kUploadRetention && left < kMaxUploads) break;
+    fs::remove(path, ec);
+    --left;
+  }
+}
+
 Reply PostProgram(const Context& c, const api::Request& request) {
   FDM_RETURN_IF_ERROR(CheckQuery(request, {}));
   const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(request.body.data()),
@@ -62,6 +86,7 @@ Reply PostProgram(const Context& c, const api::Request& request) {
     }
     return stored.error();
   }
+  PruneUploads(ProgramUploadsDirectory(c.config().state_directory), stored->hash);
   return api::Response::Json(
       {{"program", stored->hash},
        {"bytes", stored->bytes},
