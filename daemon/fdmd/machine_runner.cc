@@ -592,7 +592,7 @@ struct MachineRunner::Impl {
     }
     if (require_plate_clear.load(std::memory_order_relaxed) &&
         plate == hwlink::PlateState::kOccupied) {
-      activity = "waiting: the plate sensor reports a part on the plate";
+      activity = "waiting: the sensor sees a part on the plate";
       return;
     }
     const JobId id = next->job->id;

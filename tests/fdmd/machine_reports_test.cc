@@ -81,9 +81,7 @@ TEST_F(DaemonTest, APlateSensorReportingAPartHoldsTheNextJobDespiteTheOperator) 
   daemon_->Wake();
   ASSERT_TRUE(WaitForMachine(
       *daemon_,
-      [](const auto& m) {
-        return m.activity == "waiting: the plate sensor reports a part on the plate";
-      },
+      [](const auto& m) { return m.activity == "waiting: the sensor sees a part on the plate"; },
       "the job held for the part on the plate"));
   EXPECT_EQ(StateOf(second), JobState::kReady);
   // The sensor refuses a clear plate while the machine builds, and is believed once it is clear.
@@ -219,6 +217,36 @@ TEST_F(CalibrationDriveTest, TheRoadGaugesMeasurementsOfTheBlockAreRecordedInThe
   }
   EXPECT_GT(differ, 0u) << "every measured width equals the commanded one";
   EXPECT_EQ(ValueOrFail(store_->IntegrityCheck(), "integrity"), "ok");
+}
+
+TEST_F(CalibrationDriveTest, EveryMeasurementArrivesOnceOverANoisyLine) {
+  MakeRun();
+  SimMachine& sim = AddMachine("m0", [](sim::ServeOptions& o) {
+    o.link.road_gauge = true;
+    o.link.noise.bit_error_rate = 2e-5;
+    o.link.noise.drop_rate = 2e-3;
+  });
+  StartConnected();
+  const std::string path = WriteBlockProgram();
+  ValueOrFail(daemon_->Drive("m0", BlockRun(path)), "program");
+  const routes::CalibrationRecording rec = WaitRecorded();
+  ASSERT_EQ(rec.state, "recorded") << rec.message;
+  EXPECT_EQ(rec.measurements, roads_) << rec.message;
+  calibdb::CalibrationDb db =
+      ValueOrFail(calibdb::CalibrationDb::Open(config_.calibration_db), "opening calibdb");
+  const std::vector<calibdb::Measurement> ms = ValueOrFail(db.ListMeasurements(run_), "list");
+  ASSERT_EQ(ms.size(), roads_);
+  // In the order the roads were laid: each road's own report, none twice.
+  size_t k = 0;
+  for (const auto& [index, c] : sim.log.Get()) {
+    if (const auto* road = std::get_if<hwlink::Road>(&c)) {
+      ASSERT_LT(k, ms.size());
+      EXPECT_DOUBLE_EQ(ms[k++].flow_mm3_per_s, road->flow_nl_s / 1000.0);
+    }
+  }
+  EXPECT_EQ(k, ms.size());
+  const nlohmann::json status = sim.Control({{"op", "status"}});
+  EXPECT_GT(status["status"].value("bytes_dropped", 0), 0) << "the line was not noisy";
 }
 
 TEST_F(CalibrationDriveTest, AMachineWithoutAGaugeRecordsNothingAndSaysSo) {
