@@ -54,6 +54,7 @@ target_sources(fdmctl PRIVATE fdmctl/job_commands.cc fdmctl/status_command.cc)
 target_link_libraries(fdmctl PRIVATE fdmctl_client)
 
 # fdmd: its configuration, its durable job store, and the daemon itself.
+add_subdirectory(json_type) # fdm_json_type: a JSON value's type named for messages
 add_subdirectory(config)    # fdm_daemon_config
 add_subdirectory(jobstore)  # fdm_jobstore
 add_subdirectory(systemd)   # fdm_systemd: sd_notify, the watchdog, journal-aware logging

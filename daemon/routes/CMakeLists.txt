@@ -18,6 +18,6 @@ add_library(fdm_routes STATIC
 target_include_directories(fdm_routes PUBLIC include PRIVATE src)
 target_link_libraries(fdm_routes
   PUBLIC fdm_api fdm_jobstore fdm_daemon_config fdm_common
-  PRIVATE fdm_mesh fdm_calibdb nlohmann_json::nlohmann_json fdm_warnings)
+  PRIVATE fdm_json_type fdm_mesh fdm_calibdb nlohmann_json::nlohmann_json fdm_warnings)
 # The program uploads (program_routes.cc) are validated as machine program files.
 target_link_libraries(fdm_routes PRIVATE fdm_hwlink_protocol)

@@ -94,6 +94,11 @@ TEST(Config, EachMistakeNamesItsKeyAndLine) {
        "heartbeat_ms"},
       {Edited("\"heartbeat_ms\": 100", "\"heartbeat_ms\": 1.5"),
        "fdmd.conf:11: machines[1].link.heartbeat_ms: 1.5 is not a whole number of ms"},
+      {Edited("\"sim.1\"", "7"),
+       "fdmd.conf:10: machines[1].name: must be a string, found an integer"},
+      {Edited("[200, 200, 150]", "200.5"),
+       "fdmd.conf:11: machines[1].envelope_mm: must be [x, y, z] in mm, found a number with a "
+       "fraction"},
       {Edited("\"02:30\"", "\"2:30am\""),
        "fdmd.conf:5: queue.default_not_before_local: '2:30am' is not a time of day"},
       {Edited("false", "\"no\""),

@@ -36,7 +36,7 @@ target_include_directories(api_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/daemon
 # fdmd's endpoints behind the router on a real job store: the JSON bodies, ids, names and query
 # parameters of every route. The fuzz build adds the libraries it needs here.
 if(TARGET fdm_calibdb)
-  foreach(dir config jobstore routes)
+  foreach(dir json_type config jobstore routes)
     if(NOT TARGET fdm_${dir} AND NOT (dir STREQUAL "config" AND TARGET fdm_daemon_config))
       add_subdirectory(${PROJECT_SOURCE_DIR}/daemon/${dir} ${CMAKE_BINARY_DIR}/daemon/${dir})
     endif()

@@ -12,6 +12,7 @@
 
 #include "fdm/common/input_file.h"
 #include "fdm/common/utf8.h"
+#include "fdm/daemon/json_type_name.h"
 #include "json_positions.h"
 
 namespace fdm::daemon {
@@ -25,25 +26,8 @@ constexpr uint32_t kBaudRates[] = {9600,   19200,  38400,  57600,  115200,  2304
 // The longest socket path bind() takes (sun_path, with its terminating NUL).
 constexpr size_t kMaxSocketPathBytes = sizeof(sockaddr_un::sun_path) - 1;
 
-std::string TypeName(const json& v) {
-  switch (v.type()) {
-    case json::value_t::object:
-      return "an object";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::null:
-      return "null";
-    default:
-      return "a number";
-  }
-}
-
 std::string Describe(const json& v) {
-  return v.is_string() || v.is_number() || v.is_boolean() ? v.dump() : TypeName(v);
+  return v.is_string() || v.is_number() || v.is_boolean() ? v.dump() : std::string(JsonTypeName(v));
 }
 
 // Collects the mistakes of one file, each placed by its key path.
@@ -61,7 +45,7 @@ class Checker {
   bool Object(const json& v, const std::string& path,
               std::initializer_list<std::string_view> known) {
     if (!v.is_object()) {
-      Mistake(path, fmt::format("must be an object, found {}", TypeName(v)));
+      Mistake(path, fmt::format("must be an object, found {}", JsonTypeName(v)));
       return false;
     }
     for (const auto& [key, value] : v.items()) {
@@ -83,7 +67,7 @@ class Checker {
 
   std::optional<std::string> Text(const json& v, const std::string& path) {
     if (!v.is_string()) {
-      Mistake(path, fmt::format("must be a string, found {}", TypeName(v)));
+      Mistake(path, fmt::format("must be a string, found {}", JsonTypeName(v)));
       return std::nullopt;
     }
     const std::string& s = v.get_ref<const std::string&>();
@@ -98,7 +82,7 @@ class Checker {
   std::optional<int64_t> Integer(const json& v, const std::string& path, int64_t lo, int64_t hi,
                                  std::string_view unit) {
     if (!v.is_number()) {
-      Mistake(path, fmt::format("must be a number, found {}", TypeName(v)));
+      Mistake(path, fmt::format("must be a number, found {}", JsonTypeName(v)));
       return std::nullopt;
     }
     if (!v.is_number_integer()) {
@@ -120,7 +104,7 @@ class Checker {
   std::optional<double> Number(const json& v, const std::string& path, double lo_exclusive,
                                double hi, std::string_view unit) {
     if (!v.is_number()) {
-      Mistake(path, fmt::format("must be a number, found {}", TypeName(v)));
+      Mistake(path, fmt::format("must be a number, found {}", JsonTypeName(v)));
       return std::nullopt;
     }
     const double x = v.get<double>();
@@ -276,7 +260,8 @@ void CheckLink(Checker& c, const json& v, const std::string& path, LinkSettings&
 void CheckEnvelope(Checker& c, const json& v, const std::string& path, MachineConfig& m) {
   if (!v.is_array() || v.size() != 3) {
     c.Mistake(path, fmt::format("must be [x, y, z] in mm, found {}",
-                                v.is_array() ? fmt::format("{} values", v.size()) : TypeName(v)));
+                                v.is_array() ? fmt::format("{} values", v.size())
+                                             : std::string(JsonTypeName(v))));
     return;
   }
   for (size_t i = 0; i < 3; ++i) {
@@ -349,7 +334,7 @@ void CheckMachine(Checker& c, const json& v, const std::string& path, MachineCon
 
 void CheckMachines(Checker& c, const json& v, Config& config) {
   if (!v.is_array()) {
-    c.Mistake("machines", fmt::format("must be an array of machines, found {}", TypeName(v)));
+    c.Mistake("machines", fmt::format("must be an array of machines, found {}", JsonTypeName(v)));
     return;
   }
   if (v.empty()) c.Mistake("machines", "lists no machine; fdmd needs at least one");

@@ -26,30 +26,6 @@ std::string Quote(std::string_view text) {
   return fmt::format("'{}...'", text.substr(0, kQuoteBytes));
 }
 
-std::string_view TypeName(const json& value) {
-  switch (value.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::object:
-      return "an object";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-      return "an integer";
-    case json::value_t::number_float:
-      return "a number with a fraction";
-    case json::value_t::binary:
-    case json::value_t::discarded:
-      break;
-  }
-  return "something else";
-}
-
 std::string MemberPath(std::string_view path, std::string_view key) {
   return path.empty() ? std::string(key) : fmt::format("{}.{}", path, key);
 }

@@ -16,6 +16,7 @@
 
 #include "fdm/api/request.h"
 #include "fdm/common/result.h"
+#include "fdm/daemon/json_type_name.h"
 
 namespace fdm::routes::internal {
 
@@ -23,8 +24,9 @@ using nlohmann::json;
 
 // `text` in single quotes, cut to 64 bytes ("..." after), for messages.
 std::string Quote(std::string_view text);
-// "a string", "a number", "null", "an object", ... for messages.
-std::string_view TypeName(const json& value);
+// "a string", "an integer", "null", "an object", ... for messages, worded as the configuration
+// file's mistakes word them.
+inline std::string_view TypeName(const json& value) { return daemon::JsonTypeName(value); }
 // The path of `key` inside the member at `path`: "parts[1].name", or "name" at the top.
 std::string MemberPath(std::string_view path, std::string_view key);
 
