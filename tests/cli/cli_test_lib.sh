@@ -1,5 +1,5 @@
 # Shared helpers for the CLI test scripts: run a command, check its exit code and its output,
-# count passes and failures. Source it after setting `set -u`.
+# count passes and failures, and run fdmd on a simulated machine. Source it after setting `set -u`.
 failures=0
 passes=0
 
@@ -76,4 +76,77 @@ interrupt() {
   local got=$?
   out=$(cat "$log"); rm -f "$log"
   exit_is "$want" "$got" "$what" "$out"
+}
+
+# fail DESCRIPTION: counts a failure.
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# wait_for SECONDS DESCRIPTION -- COMMAND...: runs COMMAND every 0.1 s until it succeeds; a pass
+# when it does within SECONDS, else a failure (and status 1).
+wait_for() {
+  local limit=$1 what=$2
+  shift 3
+  local end=$((SECONDS + limit))
+  until "$@" >/dev/null 2>&1; do
+    if ((SECONDS >= end)); then fail "$what: not within $limit s"; return 1; fi
+    sleep 0.1
+  done
+  passes=$((passes + 1))
+}
+
+# fdmd on fdm-sim: the script sets $fdmctl, $fdmd and $sim to the programs, calls
+# daemon_test_folder, then start_sim and start_fdmd. Everything lives in the temporary folder
+# $tmp: the simulator's pty $tmp/sim and control socket $tmp/sim.ctl, fdmd's configuration
+# $tmp/fdmd.conf, its state $tmp/state and its socket $tmp/api.sock (exported as FDMD_SOCKET),
+# and the logs sim.log and fdmd.log. The machine's profile is $profile. When the script exits,
+# $follower (a background fdmctl the script may set), fdmd and the simulator are ended with
+# SIGTERM and the folder is removed.
+daemon_test_folder() {
+  tmp=$(mktemp -d)
+  sim_pid=
+  fdmd_pid=
+  follower=
+  profile=p400-t12-270-70-raster
+  trap daemon_test_cleanup EXIT
+  export FDMD_SOCKET=$tmp/api.sock
+}
+
+daemon_test_cleanup() {
+  local pid
+  for pid in $follower $fdmd_pid $sim_pid; do kill -TERM "$pid" 2>/dev/null; done
+  for pid in $follower $fdmd_pid $sim_pid; do wait "$pid" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+
+# start_sim [FDM-SIM SERVE OPTIONS...]: fdm-sim serves one machine at full speed on $tmp/sim;
+# waits until its pty and its control socket are there.
+start_sim() {
+  "$sim" serve --link "$tmp/sim" --control "$tmp/sim.ctl" --speed max "$@" >>"$tmp/sim.log" 2>&1 &
+  sim_pid=$!
+  wait_for 10 "fdm-sim serves its pty" -- test -e "$tmp/sim" -a -S "$tmp/sim.ctl"
+}
+
+# start_fdmd REQUIRE_PLATE_CLEAR MACHINE_MEMBERS: writes $tmp/fdmd.conf (one machine "sim" on
+# the simulator's pty with the profile $profile and the further JSON members MACHINE_MEMBERS,
+# such as its envelope_mm and link; queue.require_plate_clear REQUIRE_PLATE_CLEAR), starts fdmd
+# on it and waits until it answers on its socket.
+start_fdmd() {
+  cat >"$tmp/fdmd.conf" <<EOF
+{"state_directory": "state", "api": {"socket": "api.sock"},
+ "queue": {"require_plate_clear": $1},
+ "machines": [{"name": "sim", "device": "$tmp/sim", "profile": "$profile",
+               $2}]}
+EOF
+  "$fdmd" --config "$tmp/fdmd.conf" >>"$tmp/fdmd.log" 2>&1 &
+  fdmd_pid=$!
+  wait_for 20 "fdmd answers" -- "$fdmctl" status
+}
+
+# stop_fdmd: ends fdmd with SIGTERM; a failure unless it exits 0.
+stop_fdmd() {
+  kill -TERM "$fdmd_pid"
+  wait "$fdmd_pid"
+  local rc=$?
+  [[ $rc -eq 0 ]] || fail "fdmd exited $rc on SIGTERM"
+  fdmd_pid=
 }

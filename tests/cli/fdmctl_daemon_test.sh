@@ -7,33 +7,9 @@ set -u
 fdmctl=$1
 fdmd=$2
 sim=$3
-tmp=$(mktemp -d)
-sim_pid=
-fdmd_pid=
-follower=
-cleanup() {
-  for pid in $follower $fdmd_pid $sim_pid; do kill -TERM "$pid" 2>/dev/null; done
-  for pid in $follower $fdmd_pid $sim_pid; do wait "$pid" 2>/dev/null; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-
 source "$(dirname "$0")/cli_test_lib.sh"
+daemon_test_folder
 started=$SECONDS
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# wait_for SECONDS DESCRIPTION -- COMMAND...: runs COMMAND every 0.1 s until it succeeds.
-wait_for() {
-  local limit=$1 what=$2
-  shift 3
-  local end=$((SECONDS + limit))
-  until "$@" >/dev/null 2>&1; do
-    if ((SECONDS >= end)); then fail "$what: not within $limit s"; return 1; fi
-    sleep 0.1
-  done
-  passes=$((passes + 1))
-}
 
 # job_is JOB PYTHON-EXPR: the job's JSON (fdmctl status JOB --json) satisfies EXPR as d.
 job_is() {
@@ -43,7 +19,7 @@ job_is() {
 
 # sim_speed N|max: the simulated seconds per wall second, through fdm-sim's control socket.
 sim_speed() {
-  python3 - "$tmp/ctl.sock" "$1" <<'EOF'
+  python3 - "$tmp/sim.ctl" "$1" <<'EOF'
 import json, socket, sys
 s = socket.socket(socket.AF_UNIX)
 s.connect(sys.argv[1])
@@ -53,33 +29,10 @@ assert json.loads(s.makefile().readline())["ok"]
 EOF
 }
 
-# start_fdmd REQUIRE_PLATE_CLEAR: writes the configuration and starts fdmd on it.
-start_fdmd() {
-  cat >"$tmp/fdmd.conf" <<EOF
-{"state_directory": "state", "api": {"socket": "api.sock"},
- "queue": {"require_plate_clear": $1},
- "machines": [{"name": "sim", "device": "$tmp/sim", "profile": "p400-t12-270-70-raster",
-               "envelope_mm": [200, 200, 150]}]}
-EOF
-  "$fdmd" --config "$tmp/fdmd.conf" >>"$tmp/fdmd.log" 2>&1 &
-  fdmd_pid=$!
-  wait_for 20 "fdmd answers" -- "$fdmctl" status
-}
-
-stop_fdmd() {
-  kill -TERM "$fdmd_pid"
-  wait "$fdmd_pid"
-  local rc=$?
-  [[ $rc -eq 0 ]] || fail "fdmd exited $rc on SIGTERM"
-  fdmd_pid=
-}
+envelope='"envelope_mm": [200, 200, 150]'
 
 # Heaters that settle in seconds, so the machine heats at once at any speed.
-"$sim" serve --link "$tmp/sim" --control "$tmp/ctl.sock" --speed max \
-  --set liquefier_time_constant_s=1 --set chamber_time_constant_s=1 >"$tmp/sim.out" 2>&1 &
-sim_pid=$!
-wait_for 10 "fdm-sim serves its pty" -- test -S "$tmp/ctl.sock"
-export FDMD_SOCKET=$tmp/api.sock
+start_sim --set liquefier_time_constant_s=1 --set chamber_time_constant_s=1
 
 # Before fdmd runs: nothing listens, and fdmctl says so with 69.
 expect 69 "no fdmd" -- "$fdmctl" status
@@ -90,7 +43,7 @@ python3 -c "import socket,sys; s=socket.socket(socket.AF_UNIX); s.bind(sys.argv[
 expect 69 "a socket nobody listens on" -- "$fdmctl" jobs --socket "$tmp/stale.sock"
 contains "nothing listens on $tmp/stale.sock"
 
-start_fdmd false
+start_fdmd false "$envelope"
 "$fdmctl" generate sphere --size 20mm --facets 500 --out "$tmp/part.stl" >/dev/null ||
   fail "generate the part"
 
@@ -169,7 +122,7 @@ contains "job $j2 (longer): printing on sim"
 sleep 0.5
 sim_speed max
 stop_fdmd  # pauses the build at its next safe point
-start_fdmd true
+start_fdmd true "$envelope"
 expect 0 "resume after the restart" -- "$fdmctl" resume $j2
 sim_speed max
 wait "$follower"

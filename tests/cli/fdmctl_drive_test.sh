@@ -9,19 +9,9 @@ set -u
 fdmctl=$1
 fdmd=$2
 sim=$3
-tmp=$(mktemp -d)
-sim_pid=
-fdmd_pid=
-cleanup() {
-  [[ -n $fdmd_pid ]] && kill "$fdmd_pid" 2>/dev/null && wait "$fdmd_pid" 2>/dev/null
-  [[ -n $sim_pid ]] && kill "$sim_pid" 2>/dev/null && wait "$sim_pid" 2>/dev/null
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
 source "$(dirname "$0")/cli_test_lib.sh"
+daemon_test_folder
 cd "$tmp"
-export FDMD_SOCKET=$tmp/api.sock
-profile=p400-t12-270-70-raster
 
 # api METHOD TARGET [JSON | @FILE]: fdmd's API over its Unix socket; prints the status, then
 # the body.
@@ -85,34 +75,9 @@ equals() {
   fi
 }
 
-# wait_until SECONDS DESCRIPTION -- COMMAND...: until COMMAND succeeds.
-wait_until() {
-  local limit=$1 what=$2
-  shift 3
-  local end=$((SECONDS + limit))
-  until "$@" >/dev/null 2>&1; do
-    if ((SECONDS >= end)); then
-      echo "FAIL: $what within $limit s"; failures=$((failures + 1)); return 1
-    fi
-    sleep 0.1
-  done
-  passes=$((passes + 1))
-}
 connected() { api GET /v1/machines/sim | tail -1 | grep -q '"link":"connected"'; }
 
-"$sim" serve --link "$tmp/sim" --control "$tmp/sim.ctl" --speed max >sim.log 2>&1 &
-sim_pid=$!
-wait_until 10 "the simulator's link" -- test -e "$tmp/sim"
-cat >fdmd.conf <<EOF
-{
-  "state_directory": "state",
-  "api": {"socket": "api.sock"},
-  "queue": {"require_plate_clear": false},
-  "machines": [{"name": "sim", "device": "$tmp/sim", "profile": "$profile",
-                "envelope_mm": [406.4, 355.6, 406.4],
-                "link": {"heartbeat_ms": 100, "link_timeout_ms": 1000}}]
-}
-EOF
+start_sim
 
 # Without fdmd, and wrong command lines (nothing is sent).
 expect 1 "drive without fdmd" -- "$fdmctl" drive sim home
@@ -138,9 +103,9 @@ contains "--steps: '5-3' is not N or N-M"
 expect 0 "help" -- "$fdmctl" drive --help
 contains "console"
 
-"$fdmd" --config "$tmp/fdmd.conf" >fdmd.log 2>&1 &
-fdmd_pid=$!
-wait_until 15 "fdmd connected to the simulator" -- connected
+start_fdmd false '"envelope_mm": [406.4, 355.6, 406.4],
+                   "link": {"heartbeat_ms": 100, "link_timeout_ms": 1000}'
+wait_for 15 "fdmd connected to the simulator" -- connected
 
 # Refusals of fdmd and of the daemon, with their exit codes.
 expect 66 "an unknown machine" -- "$fdmctl" drive nope home
@@ -264,7 +229,7 @@ job=$(api POST /v1/jobs "{\"name\": \"block\", \"machine\": \"sim\",
                           \"parts\": [{\"name\": \"part.stl\", \"hash\": \"$hash\"}]}" |
   tail -1 | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])")
 printing() { api GET "/v1/jobs/$job" | tail -1 | grep -q '"state":"printing"'; }
-wait_until 30 "job $job printing" -- printing
+wait_for 30 "job $job printing" -- printing
 expect 1 "drive is refused during a job" -- "$fdmctl" drive sim home
 contains "machine 'sim' is busy with job $job"
 expect 0 "the emergency stop during the job" -- "$fdmctl" drive sim stop
