@@ -51,7 +51,8 @@ target_include_directories(fdmctl_client PUBLIC fdmctl)
 target_link_libraries(fdmctl_client PUBLIC fdmctl_core fdm_api PRIVATE Threads::Threads
                       fdm_warnings)
 target_sources(fdmctl PRIVATE fdmctl/job_commands.cc fdmctl/status_command.cc)
-target_link_libraries(fdmctl PRIVATE fdmctl_client)
+# submit bounds a part by the largest queue.max_parts_mib fdmd's configuration takes.
+target_link_libraries(fdmctl PRIVATE fdmctl_client fdm_daemon_config)
 
 # fdmd: its configuration, its durable job store, and the daemon itself.
 add_subdirectory(json_type) # fdm_json_type: a JSON value's type named for messages

@@ -13,6 +13,7 @@
 #include "fdm/api/url.h"
 #include "fdm/common/input_file.h"
 #include "fdm/common/units.h"
+#include "fdm/daemon/config.h"
 #include "job_flags.h"
 #include "job_follow.h"
 #include "job_text.h"
@@ -24,8 +25,9 @@ namespace {
 
 using nlohmann::json;
 
-// One upload is one request body: fdmd takes at most 64 MiB (docs/API.md, "Limits").
-constexpr uint64_t kMaxUploadBytes = uint64_t{64} << 20;
+// The largest part fdmd can be configured to take (queue.max_parts_mib at its most). fdmd
+// refuses a part over its own configured limit itself (413, with both sizes).
+constexpr uint64_t kMaxUploadBytes = uint64_t{daemon::kMostMaxPartsMib} << 20;
 constexpr size_t kMaxPartsPerJob = 64;  // fdmd's bound on one job's parts
 constexpr int kMinPriority = -1000, kMaxPriority = 1000;
 // How long pause and cancel wait for the machine to stop before they answer.
@@ -60,9 +62,10 @@ const std::vector<FlagSpec> kSubmitFlags = {
 constexpr const char* kSubmitHelp =
     "Usage: fdmctl submit PART.stl [PART.stl ...] --machine NAME [OPTIONS]\n"
     "\n"
-    "Uploads each part to fdmd (POST /v1/parts: read here, at most 64 MiB each, and checked as\n"
-    "STL by fdmd) and submits one job of them (POST /v1/jobs). Prints the job's id and what it\n"
-    "waits for; with --follow, follows it to its end and exits as status --follow does.\n"
+    "Uploads each part to fdmd (POST /v1/parts: read here, at most 4 GiB each, and checked as\n"
+    "STL by fdmd within its queue.max_parts_mib) and submits one job of them (POST /v1/jobs).\n"
+    "Prints the job's id and what it waits for; with --follow, follows it to its end and exits\n"
+    "as status --follow does.\n"
     "A part with bad data is refused by fdmd with bad_stl (exit 65) and no job is made.\n"
     "\n"
     "--not-before TIME: \"02:00\" (the next time the local clock reads 02:00), "
@@ -184,6 +187,27 @@ Result<json> SubmitBody(const Args& args) {
   return body;
 }
 
+Status PartTooLarge(const std::string& path, const std::string& size) {
+  return Status::OutOfRange(fmt::format(
+      "{}: {}, over the largest part fdmd takes ({}: queue.max_parts_mib is at most {} MiB)", path,
+      size, DescribeByteCount(kMaxUploadBytes), daemon::kMostMaxPartsMib));
+}
+
+// A part's bytes, read within kMaxUploadBytes. A regular file over it is refused with its size
+// before it is read.
+Result<InputFile> ReadPart(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) {
+    const uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && size > kMaxUploadBytes) return PartTooLarge(path, DescribeByteCount(size));
+  }
+  Result<InputFile> file = InputFile::Read(path, kMaxUploadBytes);
+  if (!file && file.error().code() == StatusCode::kOutOfRange) {
+    return PartTooLarge(path, "more than " + DescribeByteCount(kMaxUploadBytes));
+  }
+  return file;
+}
+
 // The machine --machine names, before anything is uploaded.
 Result<json> SubmitMachine(DaemonClient& client, const std::string& name) {
   Result<json> machine = client.Get("/v1/machines/" + api::PercentEncode(name));
@@ -202,7 +226,7 @@ Result<int> Submit(const Args& args, DaemonClient& client) {
   for (size_t i = 0; i < args.positional().size(); ++i) {
     const std::string& path = args.positional()[i];
     json& part = body["parts"][i];
-    FDM_ASSIGN_OR_RETURN(const InputFile file, InputFile::Read(path, kMaxUploadBytes));
+    FDM_ASSIGN_OR_RETURN(const InputFile file, ReadPart(path));
     const std::string name = StringOf(part, "name");
     Result<json> up = client.Upload("/v1/parts?name=" + api::PercentEncode(name), file.bytes());
     // fdmd's message names the part; the path is added when it says more.

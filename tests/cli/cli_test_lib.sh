@@ -126,14 +126,14 @@ start_sim() {
   wait_for 10 "fdm-sim serves its pty" -- test -e "$tmp/sim" -a -S "$tmp/sim.ctl"
 }
 
-# start_fdmd REQUIRE_PLATE_CLEAR MACHINE_MEMBERS: writes $tmp/fdmd.conf (one machine "sim" on
-# the simulator's pty with the profile $profile and the further JSON members MACHINE_MEMBERS,
-# such as its envelope_mm and link; queue.require_plate_clear REQUIRE_PLATE_CLEAR), starts fdmd
-# on it and waits until it answers on its socket.
+# start_fdmd QUEUE_MEMBERS MACHINE_MEMBERS: writes $tmp/fdmd.conf (the JSON members
+# QUEUE_MEMBERS in "queue", such as '"require_plate_clear": false'; one machine "sim" on the
+# simulator's pty with the profile $profile and the further members MACHINE_MEMBERS, such as its
+# envelope_mm and link), starts fdmd on it and waits until it answers on its socket.
 start_fdmd() {
   cat >"$tmp/fdmd.conf" <<EOF
 {"state_directory": "state", "api": {"socket": "api.sock"},
- "queue": {"require_plate_clear": $1},
+ "queue": {$1},
  "machines": [{"name": "sim", "device": "$tmp/sim", "profile": "$profile",
                $2}]}
 EOF

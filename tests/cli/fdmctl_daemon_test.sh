@@ -43,7 +43,7 @@ python3 -c "import socket,sys; s=socket.socket(socket.AF_UNIX); s.bind(sys.argv[
 expect 69 "a socket nobody listens on" -- "$fdmctl" jobs --socket "$tmp/stale.sock"
 contains "nothing listens on $tmp/stale.sock"
 
-start_fdmd false "$envelope"
+start_fdmd '"require_plate_clear": false' "$envelope"
 "$fdmctl" generate sphere --size 20mm --facets 500 --out "$tmp/part.stl" >/dev/null ||
   fail "generate the part"
 
@@ -88,6 +88,12 @@ contains "connected"
 expect_stdout 0 "follow a done job as JSON lines" -- "$fdmctl" status $j1 --follow --json
 json_ok 'd["event"] == "end" and d["data"]["state"] == "done"'
 
+# A part over 64 MiB but within fdmd's queue.max_parts_mib (256 by default) is uploaded and
+# checked by fdmd (these zeros are no STL).
+truncate -s 65M "$tmp/zeros.stl"
+expect 65 "a part of 65 MiB is fdmd's to check" -- "$fdmctl" submit "$tmp/zeros.stl" --machine sim
+contains "(400 bad_stl)"
+
 # 3. A longer job: pause, resume, Ctrl-C of a follower, fdmd restarted under a follower.
 # The simulator runs at 50 times real time while the job is watched, and as fast as it can
 # where the test waits for the machine (a pause lands at the end of the z steps it holds).
@@ -122,7 +128,8 @@ contains "job $j2 (longer): printing on sim"
 sleep 0.5
 sim_speed max
 stop_fdmd  # pauses the build at its next safe point
-start_fdmd true "$envelope"
+# From now on with a clear plate required, and parts of at most 1 MiB.
+start_fdmd '"require_plate_clear": true, "max_parts_mib": 1' "$envelope"
 expect 0 "resume after the restart" -- "$fdmctl" resume $j2
 sim_speed max
 wait "$follower"
@@ -235,6 +242,13 @@ contains "bad.stl"
 : >"$tmp/empty.stl"
 expect 65 "an empty STL" -- "$fdmctl" submit "$tmp/empty.stl" --machine sim
 contains "the STL is empty (0 bytes) (400 bad_stl)"
+truncate -s 2M "$tmp/zeros.stl"
+expect 65 "a part over fdmd's queue.max_parts_mib" -- "$fdmctl" submit "$tmp/zeros.stl" \
+  --machine sim
+contains "the part has 2 MiB, over the limit of 1 MiB (queue.max_parts_mib) (413 payload_too_large)"
+truncate -s 5G "$tmp/zeros.stl"
+expect 65 "a part larger than any fdmd takes" -- "$fdmctl" submit "$tmp/zeros.stl" --machine sim
+contains "$tmp/zeros.stl: 5 GiB, over the largest part fdmd takes (4 GiB: queue.max_parts_mib is at most 4096 MiB)"
 expect 66 "a missing part" -- "$fdmctl" submit "$tmp/none.stl" --machine sim
 contains "$tmp/none.stl"
 expect 64 "an unknown machine" -- "$fdmctl" submit "$tmp/part.stl" --machine nope

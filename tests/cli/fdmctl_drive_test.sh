@@ -103,8 +103,8 @@ contains "--steps: '5-3' is not N or N-M"
 expect 0 "help" -- "$fdmctl" drive --help
 contains "console"
 
-start_fdmd false '"envelope_mm": [406.4, 355.6, 406.4],
-                   "link": {"heartbeat_ms": 100, "link_timeout_ms": 1000}'
+start_fdmd '"require_plate_clear": false' '"envelope_mm": [406.4, 355.6, 406.4],
+  "link": {"heartbeat_ms": 100, "link_timeout_ms": 1000}'
 wait_for 15 "fdmd connected to the simulator" -- connected
 
 # Refusals of fdmd and of the daemon, with their exit codes.

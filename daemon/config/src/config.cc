@@ -223,7 +223,7 @@ void CheckQueue(Checker& c, const json& v, QueuePolicy& queue) {
     }
   }
   if (const json* size = c.Member(v, path, "max_parts_mib", false)) {
-    if (auto mib = c.Integer(*size, "queue.max_parts_mib", 1, 4096, "MiB")) {
+    if (auto mib = c.Integer(*size, "queue.max_parts_mib", 1, kMostMaxPartsMib, "MiB")) {
       queue.max_parts_bytes = static_cast<uint64_t>(*mib) << 20;
     }
   }

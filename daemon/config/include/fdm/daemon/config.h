@@ -52,6 +52,9 @@ struct ApiConfig {
   std::string token_file;            // absolute; set exactly when tcp_port is
 };
 
+// The largest queue.max_parts_mib a configuration may set (the smallest is 1).
+inline constexpr int64_t kMostMaxPartsMib = 4096;
+
 struct QueuePolicy {
   // A job starts after another on the same machine only once the plate is confirmed clear.
   bool require_plate_clear = true;
