@@ -35,6 +35,8 @@ constexpr auto kLongestRetry = std::chrono::milliseconds(5000);
 // Events the stream thread holds for the follower; past this it drops the stream (and the
 // follower reads the jobs again), as fdmd drops a client that falls behind.
 constexpr size_t kMaxQueuedEvents = 4096;
+// The unfinished jobs a poll reads to find the new ones (options.new_jobs).
+constexpr int kDiscoverLimit = 20;
 
 volatile std::sig_atomic_t g_interrupted = 0;
 void OnInterrupt(int) { g_interrupted = 1; }
@@ -105,7 +107,8 @@ struct Followed {
   std::optional<BuildProgress> progress;
   std::string slicing;  // "roads local 100%" while slicing
   bool ended = false;
-  bool dirty = true;  // to be read again
+  bool dirty = true;    // to be read again
+  bool joined = false;  // found while following (options.new_jobs), not named at the start
   // Plain output: the last line shown, its kind and when.
   std::string shown;
   std::string shown_kind;
@@ -125,6 +128,7 @@ class Follower {
       Followed f;
       f.id = id;
       jobs_.push_back(std::move(f));
+      newest_ = std::max(newest_, id);
     }
   }
 
@@ -167,7 +171,8 @@ class Follower {
       const Clock::time_point now = Clock::now();
       if (away_since) {
         if (now < retry_at) continue;
-        const Status back = ReadAll(/*only_dirty=*/false);
+        Status back = Discover();
+        if (back.ok()) back = ReadAll(/*only_dirty=*/false);
         if (back.ok()) {
           feed = StartFeed(client_.OpenStream());
           away_since.reset();
@@ -187,7 +192,9 @@ class Follower {
       } else {
         const bool poll = now >= next_poll;
         if (poll) next_poll = now + options_.poll_interval;
-        if (Status read = ReadAll(/*only_dirty=*/!poll); !read.ok()) lose(read);
+        Status read = poll ? Discover() : Status::Ok();
+        if (read.ok()) read = ReadAll(/*only_dirty=*/!poll);
+        if (!read.ok()) lose(read);
       }
       Render();
       if (AllEnded()) return Finish();
@@ -206,6 +213,26 @@ class Follower {
     return nullptr;
   }
 
+  // With options.new_jobs: follows job `id` too when it is newer than every job followed so far.
+  void Join(int64_t id) {
+    if (!options_.new_jobs || id <= newest_) return;
+    Followed f;
+    f.id = id;
+    f.joined = true;
+    jobs_.push_back(std::move(f));
+    newest_ = id;
+  }
+
+  // With options.new_jobs: joins the unfinished jobs newer than those followed (the oldest first,
+  // as they were submitted).
+  Status Discover() {
+    if (!options_.new_jobs) return Status::Ok();
+    FDM_ASSIGN_OR_RETURN(const std::vector<int64_t> ids,
+                         UnfinishedJobIds(client_, kDiscoverLimit, nullptr));
+    for (int64_t id : ids) Join(id);
+    return Status::Ok();
+  }
+
   // Reads the jobs that have not ended (only those marked dirty, when `only_dirty`).
   Status ReadAll(bool only_dirty) {
     for (Followed& f : jobs_) {
@@ -220,7 +247,10 @@ class Follower {
   Status Read(Followed& f) {
     Result<json> job = client_.Get(fmt::format("/v1/jobs/{}", f.id));
     if (!job) {
-      if (job.error().code() != StatusCode::kNotFound || f.job.is_null()) return job.error();
+      // A job named at the start must be there; a joined one may be deleted before it is read.
+      if (job.error().code() != StatusCode::kNotFound || (f.job.is_null() && !f.joined)) {
+        return job.error();
+      }
       Flush(f);
       f.job["state"] = "deleted";
       End(f, fmt::format("job {} was deleted", f.id));
@@ -279,7 +309,10 @@ class Follower {
       for (Followed& f : jobs_) {
         if (!f.ended && StringOf(f.job, "machine") == name) ours = f.dirty = true;
       }
-    } else if (Followed* f = Find(IntOf(data, "job")); f && !f->ended) {
+    } else {
+      if (e.type == "job" && !IsEndState(StringOf(data, "state"))) Join(IntOf(data, "job"));
+      Followed* f = Find(IntOf(data, "job"));
+      if (f == nullptr || f->ended) return;
       ours = true;
       if (e.type == "job") {
         f->dirty = true;
@@ -435,6 +468,7 @@ class Follower {
   DaemonClient& client_;
   FollowOptions options_;
   std::vector<Followed> jobs_;
+  int64_t newest_ = 0;              // the newest job followed (options.new_jobs joins newer)
   std::vector<std::string> block_;  // the lines drawn on the terminal
   size_t drawn_ = 0;
 };
@@ -447,6 +481,18 @@ FollowOptions FollowOptionsForStdout(bool json) {
   const std::optional<std::string> term = SystemEnv("TERM");
   o.terminal = !json && ::isatty(STDOUT_FILENO) == 1 && term.value_or("dumb") != "dumb";
   return o;
+}
+
+Result<std::vector<int64_t>> UnfinishedJobIds(DaemonClient& client, int limit, bool* more) {
+  FDM_ASSIGN_OR_RETURN(const json page, client.Get(fmt::format("/v1/jobs?state={}&limit={}",
+                                                               kUnfinishedStates, limit)));
+  std::vector<int64_t> ids;
+  if (const json* jobs = MemberOf(page, "jobs"); jobs && jobs->is_array()) {
+    for (const json& job : *jobs) ids.push_back(IntOf(job, "id"));
+  }
+  std::sort(ids.begin(), ids.end());
+  if (more != nullptr) *more = MemberOf(page, "next_before") != nullptr;
+  return ids;
 }
 
 Result<int> FollowJobs(DaemonClient& client, const std::vector<int64_t>& jobs,

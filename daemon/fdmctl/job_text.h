@@ -13,6 +13,9 @@
 
 namespace fdm::cli {
 
+// The states of a job that has not ended, as GET /v1/jobs?state= takes them.
+inline constexpr const char* kUnfinishedStates = "queued,slicing,ready,printing,paused";
+
 // True for the states a followed job stops in: done, failed, cancelled, interrupted (which waits
 // for an operator), and "deleted".
 bool IsEndState(std::string_view state);

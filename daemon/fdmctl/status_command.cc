@@ -19,11 +19,12 @@ using nlohmann::json;
 
 // The unfinished jobs status --follow follows when no job is named, at most this many.
 constexpr int kMaxFollowed = 20;
-constexpr const char* kUnfinished = "queued,slicing,ready,printing,paused";
 
 const std::vector<FlagSpec> kFlags = {
     {"follow", false,
-     "follow the jobs until they end (without JOB: the unfinished jobs, at most 20)", ""},
+     "follow the jobs until they end (without JOB: the unfinished jobs, at most 20, and those "
+     "submitted meanwhile)",
+     ""},
 };
 
 constexpr const char* kHelp =
@@ -42,6 +43,10 @@ constexpr const char* kHelp =
     "(retrying for 5 minutes) and reads the jobs again, saying so. Exits 0 when every job is\n"
     "done, 1 when one ended otherwise (its reason printed); Ctrl-C stops following, never the\n"
     "job, and exits 130.\n"
+    "\n"
+    "--follow without JOB follows the unfinished jobs (the 20 newest) and every job submitted\n"
+    "while it follows, until none is left unfinished; with none at the start it says so and\n"
+    "exits 0.\n"
     "\n";
 
 // "2 printing, 5 done (7 in all)", the states in the order a job goes through them.
@@ -114,14 +119,9 @@ Result<int> JobStatus(const Args& args, DaemonClient& client, const std::vector<
 
 // The unfinished jobs, oldest first, for status --follow without JOB.
 Result<std::vector<int64_t>> UnfinishedJobs(DaemonClient& client, bool json_output) {
-  FDM_ASSIGN_OR_RETURN(const json page, client.Get(fmt::format("/v1/jobs?state={}&limit={}",
-                                                               kUnfinished, kMaxFollowed)));
-  std::vector<int64_t> ids;
-  if (const json* jobs = MemberOf(page, "jobs"); jobs && jobs->is_array()) {
-    for (const json& job : *jobs) ids.push_back(IntOf(job, "id"));
-  }
-  std::sort(ids.begin(), ids.end());
-  if (MemberOf(page, "next_before") && !json_output) {
+  bool more = false;
+  FDM_ASSIGN_OR_RETURN(std::vector<int64_t> ids, UnfinishedJobIds(client, kMaxFollowed, &more));
+  if (more && !json_output) {
     fmt::print(
         "following the {} newest unfinished jobs (name others: fdmctl status JOB "
         "--follow)\n",
@@ -140,14 +140,16 @@ Result<int> StatusBody(const Args& args, DaemonClient& client) {
   if (!args.Has("follow")) {
     return ids.empty() ? DaemonStatus(args, client) : JobStatus(args, client, ids);
   }
+  FollowOptions options = FollowOptionsForStdout(as_json);
   if (ids.empty()) {
     FDM_ASSIGN_OR_RETURN(ids, UnfinishedJobs(client, as_json));
     if (ids.empty()) {
       if (!as_json) fmt::print("no unfinished jobs to follow\n");
       return kExitOk;
     }
+    options.new_jobs = true;
   }
-  return FollowJobs(client, ids, FollowOptionsForStdout(as_json));
+  return FollowJobs(client, ids, options);
 }
 
 }  // namespace

@@ -223,6 +223,35 @@ else
   fail "the JSON lines of a followed job"; echo "$out" | head -5
 fi
 
+# status --follow without a job follows the jobs submitted while it follows, to their end. The
+# first job builds at 50 times real time, so it is still unfinished when the second is submitted.
+expect 0 "plate-clear for the followed jobs" -- "$fdmctl" plate-clear sim
+sim_speed 50
+expect 0 "submit the first followed job" -- "$fdmctl" submit "$tmp/part.stl" --machine sim \
+  --name first
+j7=7
+contains "job $j7 (first) submitted"
+"$fdmctl" status --follow >"$tmp/follow.log" 2>&1 &
+follower=$!
+wait_for 10 "status --follow follows job $j7" -- grep -q "job $j7 " "$tmp/follow.log"
+expect 0 "submit a job while status --follow runs" -- "$fdmctl" submit "$tmp/part.stl" \
+  --machine sim --name second
+j8=8
+contains "job $j8 (second) submitted"
+wait_for 10 "status --follow follows job $j8 too" -- grep -q "job $j8 " "$tmp/follow.log"
+sim_speed max
+wait_for 30 "the first followed job is done" -- job_is $j7 'd["state"] == "done"'
+expect 0 "plate-clear for the second" -- "$fdmctl" plate-clear sim
+wait_for 30 "status --follow ends with the second job" -- bash -c "! kill -0 $follower"
+wait "$follower"
+rc=$?
+follower=
+out=$(cat "$tmp/follow.log")
+exit_is 0 $rc "status --follow of two jobs" "$out"
+contains "job $j7 done: built"
+contains "job $j8  -> queued"
+contains "job $j8 done: built"
+
 # 6. Errors and their exit codes.
 expect 1 "resume a done job" -- "$fdmctl" resume $j1
 contains "job $j1 is done: only a paused or interrupted job can be resumed (409 conflict)"
@@ -265,7 +294,7 @@ expect 64 "corners for fewer parts" -- "$fdmctl" submit "$tmp/part.stl" "$tmp/pa
 expect 64 "a bad state" -- "$fdmctl" jobs --state bogus
 contains "'bogus' is not a job state"
 expect_stdout 0 "refused submissions made no job" -- "$fdmctl" status --json
-json_ok 'd["status"]["jobs_total"] == 5'
+json_ok 'd["status"]["jobs_total"] == 7'
 expect 0 "help of a daemon command" -- "$fdmctl" status --help
 contains "--socket PATH"
 contains "69 fdmd is not running"
