@@ -7,33 +7,9 @@ set -u
 fdmctl=$1
 fdmd=$2
 sim=$3
-tmp=$(mktemp -d)
-sim_pid=
-fdmd_pid=
-follower=
-cleanup() {
-  for pid in $follower $fdmd_pid $sim_pid; do kill -TERM "$pid" 2>/dev/null; done
-  for pid in $follower $fdmd_pid $sim_pid; do wait "$pid" 2>/dev/null; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-
 source "$(dirname "$0")/cli_test_lib.sh"
+daemon_test_folder
 started=$SECONDS
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# wait_for SECONDS DESCRIPTION -- COMMAND...: runs COMMAND every 0.1 s until it succeeds.
-wait_for() {
-  local limit=$1 what=$2
-  shift 3
-  local end=$((SECONDS + limit))
-  until "$@" >/dev/null 2>&1; do
-    if ((SECONDS >= end)); then fail "$what: not within $limit s"; return 1; fi
-    sleep 0.1
-  done
-  passes=$((passes + 1))
-}
 
 # job_is JOB PYTHON-EXPR: the job's JSON (fdmctl status JOB --json) satisfies EXPR as d.
 job_is() {
@@ -43,7 +19,7 @@ job_is() {
 
 # sim_speed N|max: the simulated seconds per wall second, through fdm-sim's control socket.
 sim_speed() {
-  python3 - "$tmp/ctl.sock" "$1" <<'EOF'
+  python3 - "$tmp/sim.ctl" "$1" <<'EOF'
 import json, socket, sys
 s = socket.socket(socket.AF_UNIX)
 s.connect(sys.argv[1])
@@ -53,33 +29,10 @@ assert json.loads(s.makefile().readline())["ok"]
 EOF
 }
 
-# start_fdmd REQUIRE_PLATE_CLEAR: writes the configuration and starts fdmd on it.
-start_fdmd() {
-  cat >"$tmp/fdmd.conf" <<EOF
-{"state_directory": "state", "api": {"socket": "api.sock"},
- "queue": {"require_plate_clear": $1},
- "machines": [{"name": "sim", "device": "$tmp/sim", "profile": "p400-t12-270-70-raster",
-               "envelope_mm": [200, 200, 150]}]}
-EOF
-  "$fdmd" --config "$tmp/fdmd.conf" >>"$tmp/fdmd.log" 2>&1 &
-  fdmd_pid=$!
-  wait_for 20 "fdmd answers" -- "$fdmctl" status
-}
-
-stop_fdmd() {
-  kill -TERM "$fdmd_pid"
-  wait "$fdmd_pid"
-  local rc=$?
-  [[ $rc -eq 0 ]] || fail "fdmd exited $rc on SIGTERM"
-  fdmd_pid=
-}
+envelope='"envelope_mm": [200, 200, 150]'
 
 # Heaters that settle in seconds, so the machine heats at once at any speed.
-"$sim" serve --link "$tmp/sim" --control "$tmp/ctl.sock" --speed max \
-  --set liquefier_time_constant_s=1 --set chamber_time_constant_s=1 >"$tmp/sim.out" 2>&1 &
-sim_pid=$!
-wait_for 10 "fdm-sim serves its pty" -- test -S "$tmp/ctl.sock"
-export FDMD_SOCKET=$tmp/api.sock
+start_sim --set liquefier_time_constant_s=1 --set chamber_time_constant_s=1
 
 # Before fdmd runs: nothing listens, and fdmctl says so with 69.
 expect 69 "no fdmd" -- "$fdmctl" status
@@ -90,7 +43,7 @@ python3 -c "import socket,sys; s=socket.socket(socket.AF_UNIX); s.bind(sys.argv[
 expect 69 "a socket nobody listens on" -- "$fdmctl" jobs --socket "$tmp/stale.sock"
 contains "nothing listens on $tmp/stale.sock"
 
-start_fdmd false
+start_fdmd '"require_plate_clear": false' "$envelope"
 "$fdmctl" generate sphere --size 20mm --facets 500 --out "$tmp/part.stl" >/dev/null ||
   fail "generate the part"
 
@@ -135,6 +88,12 @@ contains "connected"
 expect_stdout 0 "follow a done job as JSON lines" -- "$fdmctl" status $j1 --follow --json
 json_ok 'd["event"] == "end" and d["data"]["state"] == "done"'
 
+# A part over 64 MiB but within fdmd's queue.max_parts_mib (256 by default) is uploaded and
+# checked by fdmd (these zeros are no STL).
+truncate -s 65M "$tmp/zeros.stl"
+expect 65 "a part of 65 MiB is fdmd's to check" -- "$fdmctl" submit "$tmp/zeros.stl" --machine sim
+contains "(400 bad_stl)"
+
 # 3. A longer job: pause, resume, Ctrl-C of a follower, fdmd restarted under a follower.
 # The simulator runs at 50 times real time while the job is watched, and as fast as it can
 # where the test waits for the machine (a pause lands at the end of the z steps it holds).
@@ -169,7 +128,8 @@ contains "job $j2 (longer): printing on sim"
 sleep 0.5
 sim_speed max
 stop_fdmd  # pauses the build at its next safe point
-start_fdmd true
+# From now on with a clear plate required, and parts of at most 1 MiB.
+start_fdmd '"require_plate_clear": true, "max_parts_mib": 1' "$envelope"
 expect 0 "resume after the restart" -- "$fdmctl" resume $j2
 sim_speed max
 wait "$follower"
@@ -263,6 +223,35 @@ else
   fail "the JSON lines of a followed job"; echo "$out" | head -5
 fi
 
+# status --follow without a job follows the jobs submitted while it follows, to their end. The
+# first job builds at 50 times real time, so it is still unfinished when the second is submitted.
+expect 0 "plate-clear for the followed jobs" -- "$fdmctl" plate-clear sim
+sim_speed 50
+expect 0 "submit the first followed job" -- "$fdmctl" submit "$tmp/part.stl" --machine sim \
+  --name first
+j7=7
+contains "job $j7 (first) submitted"
+"$fdmctl" status --follow >"$tmp/follow.log" 2>&1 &
+follower=$!
+wait_for 10 "status --follow follows job $j7" -- grep -q "job $j7 " "$tmp/follow.log"
+expect 0 "submit a job while status --follow runs" -- "$fdmctl" submit "$tmp/part.stl" \
+  --machine sim --name second
+j8=8
+contains "job $j8 (second) submitted"
+wait_for 10 "status --follow follows job $j8 too" -- grep -q "job $j8 " "$tmp/follow.log"
+sim_speed max
+wait_for 30 "the first followed job is done" -- job_is $j7 'd["state"] == "done"'
+expect 0 "plate-clear for the second" -- "$fdmctl" plate-clear sim
+wait_for 30 "status --follow ends with the second job" -- bash -c "! kill -0 $follower"
+wait "$follower"
+rc=$?
+follower=
+out=$(cat "$tmp/follow.log")
+exit_is 0 $rc "status --follow of two jobs" "$out"
+contains "job $j7 done: built"
+contains "job $j8  -> queued"
+contains "job $j8 done: built"
+
 # 6. Errors and their exit codes.
 expect 1 "resume a done job" -- "$fdmctl" resume $j1
 contains "job $j1 is done: only a paused or interrupted job can be resumed (409 conflict)"
@@ -282,6 +271,13 @@ contains "bad.stl"
 : >"$tmp/empty.stl"
 expect 65 "an empty STL" -- "$fdmctl" submit "$tmp/empty.stl" --machine sim
 contains "the STL is empty (0 bytes) (400 bad_stl)"
+truncate -s 2M "$tmp/zeros.stl"
+expect 65 "a part over fdmd's queue.max_parts_mib" -- "$fdmctl" submit "$tmp/zeros.stl" \
+  --machine sim
+contains "the part has 2 MiB, over the limit of 1 MiB (queue.max_parts_mib) (413 payload_too_large)"
+truncate -s 5G "$tmp/zeros.stl"
+expect 65 "a part larger than any fdmd takes" -- "$fdmctl" submit "$tmp/zeros.stl" --machine sim
+contains "$tmp/zeros.stl: 5 GiB, over the largest part fdmd takes (4 GiB: queue.max_parts_mib is at most 4096 MiB)"
 expect 66 "a missing part" -- "$fdmctl" submit "$tmp/none.stl" --machine sim
 contains "$tmp/none.stl"
 expect 64 "an unknown machine" -- "$fdmctl" submit "$tmp/part.stl" --machine nope
@@ -298,7 +294,7 @@ expect 64 "corners for fewer parts" -- "$fdmctl" submit "$tmp/part.stl" "$tmp/pa
 expect 64 "a bad state" -- "$fdmctl" jobs --state bogus
 contains "'bogus' is not a job state"
 expect_stdout 0 "refused submissions made no job" -- "$fdmctl" status --json
-json_ok 'd["status"]["jobs_total"] == 5'
+json_ok 'd["status"]["jobs_total"] == 7'
 expect 0 "help of a daemon command" -- "$fdmctl" status --help
 contains "--socket PATH"
 contains "69 fdmd is not running"
