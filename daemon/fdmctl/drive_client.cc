@@ -111,8 +111,9 @@ Result<MachineView> DriveClient::Machine() {
   if (const json c = m.value("calibration", json()); c.is_object()) {
     CalibrationView r;
     const auto id = [&c](const char* key) {
-      const json v = c.value(key, json());
-      return v.is_number_integer() ? std::optional<int64_t>(v.get<int64_t>()) : std::nullopt;
+      const json member = c.value(key, json());
+      return member.is_number_integer() ? std::optional<int64_t>(member.get<int64_t>())
+                                        : std::nullopt;
     };
     r.run = id("run").value_or(0);
     r.end_index =

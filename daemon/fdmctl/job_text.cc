@@ -33,6 +33,11 @@ std::string ReadyWait(const json& job, const json* machine, int64_t now) {
                        error.empty() ? "" : ": " + error);
   }
   const std::string activity = StringOf(*machine, "activity");
+  if (StringOf(*machine, "plate_sensor") == "occupied" &&
+      activity.find("plate") != std::string::npos) {
+    return fmt::format(
+        "waiting for the part on the plate of {} to be taken off (its plate sensor sees it)", m);
+  }
   if (activity.find("plate") != std::string::npos) {
     return fmt::format("waiting for the plate of {} to be confirmed clear: fdmctl plate-clear {}",
                        m, m);
@@ -102,11 +107,13 @@ std::string MachineSummary(const json& machine) {
   const int64_t job = IntOf(machine, "job", 0);
   const std::string error = StringOf(machine, "last_error");
   const json* clear = MemberOf(machine, "plate_clear");
-  return fmt::format("{}: link {}, {}{}, plate {}{}", StringOf(machine, "name"),
+  const std::string sensor = StringOf(machine, "plate_sensor");
+  return fmt::format("{}: link {}, {}{}, plate {}{}{}", StringOf(machine, "name"),
                      StringOf(machine, "link", "unknown"), StringOf(machine, "activity", "unknown"),
                      job ? fmt::format(" (job {})", job) : "",
                      clear && clear->is_boolean() && clear->get<bool>() ? "confirmed clear"
                                                                         : "not confirmed clear",
+                     sensor.empty() || sensor == "unknown" ? "" : " (sensor: " + sensor + ")",
                      error.empty() ? "" : "; last error: " + error);
 }
 

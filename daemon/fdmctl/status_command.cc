@@ -81,10 +81,15 @@ Result<int> DaemonStatus(const Args& args, DaemonClient& client) {
     std::string activity = StringOf(m, "activity");
     if (activity.size() > 44) activity = activity.substr(0, 43) + "~";
     const json* clear = MemberOf(m, "plate_clear");
-    fmt::print(
-        "{:<16} {:<11} {:<44} {:>5}  {}\n", StringOf(m, "name"), StringOf(m, "link"), activity,
-        job ? std::to_string(job) : "-",
-        clear && clear->is_boolean() && clear->get<bool>() ? "clear" : "not confirmed clear");
+    std::string plate =
+        clear && clear->is_boolean() && clear->get<bool>() ? "clear" : "not confirmed clear";
+    // What the machine's own plate sensor says, where it has one.
+    if (const std::string sensor = StringOf(m, "plate_sensor");
+        !sensor.empty() && sensor != "unknown") {
+      plate += fmt::format(" (sensor: {})", sensor);
+    }
+    fmt::print("{:<16} {:<11} {:<44} {:>5}  {}\n", StringOf(m, "name"), StringOf(m, "link"),
+               activity, job ? std::to_string(job) : "-", plate);
     if (const std::string error = StringOf(m, "last_error"); !error.empty()) {
       fmt::print("{:<16} last error: {}\n", "", error);
     }

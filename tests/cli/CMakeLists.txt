@@ -29,4 +29,9 @@ if(TARGET fdm-sim AND TARGET fdmd AND TARGET fdm_calibdb)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_drive_test.sh $<TARGET_FILE:fdmctl>
                    $<TARGET_FILE:fdmd> $<TARGET_FILE:fdm-sim>)
   set_tests_properties(fdmctl_drive PROPERTIES TIMEOUT 120)
+  # A machine's plate sensor and road gauge through fdmd: calib build records, the plate holds.
+  add_test(NAME fdmctl_machine_reports
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fdmctl_machine_reports_test.sh
+                   $<TARGET_FILE:fdmctl> $<TARGET_FILE:fdmd> $<TARGET_FILE:fdm-sim>)
+  set_tests_properties(fdmctl_machine_reports PROPERTIES TIMEOUT 180)
 endif()

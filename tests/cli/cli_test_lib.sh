@@ -111,6 +111,43 @@ daemon_test_folder() {
   export FDMD_SOCKET=$tmp/api.sock
 }
 
+# daemon_test_programs FDMCTL FDMD FDM-SIM: the programs a daemon test runs, then
+# daemon_test_folder.
+daemon_test_programs() {
+  fdmctl=$1
+  fdmd=$2
+  sim=$3
+  daemon_test_folder
+}
+
+# sim_ctl JSON [KEY]: a request to the simulator's control socket; prints the answer, or its KEY.
+sim_ctl() {
+  python3 - "$tmp/sim.ctl" "$@" <<'PY'
+import json, socket, sys
+s = socket.socket(socket.AF_UNIX)
+s.connect(sys.argv[1])
+s.sendall(sys.argv[2].encode() + b"\n")
+buf = b""
+while not buf.endswith(b"\n"):
+    chunk = s.recv(1 << 20)
+    if not chunk:
+        break
+    buf += chunk
+d = json.loads(buf)
+assert d["ok"], d
+if len(sys.argv) > 3:
+    for key in sys.argv[3].split("."):
+        d = d[key]
+print(d)
+PY
+}
+
+# job_is JOB PYTHON-EXPR: the job's JSON (fdmctl status JOB --json) satisfies EXPR as d.
+job_is() {
+  "$fdmctl" status "$1" --json 2>/dev/null |
+    python3 -c "import json,sys; d=json.load(sys.stdin); sys.exit(0 if ($2) else 1)"
+}
+
 daemon_test_cleanup() {
   local pid
   for pid in $follower $fdmd_pid $sim_pid; do kill -TERM "$pid" 2>/dev/null; done
@@ -126,13 +163,14 @@ start_sim() {
   wait_for 10 "fdm-sim serves its pty" -- test -e "$tmp/sim" -a -S "$tmp/sim.ctl"
 }
 
-# start_fdmd QUEUE_MEMBERS MACHINE_MEMBERS: writes $tmp/fdmd.conf (the JSON members
+# start_fdmd QUEUE_MEMBERS MACHINE_MEMBERS [TOP_MEMBERS]: writes $tmp/fdmd.conf (the JSON members
 # QUEUE_MEMBERS in "queue", such as '"require_plate_clear": false'; one machine "sim" on the
 # simulator's pty with the profile $profile and the further members MACHINE_MEMBERS, such as its
-# envelope_mm and link), starts fdmd on it and waits until it answers on its socket.
+# envelope_mm and link; TOP_MEMBERS, each followed by a comma, at the top, such as
+# '"calibration_db": "calib.sqlite",'), starts fdmd on it and waits until it answers on its socket.
 start_fdmd() {
   cat >"$tmp/fdmd.conf" <<EOF
-{"state_directory": "state", "api": {"socket": "api.sock"},
+{${3:-} "state_directory": "state", "api": {"socket": "api.sock"},
  "queue": {$1},
  "machines": [{"name": "sim", "device": "$tmp/sim", "profile": "$profile",
                $2}]}

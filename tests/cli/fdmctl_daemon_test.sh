@@ -4,18 +4,10 @@
 # plate, a start time, cancel, delete, and the errors and exit codes.
 # Usage: fdmctl_daemon_test.sh FDMCTL FDMD FDM-SIM
 set -u
-fdmctl=$1
-fdmd=$2
-sim=$3
 source "$(dirname "$0")/cli_test_lib.sh"
-daemon_test_folder
+daemon_test_programs "$@"
 started=$SECONDS
 
-# job_is JOB PYTHON-EXPR: the job's JSON (fdmctl status JOB --json) satisfies EXPR as d.
-job_is() {
-  "$fdmctl" status "$1" --json 2>/dev/null |
-    python3 -c "import json,sys; d=json.load(sys.stdin); sys.exit(0 if ($2) else 1)"
-}
 
 # sim_speed N|max: the simulated seconds per wall second, through fdm-sim's control socket.
 sim_speed() {

@@ -6,11 +6,8 @@
 # calibration block built and followed to its end, and the emergency stop during a job.
 # Usage: fdmctl_drive_test.sh FDMCTL FDMD FDM_SIM
 set -u
-fdmctl=$1
-fdmd=$2
-sim=$3
 source "$(dirname "$0")/cli_test_lib.sh"
-daemon_test_folder
+daemon_test_programs "$@"
 cd "$tmp"
 
 # api METHOD TARGET [JSON | @FILE]: fdmd's API over its Unix socket; prints the status, then
@@ -42,27 +39,6 @@ print(r.read().decode().rstrip("\n"))
 PY
 }
 
-# sim JSON [KEY]: a request to the simulator's control socket; prints the answer, or its KEY.
-sim_ctl() {
-  python3 - "$tmp/sim.ctl" "$@" <<'PY'
-import json, socket, sys
-s = socket.socket(socket.AF_UNIX)
-s.connect(sys.argv[1])
-s.sendall(sys.argv[2].encode() + b"\n")
-buf = b""
-while not buf.endswith(b"\n"):
-    chunk = s.recv(1 << 20)
-    if not chunk:
-        break
-    buf += chunk
-d = json.loads(buf)
-assert d["ok"], d
-if len(sys.argv) > 3:
-    for key in sys.argv[3].split("."):
-        d = d[key]
-print(d)
-PY
-}
 executed() { sim_ctl '{"op": "status"}' status.commands_executed; }
 report() { sim_ctl '{"op": "report"}' "report.$1"; }
 
