@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# An unattended run of fdmd, as overnight: one simulated FDM 1600 with a plate sensor on a noisy
+# line (bit errors 1e-5, 0.1 % of bytes dropped) that is unplugged for half a second every
+# 97 s, and jobs submitted one after the other for MINUTES. After each job the simulated
+# operator takes the part off, and the plate sensor alone lets the next one start. At the end:
+# the jobs built, the commands the machine executed against the commands of those jobs (they
+# must be equal: nothing lost, nothing executed twice), the link's counters, and fdmd's resident
+# memory after the first job and at the end (it must not grow with the hours).
+#
+# Usage: bench/fdmd_soak.sh [MINUTES]   (default 10)
+# Needs build/bin/{fdmd,fdm-sim,fdmctl}, curl, jq and python3.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+minutes=${1:-10}
+for tool in build/bin/fdmd build/bin/fdm-sim build/bin/fdmctl curl jq python3; do
+  command -v "$tool" >/dev/null || { echo "fdmd_soak: $tool not found" >&2; exit 1; }
+done
+work=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+faults=()
+for ((t = 97; t < minutes * 60; t += 97)); do faults+=(--fault "disconnect@${t}s+500ms"); done
+build/bin/fdm-sim serve --link "$work/sim" --control "$work/sim.ctl" --speed max --plate-sensor \
+  --bit-error-rate 1e-5 --drop-rate 1e-3 "${faults[@]}" >"$work/sim.log" 2>&1 &
+pids+=($!)
+for _ in $(seq 100); do [ -e "$work/sim" ] && [ -S "$work/sim.ctl" ] && break; sleep 0.05; done
+cat >"$work/fdmd.conf" <<CONF
+{"state_directory": "$work/state", "api": {"socket": "$work/api.sock"},
+ "queue": {"require_plate_clear": true, "plate_sensor_confirms_clear": true},
+ "machines": [{"name": "sim", "device": "$work/sim", "profile": "p400-t12-270-70-raster",
+               "envelope_mm": [254, 254, 254]}]}
+CONF
+build/bin/fdmd --config "$work/fdmd.conf" >"$work/fdmd.log" 2>&1 &
+fdmd=$!
+pids+=($fdmd)
+api() { curl -sf --unix-socket "$work/api.sock" "$@"; }
+for _ in $(seq 100); do api http://fdmd/v1/status >/dev/null 2>&1 && break; sleep 0.05; done
+kb() { sed -n "s/^$1:[[:space:]]*\([0-9]*\) kB/\1/p" "/proc/$fdmd/status"; }
+mb() { echo "scale=1; $1 / 1024" | bc -l; }
+sim_ctl() {
+  python3 - "$work/sim.ctl" "$1" <<'PY'
+import json, socket, sys
+s = socket.socket(socket.AF_UNIX)
+s.connect(sys.argv[1])
+s.sendall(sys.argv[2].encode() + b"\n")
+print(s.makefile().readline().strip())
+PY
+}
+
+build/bin/fdmctl generate sphere --size 15mm --facets 400 --out "$work/part.stl" >/dev/null 2>&1
+hash=$(api -X POST --data-binary @"$work/part.stl" -H 'Content-Type: application/octet-stream' \
+  "http://fdmd/v1/parts?name=part.stl" | jq -r .hash)
+
+end=$((SECONDS + minutes * 60))
+jobs=0
+commands=0
+rss_first=0
+while ((SECONDS < end)); do
+  id=$(api -X POST -H 'Content-Type: application/json' \
+    -d "{\"name\": \"soak\", \"machine\": \"sim\", \"parts\": [{\"name\": \"part.stl\", \"hash\": \"$hash\"}]}" \
+    http://fdmd/v1/jobs | jq -r .id)
+  while :; do
+    state=$(api "http://fdmd/v1/jobs/$id" | jq -r .state)
+    case $state in
+      done) break ;;
+      failed | cancelled | interrupted)
+        echo "fdmd_soak: job $id is $state:" >&2
+        api "http://fdmd/v1/jobs/$id" | jq -r '.events[] | "  \(.to): \(.reason)"' >&2
+        exit 1 ;;
+    esac
+    sleep 0.2
+  done
+  jobs=$((jobs + 1))
+  commands=$((commands + $(api "http://fdmd/v1/jobs/$id" | jq -r .checkpoint.command_index)))
+  ((jobs == 1)) && rss_first=$(kb VmRSS)
+  # The operator takes the part off; the sensor says so and fdmd confirms the plate by itself.
+  sim_ctl '{"op": "plate-clear"}' | jq -e .ok >/dev/null
+done
+
+executed=$(sim_ctl '{"op": "status"}' | jq -r .status.commands_executed)
+machine=$(api http://fdmd/v1/machines/sim)
+printf 'fdmd_soak: %d min, %d jobs built, each after the plate sensor reported the part taken off\n' \
+  "$minutes" "$jobs"
+printf 'commands of the jobs built: %d; executed by the machine: %d\n' "$commands" "$executed"
+echo "$machine" | jq -r '.link_stats | "link: \(.frames_tx) frames sent, \(.retransmitted_frames) retransmitted, \(.crc_errors) CRC errors, \(.link_losses) link losses, \(.handshakes) handshakes"'
+sim_ctl '{"op": "status"}' | jq -r '.status | "line: \(.bits_flipped) bits flipped, \(.bytes_dropped) bytes dropped, \(.disconnects) disconnects"'
+printf 'fdmd VmRSS after the first job %s MB, at the end %s MB, peak (VmHWM) %s MB\n' \
+  "$(mb "$rss_first")" "$(mb "$(kb VmRSS)")" "$(mb "$(kb VmHWM)")"
+if [[ $commands -ne $executed ]]; then
+  echo "fdmd_soak: FAILED: the machine executed $executed commands for jobs of $commands" >&2
+  exit 1
+fi
