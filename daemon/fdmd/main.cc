@@ -60,8 +60,10 @@ void PrintSummary(const fdm::daemon::Config& c) {
     fmt::print("api tcp           off\n");
   }
   const auto& q = c.queue;
-  fmt::print("queue             plate-clear confirmation {}; ",
-             q.require_plate_clear ? "required between jobs" : "not required");
+  fmt::print("queue             plate-clear confirmation {}{}; ",
+             q.require_plate_clear ? "required between jobs" : "not required",
+             q.plate_sensor_confirms_clear ? " (a machine's plate sensor confirms it too)"
+                                           : " (from the operator only)");
   if (q.default_not_before) {
     fmt::print("default start not before {:02}:{:02} local; ", q.default_not_before->count() / 60,
                q.default_not_before->count() % 60);
