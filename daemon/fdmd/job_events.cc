@@ -36,9 +36,10 @@ void JobEvents::Machine(std::string_view machine, std::string_view link, std::st
                       {"message", std::string(message)}});
 }
 
-void JobEvents::PlateClear(std::string_view machine, std::string_view actor) {
-  if (topic_)
-    topic_->Publish(routes::kMachineEventType, routes::PlateEventData(machine, true, actor));
+void JobEvents::Plate(std::string_view machine, bool clear, std::string_view actor) {
+  if (topic_) {
+    topic_->Publish(routes::kMachineEventType, routes::PlateEventData(machine, clear, actor));
+  }
 }
 
 void JobEvents::Publish(std::string_view type, const nlohmann::json& data) {

@@ -7,7 +7,7 @@
 // {"job", "machine", "commands_executed", "commands_total", "z_step", "z_steps", "elapsed_s",
 // "remaining_s", "finish_by_unix_ms"}; "slicing" {"job", "stage", "fraction"}; "machine"
 // {"machine", "link", "message"}, or {"machine", "plate_clear", "actor"} for a plate confirmed
-// clear.
+// clear or built on.
 //
 // Thread-safety: every member may be called from any thread; the store passed in is the
 // caller's (one connection per thread).
@@ -37,8 +37,8 @@ class JobEvents {
   void Progress(const routes::JobProgress& progress);
   void Slicing(jobstore::JobId id, std::string_view stage, double fraction);
   void Machine(std::string_view machine, std::string_view link, std::string_view message);
-  // The plate of `machine` was confirmed clear (the routes' plate event shape).
-  void PlateClear(std::string_view machine, std::string_view actor);
+  // The plate of `machine` was confirmed clear, or built on (the routes' plate event shape).
+  void Plate(std::string_view machine, bool clear, std::string_view actor);
 
   const std::shared_ptr<api::EventTopic>& topic() const { return topic_; }
 

@@ -37,6 +37,8 @@ constexpr auto kPollInterval = std::chrono::seconds(1);
 constexpr auto kCheckpointInterval = std::chrono::seconds(5);
 constexpr auto kProgressInterval = std::chrono::milliseconds(500);
 constexpr auto kControlTimeout = std::chrono::seconds(5);
+// Who built on the plate outside a job.
+constexpr char kDriveActor[] = "drive";
 constexpr auto kLinkStatsInterval = std::chrono::milliseconds(250);
 // A runner whose loop has not run for this long is not responsive (the watchdog stops).
 constexpr auto kLoopSilence = std::chrono::seconds(10);
@@ -327,7 +329,7 @@ struct MachineRunner::Impl {
     if (!clear || *clear) return;
     const std::string actor = fmt::format("machine {} (its plate sensor)", machine.name);
     if (store.ConfirmPlateClear(machine.name, actor).ok()) {
-      events().PlateClear(machine.name, actor);
+      events().Plate(machine.name, true, actor);
       poll_due = true;
     }
   }
@@ -663,6 +665,14 @@ struct MachineRunner::Impl {
     }
   }
 
+  // A drive that lays material leaves something on the plate: the next job waits for the plate
+  // to be confirmed clear again.
+  void MarkPlateBuiltOn() {
+    if (store.MarkPlateOccupied(machine.name, kDriveActor).ok()) {
+      events().Plate(machine.name, false, kDriveActor);
+    }
+  }
+
   Result<routes::DriveResult> SubmitDrive(const std::vector<hwlink::Command>& commands,
                                           std::string message) {
     routes::DriveResult r;
@@ -803,10 +813,12 @@ struct MachineRunner::Impl {
         road.width_um = static_cast<uint16_t>(um(q.width_mm));
         road.flow_nl_s = static_cast<uint16_t>(flow_nl_s);
         road.points = {{static_cast<int32_t>(x_end), head->y}};
-        return SubmitDrive({road},
-                           fmt::format("a {} mm test road, {} mm wide, {} mm thick, at "
-                                       "{:.3f} mm3/s",
-                                       q.length_mm, q.width_mm, q.thickness_mm, flow_mm3_s));
+        Result<routes::DriveResult> r =
+            SubmitDrive({road}, fmt::format("a {} mm test road, {} mm wide, {} mm thick, at "
+                                            "{:.3f} mm3/s",
+                                            q.length_mm, q.width_mm, q.thickness_mm, flow_mm3_s));
+        if (r) MarkPlateBuiltOn();
+        return r;
       }
       case Op::kProgram: {
         if (q.calibration_run) {
@@ -853,6 +865,7 @@ struct MachineRunner::Impl {
         }
         build = std::move(b);
         activity = "running a drive program";
+        MarkPlateBuiltOn();
         Advance();
         events().Machine(machine.name, link, "drive: " + what);
         return r;

@@ -12,6 +12,8 @@
 // - A lost link reconnects and resumes by itself (the session's handshake). A machine that lost
 //   its state (power) fails the session: the job becomes interrupted, and resume rebuilds it from
 //   the first z step not completed, after the program's homing and heating.
+// - A drive that lays material (a test road, a program) marks the plate not clear, so the next
+//   job waits for it to be confirmed clear again.
 // - A machine with a plate sensor (protocol 1.2) confirms the plate clear when it reports it
 //   clear with no build on the machine, and holds the next job while it reports a part there.
 // - A drive program with a calibration run collects the machine's road measurements of the

@@ -105,6 +105,43 @@ TEST_F(DaemonTest, WithoutThePolicyTheSensorDoesNotConfirmThePlate) {
   ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
 }
 
+TEST_F(DaemonTest, ADriveThatLaysMaterialLeavesThePlateToBeConfirmedAgain) {
+  config_.queue.require_plate_clear = true;
+  AddMachine("m0");
+  StartDaemon();
+  ASSERT_TRUE(store_->ConfirmPlateClear("m0", "operator").ok());
+  WaitForMachine(
+      *daemon_, [](const auto& m) { return m.link == "connected"; }, "its link up");
+  routes::DriveRequest home;
+  home.op = routes::DriveRequest::Op::kHome;
+  ValueOrFail(daemon_->Drive("m0", home), "home");
+  routes::DriveRequest up;  // the first layer's height
+  up.op = routes::DriveRequest::Op::kJog;
+  up.dz_mm = 0.254;
+  up.dx_mm = 10;
+  ValueOrFail(daemon_->Drive("m0", up), "jog");
+  routes::DriveRequest heat;
+  heat.op = routes::DriveRequest::Op::kTemperature;
+  heat.target_c = 270;
+  heat.wait = true;
+  ValueOrFail(daemon_->Drive("m0", heat), "heat");
+  EXPECT_TRUE(ValueOrFail(store_->PlateClear("m0"), "plate"))
+      << "homing, a jog and heating lay nothing";
+  routes::DriveRequest road;
+  road.op = routes::DriveRequest::Op::kExtrude;
+  road.length_mm = 10;
+  const routes::DriveResult r = ValueOrFail(daemon_->Drive("m0", road), "extrude");
+  EXPECT_FALSE(ValueOrFail(store_->PlateClear("m0"), "plate"));
+  ASSERT_TRUE(WaitExecuted(*daemon_, r.end_index));
+  const JobId id = Submit("m0", {8, 8, 2});
+  ASSERT_TRUE(WaitFor(id, JobState::kReady));
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_EQ(StateOf(id), JobState::kReady) << "started on top of the test road";
+  ASSERT_TRUE(store_->ConfirmPlateClear("m0", "operator").ok());
+  daemon_->Wake();
+  ASSERT_TRUE(WaitFor(id, JobState::kDone)) << Reasons(id);
+}
+
 class CalibrationDriveTest : public DaemonTest {
  protected:
   // A calibration database with one run of the default profile, configured for fdmd.

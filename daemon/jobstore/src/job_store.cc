@@ -530,6 +530,12 @@ Status JobStore::ConfirmPlateClear(std::string_view machine, std::string_view ac
   return impl_->SetPlate(machine, true, impl_->Now(), actor);
 }
 
+Status JobStore::MarkPlateOccupied(std::string_view machine, std::string_view actor) {
+  FDM_RETURN_IF_ERROR(CheckLabel("the machine", machine, 64));
+  FDM_RETURN_IF_ERROR(CheckLabel("the actor", actor, kMaxNameBytes));
+  return impl_->SetPlate(machine, false, impl_->Now(), actor);
+}
+
 Result<bool> JobStore::PlateClear(std::string_view machine) {
   FDM_ASSIGN_OR_RETURN(Statement s,
                        impl_->db.Prepare("SELECT clear FROM plates WHERE machine = ?"));

@@ -133,6 +133,9 @@ class JobStore {
   // The operator (or the machine) says the plate of `machine` is clear. A machine never
   // confirmed counts as not clear.
   Status ConfirmPlateClear(std::string_view machine, std::string_view actor);
+  // Something was built on the plate of `machine` outside a job (a drive program, a test road):
+  // it is not clear until confirmed again.
+  Status MarkPlateOccupied(std::string_view machine, std::string_view actor);
   Result<bool> PlateClear(std::string_view machine);
 
   // The rule at startup, one transaction: a slicing job goes back to queued (slicing is redone
