@@ -189,12 +189,18 @@ TEST_F(ServerTest, OversizedUploadIs413BeforeItIsReadWhole) {
                "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000000\r\n\r\n0123456789");
   EXPECT_EQ(answer.rfind("HTTP/1.1 413", 0), 0u) << answer;
   EXPECT_NE(answer.find("\"code\":\"payload_too_large\""), std::string::npos) << answer;
+  EXPECT_NE(answer.find("the request body of 1000000000 bytes (953.7 MiB) is over the limit of "
+                        "1024 bytes (0.0 MiB)"),
+            std::string::npos)
+      << answer;
   // The client sees it too, for a body just over the limit.
   ApiClient client = Client();
   const ClientResponse r = ValueOrFail(
       client.RequestBytes("POST", "/v1/jobs", std::string(1025, 'x'), "application/json"), "post");
   EXPECT_EQ(r.status, 413);
-  EXPECT_EQ(r.ErrorText(), "payload_too_large: the request body is over the limit of 1024 bytes");
+  EXPECT_EQ(r.ErrorText(),
+            "payload_too_large: the request body of 1025 bytes (0.0 MiB) is over the limit of 1024 "
+            "bytes (0.0 MiB)");
 }
 
 TEST_F(ServerTest, ExpectContinueIsAnsweredBeforeTheBody) {

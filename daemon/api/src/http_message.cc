@@ -58,11 +58,18 @@ BeastResponse ToBeast(const Response& response, bool keep_alive) {
   return out;
 }
 
-Response ForParseError(const boost::beast::error_code& ec, size_t header_limit, size_t body_limit) {
+Response ForParseError(const boost::beast::error_code& ec, size_t header_limit, size_t body_limit,
+                       std::optional<uint64_t> content_length) {
   if (ec == http::error::body_limit) {
+    const auto mib = [](uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); };
     return Response::Error(
         413, "payload_too_large",
-        fmt::format("the request body is over the limit of {} bytes", body_limit));
+        content_length
+            ? fmt::format("the request body of {} bytes ({:.1f} MiB) is over the limit of {} bytes "
+                          "({:.1f} MiB)",
+                          *content_length, mib(*content_length), body_limit, mib(body_limit))
+            : fmt::format("the request body is over the limit of {} bytes ({:.1f} MiB)", body_limit,
+                          mib(body_limit)));
   }
   if (ec == http::error::header_limit) {
     return Response::Error(

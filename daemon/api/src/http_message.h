@@ -3,6 +3,9 @@
 // Internal to fdm_api (and its fuzz target): the public headers carry no Beast.
 #pragma once
 
+#include <cstdint>
+#include <optional>
+
 #include <boost/beast/core/error.hpp>
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/string_body.hpp>
@@ -26,9 +29,11 @@ Request FromBeast(BeastRequest&& message);
 // here) becomes a 500 error.
 BeastResponse ToBeast(const Response& response, bool keep_alive);
 
-// The answer to a request the parser refused: 413 "payload_too_large" for a body over the limit,
-// 431 "headers_too_large" for a header over it, 400 "bad_request" naming the fault otherwise.
-Response ForParseError(const boost::beast::error_code& ec, size_t header_limit, size_t body_limit);
+// The answer to a request the parser refused: 413 "payload_too_large" for a body over the limit
+// (naming the body's size when its Content-Length gave it), 431 "headers_too_large" for a header
+// over it, 400 "bad_request" naming the fault otherwise.
+Response ForParseError(const boost::beast::error_code& ec, size_t header_limit, size_t body_limit,
+                       std::optional<uint64_t> content_length = std::nullopt);
 
 // True when the Authorization header value is "Bearer <token>" with exactly `token`; the time
 // taken depends only on the length of `token`.

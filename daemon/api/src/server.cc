@@ -203,7 +203,12 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
     if (ec.category() == error_code(http::error::end_of_stream).category() &&
         ec != http::error::end_of_stream && ec != http::error::partial_message) {
       server_->requests++;
-      Send(internal::ForParseError(ec, limits().max_header_bytes, limits().max_body_bytes), false);
+      std::optional<uint64_t> length;  // known once the parser read Content-Length
+      if (parser_) {
+        if (const auto n = parser_->content_length()) length = *n;
+      }
+      Send(internal::ForParseError(ec, limits().max_header_bytes, limits().max_body_bytes, length),
+           false);
     } else {
       Close();
     }
