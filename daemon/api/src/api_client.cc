@@ -24,6 +24,7 @@
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/parser.hpp>
 #include <boost/beast/http/read.hpp>
+#include <boost/beast/http/span_body.hpp>
 #include <boost/beast/http/string_body.hpp>
 #include <boost/beast/http/write.hpp>
 
@@ -163,9 +164,11 @@ struct ApiClient::Impl {
     return socket;
   }
 
-  http::request<http::string_body> Message(std::string_view method, std::string_view target,
-                                           std::string_view body, std::string_view content_type) {
-    http::request<http::string_body> req;
+  // The request refers to `body`, which must outlive it: an upload is never copied.
+  using Request = http::request<http::span_body<const char>>;
+  Request Message(std::string_view method, std::string_view target, std::string_view body,
+                  std::string_view content_type) {
+    Request req;
     req.method_string(beast::string_view(method.data(), method.size()));
     req.target(beast::string_view(target.data(), target.size()));
     req.version(11);
@@ -180,7 +183,7 @@ struct ApiClient::Impl {
     if (!body.empty() || method == "POST" || method == "PUT" || method == "PATCH") {
       req.set(http::field::content_type,
               beast::string_view(content_type.data(), content_type.size()));
-      req.body() = std::string(body);
+      req.body() = http::span_body<const char>::value_type(body.data(), body.size());
     }
     req.keep_alive(true);
     req.prepare_payload();
@@ -189,7 +192,7 @@ struct ApiClient::Impl {
 
   // Writes `req` on `socket`; an error except a connection the server closed (which may still
   // have left its answer to read).
-  Status Write(Socket& socket, http::request<http::string_body>& req, bool* broken) {
+  Status Write(Socket& socket, Request& req, bool* broken) {
     std::optional<error_code> done;
     std::visit(
         [&](auto& s) { http::async_write(s, req, [&](const error_code& e, size_t) { done = e; }); },
