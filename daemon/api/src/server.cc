@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <string_view>
 #include <utility>
@@ -203,9 +204,14 @@ class Session final : public Connection, public std::enable_shared_from_this<Ses
     if (ec.category() == error_code(http::error::end_of_stream).category() &&
         ec != http::error::end_of_stream && ec != http::error::partial_message) {
       server_->requests++;
-      std::optional<uint64_t> length;  // known once the parser read Content-Length
-      if (parser_) {
-        if (const auto n = parser_->content_length()) length = *n;
+      // The size the request announced: its header's fields are in once the parser found the
+      // body over the limit from them.
+      std::optional<uint64_t> length;
+      if (parser_ && ec == http::error::body_limit) {
+        const auto field = parser_->get()[http::field::content_length];
+        uint64_t n = 0;
+        const auto [end, err] = std::from_chars(field.data(), field.data() + field.size(), n);
+        if (!field.empty() && err == std::errc() && end == field.data() + field.size()) length = n;
       }
       Send(internal::ForParseError(ec, limits().max_header_bytes, limits().max_body_bytes, length),
            false);
