@@ -102,6 +102,8 @@ void MachineSession::HandleHello(const FrameView& f) {
   kept_.clear();  // the host resends from recv_next
   linked_ = true;
   hello_reply_due_ = true;  // urgent numbering is kept: a repeat is never carried out again
+  reports_sent_end_ = 0;    // the new host's place decides what it is sent
+  last_report_ask_.reset();
   nak_index_ = UINT64_MAX;
   diag_.stats.handshakes += 1;
   events_.push_back({MachineEvent::Kind::kConnected, UrgentOp::kStatus, recv_next_, {}});
@@ -359,12 +361,22 @@ void MachineSession::TakeOutbox(TimePoint now, std::vector<uint8_t>& out) {
     pong_due_.reset();
     // The reports the PING asked for, in number order, after the PONG that numbers them.
     if (reports_due_from_) {
-      const uint32_t end = reports_end();
-      uint32_t n = std::max(*reports_due_from_, reports_begin_);
-      for (uint16_t sent = 0; n < end && sent < cfg_.reports_per_pong; ++n, ++sent) {
-        const MachineReport& r = reports_[n - reports_begin_];
-        Send(now, out, FrameType::kReport, static_cast<uint16_t>(r.number), EncodePayload(r));
+      // One burst in flight: a host still reading the last one (its place moved, but not past
+      // the burst: a slow line) is sent nothing more; one whose place stood still since its
+      // last PING lost a report, and is sent again from there.
+      const uint32_t asked = *reports_due_from_;
+      const bool caught_up = asked >= reports_sent_end_;
+      const bool stuck = last_report_ask_ == asked;
+      if (caught_up || stuck) {
+        const uint32_t end = reports_end();
+        uint32_t n = std::max(asked, reports_begin_);
+        for (uint16_t sent = 0; n < end && sent < cfg_.reports_per_pong; ++n, ++sent) {
+          const MachineReport& r = reports_[n - reports_begin_];
+          Send(now, out, FrameType::kReport, static_cast<uint16_t>(r.number), EncodePayload(r));
+        }
+        reports_sent_end_ = std::max(reports_sent_end_, n);
       }
+      last_report_ask_ = asked;
       reports_due_from_.reset();
     }
   }

@@ -247,11 +247,13 @@ bool DecodePongPayload(std::span<const uint8_t> p, CreditReport& m,
   if (!status || !runs_counted || r.remaining() < 9) return true;
   uint8_t plate = 0;
   PongStatus s;
-  if (!r.U8(plate) || plate > static_cast<uint8_t>(PlateState::kOccupied) ||
-      !r.U32(s.reports_begin) || !r.U32(s.reports_end) || s.reports_begin > s.reports_end) {
+  if (!r.U8(plate) || !r.U32(s.reports_begin) || !r.U32(s.reports_end) ||
+      s.reports_begin > s.reports_end) {
     return false;
   }
-  s.plate = static_cast<PlateState>(plate);
+  // A plate state a later minor version defines is one this host does not know.
+  s.plate = plate <= static_cast<uint8_t>(PlateState::kOccupied) ? static_cast<PlateState>(plate)
+                                                                 : PlateState::kUnknown;
   *status = s;
   return true;
 }

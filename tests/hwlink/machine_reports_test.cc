@@ -4,6 +4,7 @@
 // 1.1 peers, which neither send nor ask for any of it.
 #include <gtest/gtest.h>
 
+#include <deque>
 #include <random>
 #include <vector>
 
@@ -94,6 +95,19 @@ TEST(MachineReports, PayloadsRoundTrip) {
   EXPECT_EQ(reply_got, reply);
 }
 
+TEST(MachineReports, APlateStateOfALaterVersionIsUnknownAndThePongStillCounts) {
+  std::vector<uint8_t> bytes =
+      EncodePongPayload({1, 1, 4, MachineState::kIdle, {}}, PongStatus{PlateState::kClear, 0, 3});
+  bytes[bytes.size() - 9] = 7;  // the plate byte
+  CreditReport got;
+  std::optional<PongStatus> status;
+  ASSERT_TRUE(DecodePongPayload(bytes, got, &status));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_EQ(status->plate, PlateState::kUnknown);
+  EXPECT_EQ(status->reports_end, 3u);
+  EXPECT_EQ(got.free, 4);
+}
+
 TEST(MachineReports, StatusWithBeginAboveEndIsMalformed) {
   std::vector<uint8_t> bytes =
       EncodePongPayload({1, 1, 4, MachineState::kIdle, {}}, PongStatus{PlateState::kClear, 9, 4});
@@ -138,7 +152,9 @@ TEST(MachineReports, EveryReportArrivesOnceInOrder) {
     EXPECT_EQ(got[k].number, k);
     EXPECT_EQ(got[k].road, Road(got[k].road.index));
     EXPECT_TRUE(std::holds_alternative<hwlink::Road>(program[got[k].road.index]));
-    if (k > 0) EXPECT_GT(got[k].road.index, last_index);
+    if (k > 0) {
+      EXPECT_GT(got[k].road.index, last_index);
+    }
     last_index = got[k].road.index;
   }
 }
@@ -155,6 +171,36 @@ TEST(MachineReports, LostReportFramesAreAskedForAgain) {
   std::vector<MachineReport> got = Reports(events);
   ASSERT_EQ(got.size(), 60u);
   for (size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k].road, Road(k));
+}
+
+TEST(MachineReports, AHostStillReadingABurstIsSentNothingMoreUntilItCatchesUp) {
+  Link link;
+  // A slow line for reports: one REPORT frame arrives every 20 ms (a burst of 32 takes 640 ms,
+  // over six heartbeats), in order.
+  size_t offered = 0;
+  std::deque<Frame> line;
+  link.to_host = [&](Frame f) -> std::vector<Frame> {
+    if (TypeOf(f) != FrameType::kReport) return {f};
+    ++offered;
+    line.push_back(std::move(f));
+    return {};
+  };
+  link.Connect();
+  for (uint64_t i = 0; i < 100; ++i) link.machine.AddMeasuredRoad(Road(i));
+  std::vector<HostEvent> events;
+  for (int ms = 0; ms < 20000 && link.host.report_next() != 100u; ++ms) {
+    if (ms % 20 == 0 && !line.empty()) {
+      link.host.OnBytes(line.front(), link.now);
+      line.pop_front();
+    }
+    link.Tick(1ms);
+    for (HostEvent& e : link.host.TakeEvents()) events.push_back(std::move(e));
+  }
+  const std::vector<MachineReport> got = Reports(events);
+  ASSERT_EQ(got.size(), 100u);
+  for (size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k].number, k);
+  // Each report went on the line about once, not a burst for every PING.
+  EXPECT_LT(offered, 140u);
 }
 
 TEST(MachineReports, ReportsDroppedByTheMachineAreNamed) {

@@ -193,6 +193,8 @@ class MachineSession final : public LinkEndpoint {
   uint32_t reports_begin_ = 0;
   std::deque<MachineReport> reports_;
   std::optional<uint32_t> reports_due_from_;  // the reports a PING asked for, sent after the PONG
+  uint32_t reports_sent_end_ = 0;             // one past the last report sent since the handshake
+  std::optional<uint32_t> last_report_ask_;   // the place the previous PING asked from
 };
 
 }  // namespace fdm::hwlink
