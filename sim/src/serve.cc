@@ -96,13 +96,20 @@ Status Server::OnIoThread(const std::function<void()>& fn) {
     std::lock_guard<std::mutex> lock(stop_mu_);
     if (stopped_) return Status::Unavailable("the simulator has stopped serving");
   }
+  // `fn` refers to the caller's locals: once the caller gave up waiting it must not run, and once
+  // it runs the caller waits for it to end.
   struct Done {
     std::mutex mu;
     std::condition_variable cv;
-    bool done = false;
+    bool started = false, done = false, abandoned = false;
   };
   auto done = std::make_shared<Done>();
   transport_->Post([fn, done] {
+    {
+      std::lock_guard<std::mutex> lock(done->mu);
+      if (done->abandoned) return;
+      done->started = true;
+    }
     fn();
     std::lock_guard<std::mutex> lock(done->mu);
     done->done = true;
@@ -110,7 +117,11 @@ Status Server::OnIoThread(const std::function<void()>& fn) {
   });
   std::unique_lock<std::mutex> lock(done->mu);
   if (!done->cv.wait_for(lock, kControlTimeout, [&] { return done->done; })) {
-    return Status::Unavailable("the simulator's I/O thread did not answer within 5 s");
+    if (!done->started) {
+      done->abandoned = true;
+      return Status::Unavailable("the simulator's I/O thread did not answer within 5 s");
+    }
+    done->cv.wait(lock, [&] { return done->done; });
   }
   return Status::Ok();
 }

@@ -149,7 +149,12 @@ void ServeEndpoint::StartCommands(TimePoint now) {
     }
     dry_since_.reset();
     busy_index_ = session_->exec_next();
+    const size_t laid_before = machine_->measurements().size();
     const Executed done = machine_->Execute(session_->Front());
+    if (machine_->measurements().size() > laid_before && !plate_occupied_) {
+      plate_occupied_ = true;  // material is on the plate, whatever becomes of the command
+      ReportPlate();
+    }
     if (done.fault != hwlink::FaultCode::kNone) {
       session_->RaiseFault(done.fault, done.fault_message, now);
       sim_wall_ = std::max(sim_wall_, now);
@@ -178,8 +183,6 @@ void ServeEndpoint::FinishCommand() {
 }
 
 void ServeEndpoint::GaugeRoad(const hwlink::Road& road) {
-  plate_occupied_ = true;
-  ReportPlate();
   if (!settings_.road_gauge || machine_->measurements().empty()) return;
   // The report is numbered before the ROAD is popped: a host that sees it executed knows its
   // measurement is numbered.
@@ -210,9 +213,9 @@ Status ServeEndpoint::ClearPlate() {
     return Status::FailedPrecondition(
         "this machine has no plate sensor (serve it with --plate-sensor)");
   }
-  if (machine_->building()) {
+  if (busy_ || (session_ && session_->queued() > 0)) {
     return Status::FailedPrecondition(
-        "the machine is building: the part comes off the plate once its build has ended");
+        "the machine is executing its queue: the part comes off the plate once it has stopped");
   }
   plate_occupied_ = false;
   ReportPlate();

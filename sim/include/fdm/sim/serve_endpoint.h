@@ -73,7 +73,8 @@ class ServeEndpoint final : public hwlink::LinkEndpoint {
   // The failed heaters repaired: they heat again (the host's RESUME then carries on).
   void RepairHeaters() { machine_->RepairHeaters(); }
   // The operator took the part off: a plate sensor reports the plate clear. FailedPrecondition
-  // without a plate sensor, or while the machine is building.
+  // without a plate sensor, or while the machine executes its queue (a build that was aborted
+  // or never reached its END has stopped, so its part can come off).
   Status ClearPlate();
   // REQUIRES: speed > 0 (+infinity: as fast as possible).
   void SetSpeed(double speed, TimePoint now);
@@ -101,7 +102,8 @@ class ServeEndpoint final : public hwlink::LinkEndpoint {
   void NoteFault(std::string kind, std::string message, TimePoint now);
   void ReportTemperatures();
   void ReportPlate();
-  // A ROAD laid to its end: the plate holds a part, and a road gauge reports its measurement.
+  // A ROAD laid to its end: a road gauge reports its measurement. (Any road that laid material
+  // marks the plate occupied as it executes.)
   void GaugeRoad(const hwlink::Road& road);
   hwlink::LinkStats SessionStats() const;
   void ResetWires();
