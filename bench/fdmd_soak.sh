@@ -8,11 +8,12 @@
 # memory after the first job and at the end (it must not grow with the hours).
 #
 # Usage: bench/fdmd_soak.sh [MINUTES]   (default 10)
-# Needs build/bin/{fdmd,fdm-sim,fdmctl}, curl, jq and python3.
+# Needs build/bin/{fdmd,fdm-sim,fdmctl}, curl, jq, bc and python3. Fails when a command was lost
+# or executed twice, when a job fails, or when fdmd grew by more than 8 MB after its first job.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 minutes=${1:-10}
-for tool in build/bin/fdmd build/bin/fdm-sim build/bin/fdmctl curl jq python3; do
+for tool in build/bin/fdmd build/bin/fdm-sim build/bin/fdmctl curl jq python3 bc; do
   command -v "$tool" >/dev/null || { echo "fdmd_soak: $tool not found" >&2; exit 1; }
 done
 work=$(mktemp -d)
@@ -94,5 +95,9 @@ printf 'fdmd VmRSS after the first job %s MB, at the end %s MB, peak (VmHWM) %s 
   "$(mb "$rss_first")" "$(mb "$(kb VmRSS)")" "$(mb "$(kb VmHWM)")"
 if [[ $commands -ne $executed ]]; then
   echo "fdmd_soak: FAILED: the machine executed $executed commands for jobs of $commands" >&2
+  exit 1
+fi
+if (($(kb VmRSS) > rss_first + 8192)); then
+  echo "fdmd_soak: FAILED: fdmd grew from $(mb "$rss_first") MB to $(mb "$(kb VmRSS)") MB" >&2
   exit 1
 fi

@@ -75,6 +75,14 @@ Status BuildCalibrationBlock(const hwlink::ProgramFile& program, const Calibrati
     }
     if (rec) fmt::print("{}\n", rec->message);
   }
+  if (!build.wait && build.record) {
+    fmt::print(
+        "fdmd records the measurements the machine's road gauge reports of the block in run {} "
+        "once it is built (the machine's \"calibration\" in 'fdmctl status --json' says when; "
+        "'fdmctl calib show --run {} {}' shows them). A machine without a gauge reports none; "
+        "then:\n",
+        build.run, build.run, db);
+  }
   fmt::print(
       "Next: measure the width of every road of the block and record them:\n"
       "  fdmctl calib sheet {} {} --out sheet.csv       (a blank sheet, one row a road)\n"

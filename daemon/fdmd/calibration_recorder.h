@@ -21,6 +21,8 @@ class CalibrationRecorder final : public MeasurementSink {
   Status CheckRun(int64_t run) override;
   Result<std::vector<int64_t>> Record(int64_t run, const std::vector<GaugedRoad>& roads,
                                       std::string_view actor, size_t& skipped) override;
+  Result<std::string> Keep(int64_t run, const std::vector<GaugedRoad>& roads,
+                           const std::string& directory, std::string_view machine) override;
 
  private:
   std::string database_;

@@ -44,6 +44,8 @@ constexpr auto kLinkStatsInterval = std::chrono::milliseconds(250);
 constexpr auto kLoopSilence = std::chrono::seconds(10);
 // After a calibration block's last command, the longest its last measurements are waited for.
 constexpr auto kMeasurementWait = std::chrono::seconds(15);
+// ... and the longest, however often the link is lost meanwhile.
+constexpr auto kMeasurementWaitLongest = std::chrono::minutes(5);
 // At most this many measurements are kept for one calibration block.
 constexpr size_t kMaxMeasurements = 100000;
 
@@ -80,6 +82,8 @@ struct Build {
   std::optional<int64_t> calibration_run;
   std::vector<GaugedRoad> measured;
   size_t reports_lost = 0;
+  size_t measurements_dropped = 0;  // beyond kMaxMeasurements
+  Clock::time_point collect_started{};
   std::optional<Clock::time_point> collect_until;  // the program is done; reports come in
 };
 
@@ -256,6 +260,8 @@ struct MachineRunner::Impl {
     switch (e.kind) {
       case HostEvent::Kind::kConnected:
         SetLink("connected", "");
+        // A machine that does not report its plate (below 1.2) has no sensor to believe.
+        if (session().machine().minor < 2) plate = hwlink::PlateState::kUnknown;
         if (build && build->awaiting_handshake) ResumeRecovered();
         break;
       case HostEvent::Kind::kLinkLost:
@@ -273,8 +279,10 @@ struct MachineRunner::Impl {
               "was reset?): " +
               e.message);
         }
-        // A new session shakes hands afresh; the machine's numbering is its own again.
+        // A new session shakes hands afresh; the machine's numbering is its own again, and its
+        // plate is what it reports next.
         slot->Replace(HostConfigFor(machine, nonce++), now);
+        plate = hwlink::PlateState::kUnknown;
         break;
       case HostEvent::Kind::kProgress:
         OnProgress(e.exec_next);
@@ -340,7 +348,10 @@ struct MachineRunner::Impl {
     Build& b = *build;
     const uint64_t index = r.road.index;
     if (index < b.plan.base || index >= b.plan.base + b.plan.size()) return;  // another program's
-    if (b.measured.size() >= kMaxMeasurements) return;
+    if (b.measured.size() >= kMaxMeasurements) {
+      ++b.measurements_dropped;
+      return;
+    }
     const uint64_t program_index = b.plan.ProgramIndex(index - b.plan.base);
     b.measured.push_back({r.road, ZStepOf(b.program, program_index), program_index});
   }
@@ -351,15 +362,21 @@ struct MachineRunner::Impl {
     Build& b = *build;
     routes::CalibrationRecording& rec = *calibration;
     const uint64_t end = b.plan.base + b.plan.size();
+    const auto now = Clock::now();
     if (!b.collect_until) {
-      b.collect_until = Clock::now() + kMeasurementWait;
+      b.collect_started = now;
+      b.collect_until = now + kMeasurementWait;
       rec.state = "collecting";
       activity = "collecting the machine's measurements";
     }
-    const bool reporting = session().report_next().has_value();
-    if (reporting && !session().ReportsInBelow(end) && Clock::now() < *b.collect_until) {
-      return false;
+    // The machine keeps its reports through a link loss: the wait starts again once the link is
+    // back, up to a bound.
+    if (session().state() != hwlink::HostState::kConnected) {
+      b.collect_until = std::min(std::max(*b.collect_until, now + kMeasurementWait),
+                                 b.collect_started + kMeasurementWaitLongest);
     }
+    const bool reporting = session().report_next().has_value();
+    if (reporting && !session().ReportsInBelow(end) && now < *b.collect_until) return false;
     if (b.measured.empty()) {
       rec.state = "none";
       rec.message = reporting ? "the machine reported no measurements of the block's roads (it "
@@ -372,8 +389,18 @@ struct MachineRunner::Impl {
       Result<std::vector<int64_t>> ids =
           options.measurements->Record(*b.calibration_run, b.measured, actor, skipped);
       if (!ids) {
+        // Nothing the machine measured is lost: the sheet can be recorded once the cause is
+        // mended.
         rec.state = "failed";
-        rec.message = "the machine's measurements could not be recorded: " + ids.error().message();
+        Result<std::string> kept = options.measurements->Keep(
+            *b.calibration_run, b.measured, state_dir() + "/calibration", machine.name);
+        rec.message = fmt::format(
+            "the machine's {} measurements could not be recorded ({}){}", b.measured.size(),
+            ids.error().message(),
+            kept ? fmt::format("; they are kept in {}: 'fdmctl calib measure {} --file {}' "
+                               "records them",
+                               *kept, *b.calibration_run, *kept)
+                 : "; nor could they be kept: " + kept.error().message());
       } else {
         rec.state = ids->empty() ? "none" : "recorded";
         rec.measurements = ids->size();
@@ -381,11 +408,14 @@ struct MachineRunner::Impl {
           rec.first_id = ids->front();
           rec.last_id = ids->back();
         }
-        rec.skipped = skipped;
+        rec.skipped = skipped + b.measurements_dropped;
         rec.message = fmt::format(
-            "{} measurements of the machine's road gauge recorded in calibration run {}{}{}",
+            "{} measurements of the machine's road gauge recorded in calibration run {}{}{}{}",
             ids->size(), *b.calibration_run,
             skipped ? fmt::format(" ({} not of a layer of the block, left out)", skipped) : "",
+            b.measurements_dropped ? fmt::format(" ({} beyond the {} kept for one block, left out)",
+                                                 b.measurements_dropped, kMaxMeasurements)
+                                   : "",
             session().ReportsInBelow(end) && b.reports_lost == 0
                 ? ""
                 : "; some reports did not arrive, so some roads have none");

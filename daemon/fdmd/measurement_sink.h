@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -31,6 +32,10 @@ class MeasurementSink {
   // and, in `skipped`, how many roads were left out (not of a layer the block has).
   virtual Result<std::vector<int64_t>> Record(int64_t run, const std::vector<GaugedRoad>& roads,
                                               std::string_view actor, size_t& skipped) = 0;
+  // Keeps `roads` of `run` that Record could not take as a measurement sheet (the CSV `fdmctl
+  // calib measure RUN --file` reads) in `directory`, created if need be; returns the file.
+  virtual Result<std::string> Keep(int64_t run, const std::vector<GaugedRoad>& roads,
+                                   const std::string& directory, std::string_view machine) = 0;
 };
 
 }  // namespace fdm::fdmd

@@ -11,6 +11,8 @@
 #include "fdm/calibdb/calibration_block.h"
 #include "fdm/calibdb/database.h"
 #include "fdm/calibdb/defaults.h"
+#include "fdm/calibdb/measurement_sheet.h"
+#include "fdm/common/input_file.h"
 #include "fdm/pipeline/calibdb_profile.h"
 #include "fdm/pipeline/calibration_block_program.h"
 
@@ -284,6 +286,35 @@ TEST_F(CalibrationDriveTest, EveryMeasurementArrivesOnceOverANoisyLine) {
   EXPECT_EQ(k, ms.size());
   const nlohmann::json status = sim.Control({{"op", "status"}});
   EXPECT_GT(status["status"].value("bytes_dropped", 0), 0) << "the line was not noisy";
+}
+
+TEST_F(CalibrationDriveTest, MeasurementsTheDatabaseRefusesAreKeptAsASheetToRecordLater) {
+  MakeRun();
+  AddMachine("m0", WithRoadGauge);
+  StartConnected();
+  const std::string path = WriteBlockProgram();
+  ValueOrFail(daemon_->Drive("m0", BlockRun(path)), "program");
+  // The database goes away while the block is built.
+  const fs::path moved = dir_ / "calib-moved.sqlite";
+  fs::rename(config_.calibration_db, moved);
+  const routes::CalibrationRecording rec = WaitRecorded();
+  ASSERT_EQ(rec.state, "failed") << rec.message;
+  const std::string marker = "they are kept in ";
+  const size_t at = rec.message.find(marker);
+  ASSERT_NE(at, std::string::npos) << rec.message;
+  const std::string sheet =
+      rec.message.substr(at + marker.size(), rec.message.find(':', at) - at - marker.size());
+  const InputFile text = ValueOrFail(InputFile::Read(sheet, 1 << 20), "reading the sheet");
+  const std::vector<calibdb::SheetRow> rows =
+      ValueOrFail(calibdb::ParseMeasurementSheet(text.bytes(), sheet), "parsing the sheet");
+  EXPECT_EQ(rows.size(), roads_);
+  // Once the database is back, the sheet is recorded as the operator's would be.
+  fs::rename(moved, config_.calibration_db);
+  calibdb::CalibrationDb db =
+      ValueOrFail(calibdb::CalibrationDb::Open(config_.calibration_db), "opening calibdb");
+  std::vector<calibdb::Measurement> ms;
+  for (const calibdb::SheetRow& r : rows) ms.push_back(r.measurement);
+  EXPECT_EQ(ValueOrFail(db.AddMeasurements(run_, ms, "operator"), "adding").size(), roads_);
 }
 
 TEST_F(CalibrationDriveTest, AMachineWithoutAGaugeRecordsNothingAndSaysSo) {

@@ -105,9 +105,12 @@ TEST_F(DriveRoutesTest, UploadsNotUploadedAgainForAWeekAreRemovedByTheNextUpload
   std::vector<std::string> want = {recent, fresh};
   std::sort(want.begin(), want.end());
   EXPECT_EQ(fdm::testing::Names(uploads()), want);
-  // Uploading a program again renews it.
+  // Uploading a program again renews it: the next upload keeps it.
   fs::last_write_time(uploads() + "/" + recent, now - std::chrono::hours(8 * 24));
   EXPECT_EQ(UploadProgram(recent_bytes), recent);
+  const std::string another = UploadProgram(ProgramBytes(4));
+  want.push_back(another);
+  std::sort(want.begin(), want.end());
   EXPECT_EQ(fdm::testing::Names(uploads()), want);
 }
 

@@ -44,7 +44,7 @@ struct CalibrationRecording {
   std::string state = "building";
   size_t measurements = 0;            // recorded in the run
   int64_t first_id = 0, last_id = 0;  // their ids, when recorded
-  size_t skipped = 0;                 // reports not taken (not of a block layer, or lost)
+  size_t skipped = 0;  // left out: not of a layer of the block, no width or flow, or too many
   std::string message;
 };
 
