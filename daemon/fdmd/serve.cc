@@ -122,6 +122,10 @@ Status CheckBeyondTheFile(const daemon::Config& config) {
 }
 
 int Serve(const daemon::Config& config_at_start) {
+  // The signals are taken from the start: one that arrives while fdmd starts waits for the
+  // loop below, instead of ending the process with the default action (SIGHUP's is to end it).
+  asio::io_context io;
+  asio::signal_set signals(io, SIGTERM, SIGINT, SIGHUP);
   // The routes read the queue policy from here on the API's thread, where a reload changes it.
   daemon::Config config = config_at_start;
   if (Status s = CheckBeyondTheFile(config); !s.ok()) {
@@ -145,7 +149,6 @@ int Serve(const daemon::Config& config_at_start) {
     return kExitUnavailable;
   }
 
-  asio::io_context io;
   api::Router router;
   routes::RoutesContext context;
   context.store = &*store;
@@ -182,7 +185,6 @@ int Serve(const daemon::Config& config_at_start) {
   std::atomic<bool> stopping{false};
   std::thread shutdown;
   Daemon& work = **daemon;
-  asio::signal_set signals(io, SIGTERM, SIGINT, SIGHUP);
   std::function<void(const boost::system::error_code&, int)> on_signal =
       [&](const boost::system::error_code& ec, int sig) {
         if (ec) return;
