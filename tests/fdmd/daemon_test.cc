@@ -7,7 +7,10 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <mutex>
+#include <set>
 #include <thread>
 
 #include <fmt/format.h>
@@ -55,6 +58,69 @@ TEST_F(DaemonTest, AJobGoesFromSubmissionToDoneAndTheMachineExecutedItsProgramEx
   for (const jobstore::JobEvent& e : detail.events) states.emplace_back(JobStateName(e.to));
   EXPECT_EQ(states, (std::vector<std::string>{"queued", "slicing", "ready", "printing", "done"}));
   EXPECT_EQ(ValueOrFail(store_->IntegrityCheck(), "integrity"), "ok");
+}
+
+TEST_F(DaemonTest, SlicingEventsComeAtMostFourTimesASecondAndProgressTwice) {
+  AddMachine("m0");
+  StartDaemon();
+  std::mutex mu;
+  std::vector<std::chrono::steady_clock::time_point> arrived;  // one per event, in order
+  const auto subscription = topic_->Subscribe([&] {
+    std::lock_guard lock(mu);
+    arrived.push_back(std::chrono::steady_clock::now());
+  });
+  // A part of many facets, so slicing it takes long enough to report several times.
+  const jobstore::StoredPart part = ValueOrFail(
+      store_->StorePart(mesh::StlBytes(mesh::MakeSphere({10, 10, 8}, 8, 60000))), "storing");
+  jobstore::NewJob job;
+  job.name = "sphere";
+  job.parts.push_back({"sphere.stl", part.hash, 0, std::nullopt});
+  job.profile = calibdb::kDefaultProfileName;
+  job.machine = "m0";
+  const JobId id = ValueOrFail(store_->Submit(job, "test"), "submitting");
+  daemon_->Wake();
+  ASSERT_TRUE(WaitFor(id, JobState::kDone, 240s)) << Reasons(id);
+  const std::vector<api::Event> events = subscription->Take();
+  ASSERT_FALSE(subscription->overflowed());
+  std::lock_guard lock(mu);
+  ASSERT_EQ(events.size(), arrived.size());
+  // The time since the previous event of the same kind, for each event of that kind that
+  // `counts` (a stage's end and the build's end are always reported).
+  const auto gaps = [&](std::string_view type,
+                        const std::function<bool(const nlohmann::json&)>& counts) {
+    std::vector<double> out;
+    std::optional<std::chrono::steady_clock::time_point> last;
+    for (size_t i = 0; i < events.size(); ++i) {
+      if (events[i].type != type) continue;
+      if (last && counts(nlohmann::json::parse(events[i].data))) {
+        out.push_back(std::chrono::duration<double>(arrived[i] - *last).count());
+      }
+      last = arrived[i];
+    }
+    return out;
+  };
+  const std::vector<double> slicing =
+      gaps("slicing", [](const nlohmann::json& d) { return d.value("fraction", 1.0) < 1.0; });
+  const std::vector<double> progress = gaps("progress", [](const nlohmann::json& d) {
+    return d.value("commands_executed", 0) < d.value("commands_total", 0);
+  });
+  for (double g : slicing) EXPECT_GE(g, 0.24) << "slicing events " << g << " s apart";
+  // However quick the slicing, its events are its stages' ends and four a second besides (the
+  // pipeline reports every layer of every stage, hundreds of times here).
+  std::vector<std::chrono::steady_clock::time_point> sliced;
+  std::set<std::string> stages;
+  for (size_t i = 0; i < events.size(); ++i) {
+    if (events[i].type != "slicing") continue;
+    sliced.push_back(arrived[i]);
+    stages.insert(nlohmann::json::parse(events[i].data).value("stage", ""));
+  }
+  ASSERT_FALSE(sliced.empty());
+  const double slicing_s = std::chrono::duration<double>(sliced.back() - sliced.front()).count();
+  EXPECT_LE(sliced.size(), 2 * stages.size() + 1 + static_cast<size_t>(4 * slicing_s))
+      << sliced.size() << " slicing events in " << slicing_s << " s, " << stages.size()
+      << " stages";
+  ASSERT_GE(progress.size(), 1u);
+  for (double g : progress) EXPECT_GE(g, 0.49) << "progress events " << g << " s apart";
 }
 
 TEST_F(DaemonTest, TheEstimateIsReadAgainWhenTheJobsProgramIsRewritten) {
