@@ -5,36 +5,11 @@
 # target is under 30 MB idle.
 #
 # Usage: bench/fdmd_memory.sh
-# Needs build/bin/{fdmd,fdm-sim,fdmctl}, curl and jq (apt-get install -y curl jq).
-set -euo pipefail
-cd "$(dirname "$0")/.."
-for tool in build/bin/fdmd build/bin/fdm-sim build/bin/fdmctl curl jq; do
-  command -v "$tool" >/dev/null || { echo "fdmd_memory: $tool not found" >&2; exit 1; }
-done
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-build/bin/fdm-sim serve --link "$work/sim" --speed max >"$work/sim.log" 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do [ -e "$work/sim" ] && break; sleep 0.05; done
-cat >"$work/fdmd.conf" <<CONF
-{"state_directory": "$work/state", "api": {"socket": "$work/api.sock"},
- "queue": {"require_plate_clear": false},
- "machines": [{"name": "sim", "device": "$work/sim", "profile": "p400-t12-270-70-raster",
-               "envelope_mm": [254, 254, 254]}]}
-CONF
-build/bin/fdmd --config "$work/fdmd.conf" >"$work/fdmd.log" 2>&1 &
-fdmd=$!
-pids+=($fdmd)
-api() { curl -sf --unix-socket "$work/api.sock" "$@"; }
-for _ in $(seq 100); do api http://fdmd/v1/status >/dev/null 2>&1 && break; sleep 0.05; done
-kb() { sed -n "s/^$1:[[:space:]]*\([0-9]*\) kB/\1/p" "/proc/$fdmd/status"; }
+# Needs build/bin/{fdmd,fdm-sim,fdmctl}, curl, jq and bc (apt-get install -y curl jq bc).
+source "$(dirname "$0")/fdmd_bench_lib.sh"
+bench_setup fdmd_memory curl jq bc
+bench_start_sim --speed max
+bench_start_fdmd '"require_plate_clear": false'
 
 sleep 2
 idle=$(kb VmRSS)

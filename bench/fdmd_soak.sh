@@ -10,40 +10,14 @@
 # Usage: bench/fdmd_soak.sh [MINUTES]   (default 10)
 # Needs build/bin/{fdmd,fdm-sim,fdmctl}, curl, jq, bc and python3. Fails when a command was lost
 # or executed twice, when a job fails, or when fdmd grew by more than 8 MB after its first job.
-set -euo pipefail
-cd "$(dirname "$0")/.."
 minutes=${1:-10}
-for tool in build/bin/fdmd build/bin/fdm-sim build/bin/fdmctl curl jq python3 bc; do
-  command -v "$tool" >/dev/null || { echo "fdmd_soak: $tool not found" >&2; exit 1; }
-done
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+source "$(dirname "$0")/fdmd_bench_lib.sh"
+bench_setup fdmd_soak curl jq python3 bc
 
 faults=()
 for ((t = 97; t < minutes * 60; t += 97)); do faults+=(--fault "disconnect@${t}s+500ms"); done
-build/bin/fdm-sim serve --link "$work/sim" --control "$work/sim.ctl" --speed max --plate-sensor \
-  --bit-error-rate 1e-5 --drop-rate 1e-3 "${faults[@]}" >"$work/sim.log" 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do [ -e "$work/sim" ] && [ -S "$work/sim.ctl" ] && break; sleep 0.05; done
-cat >"$work/fdmd.conf" <<CONF
-{"state_directory": "$work/state", "api": {"socket": "$work/api.sock"},
- "queue": {"require_plate_clear": true, "plate_sensor_confirms_clear": true},
- "machines": [{"name": "sim", "device": "$work/sim", "profile": "p400-t12-270-70-raster",
-               "envelope_mm": [254, 254, 254]}]}
-CONF
-build/bin/fdmd --config "$work/fdmd.conf" >"$work/fdmd.log" 2>&1 &
-fdmd=$!
-pids+=($fdmd)
-api() { curl -sf --unix-socket "$work/api.sock" "$@"; }
-for _ in $(seq 100); do api http://fdmd/v1/status >/dev/null 2>&1 && break; sleep 0.05; done
-kb() { sed -n "s/^$1:[[:space:]]*\([0-9]*\) kB/\1/p" "/proc/$fdmd/status"; }
-mb() { echo "scale=1; $1 / 1024" | bc -l; }
+bench_start_sim --speed max --plate-sensor --bit-error-rate 1e-5 --drop-rate 1e-3 "${faults[@]}"
+bench_start_fdmd '"require_plate_clear": true, "plate_sensor_confirms_clear": true'
 sim_ctl() {
   python3 - "$work/sim.ctl" "$1" <<'PY'
 import json, socket, sys
